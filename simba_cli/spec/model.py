@@ -1,0 +1,217 @@
+"""The problem-file model (pydantic v2): structure and per-field meaning. Its docs feed the JSON Schema.
+
+This layer checks types and local constraints; `loader.build_problem` checks what needs several fields
+at once (matrix sizes against n, m, p, stability, region geometry) and compiles numpy arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _expand_matrix(value: Any) -> Any:
+    """Matrix shorthand -> nested list: `{diag: [...]}`, `{identity: n}`, `{scaled_identity: [n, s]}`."""
+    if isinstance(value, dict):
+        if len(value) != 1:
+            raise ValueError("a matrix shorthand has exactly one key: diag, identity or scaled_identity")
+        (key, arg), = value.items()
+        if key == "diag":
+            if not isinstance(arg, list) or not arg:
+                raise ValueError("diag takes a non-empty list of numbers")
+            return [[float(arg[i]) if i == j else 0.0 for j in range(len(arg))] for i in range(len(arg))]
+        if key == "identity":
+            n = _positive_int(arg, "identity")
+            return [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+        if key == "scaled_identity":
+            if not isinstance(arg, list) or len(arg) != 2:
+                raise ValueError("scaled_identity takes [n, s]")
+            n, s = _positive_int(arg[0], "scaled_identity"), float(arg[1])
+            return [[s if i == j else 0.0 for j in range(n)] for i in range(n)]
+        raise ValueError(f"unknown matrix shorthand {key!r}: use diag, identity or scaled_identity")
+    if isinstance(value, list):
+        if not value:
+            raise ValueError("a matrix needs at least one row")
+        if not all(isinstance(row, list) for row in value):
+            raise ValueError("a matrix is a list of rows (a list of lists), e.g. [[1, 0], [0, 1]]")
+        widths = {len(row) for row in value}
+        if len(widths) != 1 or 0 in widths:
+            raise ValueError(f"matrix rows have different or zero lengths: {sorted(widths)}")
+        return value
+    raise ValueError("expected a matrix: a list of rows, {diag: [...]}, {identity: n} or {scaled_identity: [n, s]}")
+
+
+def _positive_int(arg: Any, key: str) -> int:
+    if isinstance(arg, bool) or not isinstance(arg, int) or arg < 1:
+        raise ValueError(f"{key} takes a positive whole number, got {arg!r}")
+    return arg
+
+
+_MATRIX_SCHEMA = {
+    "description": "A matrix: a list of rows, or a shorthand {diag: [...]}, {identity: n}, {scaled_identity: [n, s]}.",
+    "anyOf": [
+        {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+        {"type": "object", "properties": {"diag": {"type": "array", "items": {"type": "number"}}},
+         "required": ["diag"], "additionalProperties": False},
+        {"type": "object", "properties": {"identity": {"type": "integer", "minimum": 1}},
+         "required": ["identity"], "additionalProperties": False},
+        {"type": "object", "properties": {"scaled_identity": {
+            "type": "array", "prefixItems": [{"type": "integer", "minimum": 1}, {"type": "number"}],
+            "minItems": 2, "maxItems": 2}}, "required": ["scaled_identity"], "additionalProperties": False},
+    ],
+}
+
+Matrix = Annotated[list[list[float]], BeforeValidator(_expand_matrix), WithJsonSchema(_MATRIX_SCHEMA)]
+Interval = Annotated[tuple[float, float], Field(description="[low, high]")]
+
+
+class Workspace(_Strict):
+    """The bounded workspace W in R^d, d in {2, 3}."""
+
+    bounds: list[Interval] = Field(
+        min_length=2, max_length=3, description="One [low, high] per workspace dimension (2 or 3 of them).")
+
+
+class SystemSpec(_Strict):
+    """Linear motion and measurement model x' = A x + B u + w, z = C x + D u + v(x) (paper eq. (1))."""
+
+    A: Matrix = Field(description="State matrix (n x n); discrete-time unless continuous is true.")
+    B: Matrix = Field(description="Input matrix (n x m).")
+    C: Matrix = Field(description="Measurement matrix (p x n).")
+    D: Matrix | None = Field(default=None, description="Feed-through matrix (p x m); default zeros.")
+    Q: Matrix = Field(description="Process-noise covariance (n x n, symmetric positive semi-definite).")
+    dt: float = Field(gt=0, description="Seconds per time step (the discretization step when continuous).")
+    position: list[int] = Field(
+        min_length=2, max_length=3,
+        description="The state indices that map onto the workspace dimensions, in workspace order.")
+    state_bounds: list[Interval | None] | None = Field(
+        default=None,
+        description="n pairs [low, high]; null (or omitting the list) gives the workspace for position "
+                    "entries and no bound for the others.")
+    control_bounds: list[Interval] = Field(description="m pairs [low, high] bounding the nominal control.")
+    continuous: bool = Field(
+        default=False,
+        description="If true, A, B and Q are continuous-time and are discretized with a zero-order hold "
+                    "(Q by Van Loan's method) at dt.")
+
+
+class LqrSpec(_Strict):
+    """Weights of a discrete-time LQR; K solves the discrete algebraic Riccati equation."""
+
+    Q: Matrix = Field(description="State weight (n x n, symmetric positive semi-definite).")
+    R: Matrix = Field(description="Input weight (m x m, symmetric positive definite).")
+
+
+class ControllerSpec(_Strict):
+    """The trajectory-following feedback u = u_check - K (x_hat - x_check) (paper eq. (2)): K or LQR weights."""
+
+    K: Matrix | None = Field(default=None, description="Feedback gain (m x n).")
+    lqr: LqrSpec | None = Field(default=None, description="LQR weights from which K is computed.")
+
+    @model_validator(mode="after")
+    def _one_of(self) -> "ControllerSpec":
+        if (self.K is None) == (self.lqr is None):
+            raise ValueError("give exactly one of K or lqr")
+        return self
+
+
+class NoiseEntry(_Strict):
+    """Measurement noise R used while the position lies in `region`."""
+
+    region: str = Field(description="Name of a region defined under regions.")
+    R: Matrix = Field(description="Measurement-noise covariance there (p x p, symmetric positive definite).")
+
+
+class MeasurementNoise(_Strict):
+    """The state-dependent measurement noise R(x): the first listed region containing x wins, else default."""
+
+    default: Matrix = Field(description="R outside every listed region (p x p, symmetric positive definite).")
+    regions: list[NoiseEntry] = Field(default_factory=list, description="Ordered list of {region, R}.")
+
+
+class HalfspacesSpec(_Strict):
+    """A convex polytope {x : A x <= b}."""
+
+    A: Matrix = Field(description="Face normals, one row per half-space (k x d).")
+    b: list[float] = Field(description="Offsets (k).")
+
+
+class ShapeSpec(_Strict):
+    """A region's shape: exactly one of box, halfspaces, vertices (convex pieces) or union (of convex pieces)."""
+
+    box: list[Interval] | None = Field(default=None, description="One [low, high] per workspace dimension.")
+    halfspaces: HalfspacesSpec | None = Field(default=None, description="{A, b} with A x <= b.")
+    vertices: list[list[float]] | None = Field(
+        default=None, description="A convex polygon's corners in order (2D) or points whose convex hull is the piece (3D).")
+    union: list["ShapeSpec"] | None = Field(default=None, description="Convex pieces whose union is the region.")
+
+    @model_validator(mode="after")
+    def _one_of(self) -> "ShapeSpec":
+        given = [k for k in ("box", "halfspaces", "vertices", "union") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("a shape has exactly one of box, halfspaces, vertices or union"
+                             + (f" (got {', '.join(given)})" if given else ""))
+        if self.union is not None:
+            if not self.union:
+                raise ValueError("union needs at least one piece")
+            if any(piece.union is not None for piece in self.union):
+                raise ValueError("union pieces must be convex shapes (box, halfspaces or vertices), not unions")
+        return self
+
+
+class PropositionSpec(_Strict):
+    """Literal `a` holds iff P(x in region) >= probability; `!a` (in NNF) iff P(x not in region) >= probability."""
+
+    region: str = Field(description="Name of a region defined under regions.")
+    probability: float = Field(default=0.95, gt=0.5, lt=1.0, description="Threshold p, 0.5 < p < 1.")
+
+
+class InitialBeliefSpec(_Strict):
+    """The initial belief b0 = N(mean, covariance + estimate_covariance)."""
+
+    mean: list[float] = Field(description="Nominal initial state (n).")
+    covariance: Matrix = Field(description="Sigma0, estimation-error covariance (n x n, PSD).")
+    estimate_covariance: Matrix | None = Field(
+        default=None, description="Lambda0, covariance of the estimate (n x n, PSD); default zeros.")
+
+
+class PlannerOptions(_Strict):
+    """Planner defaults for this problem; every field can be overridden from the command line."""
+
+    time_limit: float = Field(default=60.0, gt=0, description="Overall wall-clock limit in seconds.")
+    guide_time: float = Field(default=1.0, gt=0, description="Guide-layer time bound per iteration (s).")
+    search_time: float = Field(default=4.0, gt=0, description="Belief-search time bound per iteration (s).")
+    bias_probability: float = Field(
+        default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
+    guide_radius: float = Field(default=7.0, gt=0, description="Initial half-width d of the guided sampling box.")
+    guide_radius_growth: float = Field(
+        default=0.01, ge=0, description="Increase of d after every guide_radius_every guided samples.")
+    guide_radius_every: int = Field(default=30, ge=1, description="Guided samples between increases of d.")
+    guide_max_steps: int = Field(default=20, ge=1, description="Maximum steps of one guide-tree extension.")
+    min_steps: int = Field(default=1, ge=1, description="Minimum steps of one belief-tree extension.")
+    max_steps: int = Field(default=45, ge=1, description="Maximum steps of one belief-tree extension.")
+    goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
+    small_covariance_probability: float = Field(
+        default=0.1, ge=0, le=1, description="Probability that a sample's attached covariance is small.")
+
+
+class ProblemFile(_Strict):
+    """A simba problem: system, noise map, regions, probabilistic propositions, start belief and LTLf tasks."""
+
+    name: str = Field(min_length=1, description="Short name of the problem.")
+    description: str = Field(default="", description="What the problem models.")
+    workspace: Workspace
+    system: SystemSpec
+    controller: ControllerSpec
+    measurement_noise: MeasurementNoise
+    regions: dict[str, ShapeSpec] = Field(description="Region name -> shape.")
+    propositions: dict[str, PropositionSpec] = Field(description="Proposition name -> {region, probability}.")
+    initial_belief: InitialBeliefSpec
+    formulas: dict[str, str] = Field(min_length=1, description="Formula name -> LTLf text over the propositions.")
+    default_formula: str | None = Field(default=None, description="The formula `simba plan` uses without --formula.")
+    planner: PlannerOptions = Field(default_factory=PlannerOptions, description="Planner defaults.")

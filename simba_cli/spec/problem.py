@@ -1,0 +1,174 @@
+"""The compiled problem: numpy arrays checked for shape and meaning, the ProblemDefinition of simba.
+
+`load_problem` (in `loader.py`) turns a validated problem file into these frozen objects; every other
+layer reads only these, never the raw file model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simba_cli.spec.errors import SpecError
+from simba_cli.spec.model import PlannerOptions
+
+
+@dataclass(frozen=True)
+class Atom:
+    """A belief atom of the paper's section II.A: `a` (inside region(a) with probability >= p) or,
+    with inside=False, the converse `a~` written `!a` ("outside region(a) with probability >= p")."""
+
+    name: str
+    inside: bool = True
+
+    def __str__(self) -> str:
+        return self.name if self.inside else f"!{self.name}"
+
+    @classmethod
+    def parse(cls, text: str) -> "Atom":
+        """`"a"` -> Atom("a"), `"!a"` -> Atom("a", inside=False)."""
+        text = text.strip()
+        return cls(text[1:].strip(), False) if text.startswith("!") else cls(text, True)
+
+
+@dataclass(frozen=True, eq=False)
+class Polytope:
+    """A bounded convex piece {x : A x <= b} in workspace coordinates, with its vertices.
+
+    Rows of A are unit normals, so b - A x is the signed distance to each face."""
+
+    A: np.ndarray
+    b: np.ndarray
+    vertices: np.ndarray
+
+    @property
+    def dim(self) -> int:
+        return self.A.shape[1]
+
+    def contains(self, points: np.ndarray, tol: float = 0.0) -> np.ndarray:
+        """Boolean mask of the rows of `points` (k x d) that lie in the closed piece."""
+        pts = np.atleast_2d(points)
+        return np.all(pts @ self.A.T <= self.b + tol, axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class Region:
+    """A named region: a union of convex pieces (a single piece for box, halfspaces and vertices)."""
+
+    name: str
+    pieces: tuple[Polytope, ...]
+    kind: str = "box"
+
+    @property
+    def dim(self) -> int:
+        return self.pieces[0].dim
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Boolean mask of the rows of `points` (k x d) inside any piece."""
+        pts = np.atleast_2d(points)
+        mask = np.zeros(len(pts), dtype=bool)
+        for piece in self.pieces:
+            mask |= piece.contains(pts)
+        return mask
+
+
+@dataclass(frozen=True)
+class Proposition:
+    """`name` holds for a belief when P(x in region) >= probability (and `!name` when P(x not in it) >= p)."""
+
+    name: str
+    region: str
+    probability: float
+
+
+@dataclass(frozen=True, eq=False)
+class NoiseMap:
+    """R(x): the R of the first listed region containing the position of x, else `default`."""
+
+    default: np.ndarray
+    entries: tuple[tuple[str, np.ndarray], ...]
+
+
+@dataclass(frozen=True, eq=False)
+class System:
+    """Discrete-time linear system x' = A x + B u + w, z = C x + D u + v(x) with feedback gain K (eq. (1)-(2))."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Q: np.ndarray
+    K: np.ndarray
+    dt: float
+    position: tuple[int, ...]
+    state_bounds: np.ndarray
+    control_bounds: np.ndarray
+    discretized: bool = False
+    gain_source: str = "K"
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def p(self) -> int:
+        return self.C.shape[0]
+
+    @property
+    def closed_loop(self) -> np.ndarray:
+        """A - B K, the matrix of the Lambda recursion (eq. (8))."""
+        return self.A - self.B @ self.K
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(self.closed_loop))))
+
+
+@dataclass(frozen=True, eq=False)
+class InitialBelief:
+    """b0: nominal mean, estimation-error covariance Sigma0 and estimate covariance Lambda0."""
+
+    mean: np.ndarray
+    covariance: np.ndarray
+    estimate_covariance: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything a planner needs: the system, the regions, propositions, noise map, start and tasks."""
+
+    name: str
+    description: str
+    path: str
+    sha256: str
+    workspace: np.ndarray
+    system: System
+    regions: dict[str, Region]
+    propositions: dict[str, Proposition]
+    noise: NoiseMap
+    initial: InitialBelief
+    formulas: dict[str, str]
+    default_formula: str | None
+    planner: PlannerOptions
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def dim(self) -> int:
+        return self.workspace.shape[0]
+
+    def formula(self, name: str | None = None) -> str:
+        """The LTLf text of formula `name` (default: `default_formula`, else the only one)."""
+        if name is None:
+            name = self.default_formula or (next(iter(self.formulas)) if len(self.formulas) == 1 else None)
+            if name is None:
+                raise SpecError(f"the problem has several formulas ({', '.join(self.formulas)}) and no "
+                                "default_formula: pick one with --formula", file=self.path, field="formulas")
+        if name not in self.formulas:
+            raise SpecError(f"no formula named {name!r}; the problem defines {', '.join(self.formulas)}",
+                            file=self.path, field="formulas")
+        return self.formulas[name]
