@@ -1,0 +1,342 @@
+"""Load a problem file (YAML or JSON): parse, validate with the pydantic model, compile to a `Problem`.
+
+Every failure raises `SpecError` naming the file, the field path and what is wrong.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import yaml
+from pydantic import BaseModel, ValidationError
+from scipy.signal import cont2discrete
+
+from simba_cli.spec.errors import SpecError
+from simba_cli.spec.model import ProblemFile
+from simba_cli.spec.problem import InitialBelief, NoiseMap, Problem, Proposition, Region, System
+from simba_cli.spec.shapes import ShapeProblem, compile_shape
+
+_NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
+_FORMULA_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_FORMULA_KEYWORDS = {"true", "false", "X", "N", "WX", "F", "G", "U", "R", "W", "M"}
+
+
+def read_document(path: str | Path) -> tuple[Any, bytes]:
+    """The parsed YAML/JSON document of `path` and its raw bytes; syntax errors give line and column."""
+    path = Path(path)
+    file = str(path)
+    if not path.exists():
+        raise SpecError("no such file", file=file)
+    if path.is_dir():
+        raise SpecError("is a directory, not a problem file", file=file)
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise SpecError(f"not UTF-8 text (byte {err.start})", file=file) from None
+    if not text.strip():
+        raise SpecError("the file is empty", file=file)
+    if path.suffix.lower() == ".json":
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise SpecError(f"JSON syntax error at line {err.lineno}, column {err.colno}: {err.msg}",
+                            file=file) from None
+    else:
+        try:
+            doc = yaml.safe_load(text)
+        except yaml.MarkedYAMLError as err:
+            mark = err.problem_mark or err.context_mark
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+            raise SpecError(f"YAML syntax error{where}: {err.problem or err.context}", file=file) from None
+        except yaml.YAMLError as err:
+            raise SpecError(f"YAML error: {err}", file=file) from None
+    if not isinstance(doc, dict):
+        raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got "
+                        f"{type(doc).__name__}", file=file)
+    return doc, raw
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read, validate and compile the problem file at `path`."""
+    doc, raw = read_document(path)
+    file = str(path)
+    try:
+        spec = ProblemFile.model_validate(doc)
+    except ValidationError as err:
+        raise SpecError("invalid problem file", file=file, problems=_pydantic_problems(err, doc)) from None
+    return build_problem(spec, file, hashlib.sha256(raw).hexdigest())
+
+
+def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
+    problems = []
+    for e in err.errors(include_url=False):
+        loc = tuple(e["loc"])
+        # Errors raised inside our own validators (matrix shorthand, one-of checks) are prefixed by pydantic.
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "extra_forbidden":
+            key = loc[-1]
+            allowed = _allowed_keys(loc[:-1])
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            msg = f"unknown key {key!r}" + (f" (did you mean {close[0]!r}?)" if close else "")
+            if allowed:
+                msg += f"; allowed keys: {', '.join(allowed)}"
+            loc = loc[:-1] + (key,)
+        elif e["type"] == "missing":
+            msg = "required field is missing"
+        elif e["type"] in ("greater_than", "less_than", "greater_than_equal", "less_than_equal"):
+            msg = f"{msg} (got {e.get('input')!r})"
+        problems.append((_field_path(loc), msg))
+    return problems
+
+
+def _allowed_keys(loc: tuple) -> list[str]:
+    """The field names of the model at `loc`, for suggesting the closest key to an unknown one.
+
+    Dict keys (regions.NAME) and list indices (union[i]) stay at the container's item model."""
+    model: type[BaseModel] | None = ProblemFile
+    for part in loc:
+        if isinstance(part, str) and part in model.model_fields:
+            model = _field_model(model.model_fields[part].annotation)
+            if model is None:
+                return []
+    return sorted(model.model_fields)
+
+
+def _field_model(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside an annotation such as `X | None`, `list[X]` or `dict[str, X]`."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _field_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _field_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+class _Builder:
+    """Compiles a validated `ProblemFile` into arrays, raising SpecError at the first cross-field problem."""
+
+    def __init__(self, spec: ProblemFile, file: str):
+        self.spec = spec
+        self.file = file
+
+    def fail(self, field: str, message: str):
+        raise SpecError(message, file=self.file, field=field)
+
+    def matrix(self, field: str, value: list[list[float]], shape: tuple[int, int], names: str) -> np.ndarray:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != shape:
+            self.fail(field, f"expected {shape[0]}x{shape[1]} ({names}), got {arr.shape[0]}x{arr.shape[1]}")
+        if not np.all(np.isfinite(arr)):
+            self.fail(field, "entries must be finite numbers")
+        return arr
+
+    def covariance(self, field: str, value, n: int, names: str, definite: bool) -> np.ndarray:
+        arr = self.matrix(field, value, (n, n), names)
+        scale = max(1.0, float(np.max(np.abs(arr))))
+        if not np.allclose(arr, arr.T, rtol=0, atol=1e-9 * scale):
+            i, j = np.unravel_index(np.argmax(np.abs(arr - arr.T)), arr.shape)
+            self.fail(field, f"must be symmetric, but entry [{i}][{j}] = {arr[i, j]:g} differs from "
+                             f"[{j}][{i}] = {arr[j, i]:g}")
+        arr = 0.5 * (arr + arr.T)
+        low = float(np.min(np.linalg.eigvalsh(arr)))
+        if definite and low <= 1e-12 * scale:
+            self.fail(field, f"must be positive definite, but its smallest eigenvalue is {low:g}")
+        if not definite and low < -1e-9 * scale:
+            self.fail(field, f"must be positive semi-definite, but it has the negative eigenvalue {low:g}")
+        return arr
+
+    def build(self, sha256: str) -> Problem:
+        s = self.spec
+        workspace = np.asarray(s.workspace.bounds, dtype=float)
+        for i, (lo, hi) in enumerate(workspace):
+            if not lo < hi:
+                self.fail(f"workspace.bounds[{i}]", f"low {lo:g} must be below high {hi:g}")
+        d = workspace.shape[0]
+        system, notes = self.system(workspace)
+        regions = self.regions(workspace)
+        propositions = self.propositions(regions)
+        noise = self.noise(system.p, regions)
+        initial = self.initial(system.n)
+        formulas = self.formulas(propositions)
+        for name, region in regions.items():
+            if region.dim != d:
+                self.fail(f"regions.{name}", f"has {region.dim} dimensions, the workspace {d}")
+        return Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
+                       workspace=workspace, system=system, regions=regions, propositions=propositions,
+                       noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
+                       planner=s.planner, notes=tuple(notes))
+
+    def system(self, workspace: np.ndarray) -> tuple[System, list[str]]:
+        sys_ = self.spec.system
+        A = np.asarray(sys_.A, dtype=float)
+        n = A.shape[0]
+        A = self.matrix("system.A", sys_.A, (n, n), "n x n")
+        B0 = np.asarray(sys_.B, dtype=float)
+        m = B0.shape[1]
+        B = self.matrix("system.B", sys_.B, (n, m), "n x m")
+        C0 = np.asarray(sys_.C, dtype=float)
+        p = C0.shape[0]
+        C = self.matrix("system.C", sys_.C, (p, n), "p x n")
+        D = (np.zeros((p, m)) if sys_.D is None else self.matrix("system.D", sys_.D, (p, m), "p x m"))
+        Q = self.covariance("system.Q", sys_.Q, n, "n x n", definite=False)
+        notes = []
+        if sys_.continuous:
+            A, B, Q = discretize(A, B, Q, sys_.dt)
+            notes.append(f"continuous-time A, B, Q discretized with a zero-order hold at dt = {sys_.dt:g} s")
+        d = workspace.shape[0]
+        position = tuple(sys_.position)
+        if len(position) != d:
+            self.fail("system.position", f"expected {d} state indices (one per workspace dimension), "
+                                         f"got {len(position)}")
+        if len(set(position)) != d or not all(0 <= i < n for i in position):
+            self.fail("system.position", f"indices must be distinct and within 0..{n - 1}, got {list(position)}")
+        state_bounds = self.state_bounds(n, position, workspace)
+        control_bounds = np.asarray(sys_.control_bounds, dtype=float)
+        if control_bounds.shape != (m, 2):
+            self.fail("system.control_bounds", f"expected {m} [low, high] pairs (m), got {len(control_bounds)}")
+        for i, (lo, hi) in enumerate(control_bounds):
+            if not lo <= hi:
+                self.fail(f"system.control_bounds[{i}]", f"low {lo:g} must not exceed high {hi:g}")
+        K, source = self.gain(A, B, n, m)
+        radius = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+        if radius >= 1.0:
+            self.fail("controller", f"the closed loop A - BK is not stable: its spectral radius is "
+                                    f"{radius:.4g} (must be < 1)")
+        return System(A=A, B=B, C=C, D=D, Q=Q, K=K, dt=float(sys_.dt), position=position,
+                      state_bounds=state_bounds, control_bounds=control_bounds,
+                      discretized=sys_.continuous, gain_source=source), notes
+
+    def state_bounds(self, n: int, position: tuple[int, ...], workspace: np.ndarray) -> np.ndarray:
+        given = self.spec.system.state_bounds
+        if given is not None and len(given) != n:
+            self.fail("system.state_bounds", f"expected {n} entries (n), got {len(given)}")
+        bounds = np.tile([-np.inf, np.inf], (n, 1))
+        for axis, i in enumerate(position):
+            bounds[i] = workspace[axis]
+        for i, pair in enumerate(given or []):
+            if pair is None:
+                continue
+            lo, hi = pair
+            if not lo < hi:
+                self.fail(f"system.state_bounds[{i}]", f"low {lo:g} must be below high {hi:g}")
+            bounds[i] = (lo, hi)
+        return bounds
+
+    def gain(self, A: np.ndarray, B: np.ndarray, n: int, m: int) -> tuple[np.ndarray, str]:
+        ctrl = self.spec.controller
+        if ctrl.K is not None:
+            return self.matrix("controller.K", ctrl.K, (m, n), "m x n"), "K"
+        Qw = self.covariance("controller.lqr.Q", ctrl.lqr.Q, n, "n x n", definite=False)
+        Rw = self.covariance("controller.lqr.R", ctrl.lqr.R, m, "m x m", definite=True)
+        try:
+            return lqr_gain(A, B, Qw, Rw), "lqr"
+        except (np.linalg.LinAlgError, ValueError) as err:
+            self.fail("controller.lqr", f"the discrete Riccati equation has no stabilizing solution ({err})")
+
+    def regions(self, workspace: np.ndarray) -> dict[str, Region]:
+        out = {}
+        if not self.spec.regions:
+            self.fail("regions", "at least one region is needed")
+        for name, shape in self.spec.regions.items():
+            if not _NAME.match(name):
+                self.fail(f"regions.{name}", "region names are lower-case identifiers ([a-z_][a-z0-9_]*)")
+            try:
+                pieces, kind = compile_shape(shape, workspace)
+            except ShapeProblem as err:
+                self.fail(f"regions.{name}" + (f".{err.where}" if err.where else ""), str(err))
+            out[name] = Region(name=name, pieces=pieces, kind=kind)
+        return out
+
+    def propositions(self, regions: dict[str, Region]) -> dict[str, Proposition]:
+        out = {}
+        for name, prop in self.spec.propositions.items():
+            if not _NAME.match(name) or name in ("true", "false"):
+                self.fail(f"propositions.{name}",
+                          "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*), not true/false")
+            if prop.region not in regions:
+                self.fail(f"propositions.{name}.region", _unknown("region", prop.region, regions))
+            out[name] = Proposition(name=name, region=prop.region, probability=prop.probability)
+        return out
+
+    def noise(self, p: int, regions: dict[str, Region]) -> NoiseMap:
+        mn = self.spec.measurement_noise
+        default = self.covariance("measurement_noise.default", mn.default, p, "p x p", definite=True)
+        entries = []
+        for i, entry in enumerate(mn.regions):
+            if entry.region not in regions:
+                self.fail(f"measurement_noise.regions[{i}].region", _unknown("region", entry.region, regions))
+            R = self.covariance(f"measurement_noise.regions[{i}].R", entry.R, p, "p x p", definite=True)
+            entries.append((entry.region, R))
+        return NoiseMap(default=default, entries=tuple(entries))
+
+    def initial(self, n: int) -> InitialBelief:
+        ib = self.spec.initial_belief
+        mean = np.asarray(ib.mean, dtype=float)
+        if mean.shape != (n,):
+            self.fail("initial_belief.mean", f"expected {n} entries (n), got {mean.size}")
+        cov = self.covariance("initial_belief.covariance", ib.covariance, n, "n x n", definite=False)
+        est = (np.zeros((n, n)) if ib.estimate_covariance is None else
+               self.covariance("initial_belief.estimate_covariance", ib.estimate_covariance, n, "n x n",
+                               definite=False))
+        return InitialBelief(mean=mean, covariance=cov, estimate_covariance=est)
+
+    def formulas(self, propositions: dict[str, Proposition]) -> dict[str, str]:
+        for name, text in self.spec.formulas.items():
+            for word in _FORMULA_WORD.findall(text):
+                if word not in _FORMULA_KEYWORDS and word not in propositions:
+                    self.fail(f"formulas.{name}", f"{_unknown('proposition', word, propositions)} "
+                                                  f"in {text!r}")
+        default = self.spec.default_formula
+        if default is not None and default not in self.spec.formulas:
+            self.fail("default_formula", _unknown("formula", default, self.spec.formulas))
+        return dict(self.spec.formulas)
+
+
+def _unknown(kind: str, name: str, known) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return f"unknown {kind} {name!r}{hint}; defined: {', '.join(known) or 'none'}"
+
+
+def build_problem(spec: ProblemFile, file: str = "<memory>", sha256: str = "") -> Problem:
+    """Compile a validated file model into a `Problem` (cross-field checks, discretization, LQR)."""
+    return _Builder(spec, file).build(sha256)
+
+
+def lqr_gain(A: np.ndarray, B: np.ndarray, Qw: np.ndarray, Rw: np.ndarray) -> np.ndarray:
+    """Discrete LQR gain K = (R + B'PB)^-1 B'PA with P from scipy.linalg.solve_discrete_are."""
+    P = scipy.linalg.solve_discrete_are(A, B, Qw, Rw)
+    return np.linalg.solve(Rw + B.T @ P @ B, B.T @ P @ A)
+
+
+def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray,
+                                                                               np.ndarray]:
+    """Zero-order-hold A, B (scipy.signal.cont2discrete) and Van Loan's integral for the process noise Q."""
+    n = A.shape[0]
+    Ad, Bd, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, B.shape[1]))), dt, method="zoh")
+    M = np.zeros((2 * n, 2 * n))
+    M[:n, :n] = -A
+    M[:n, n:] = Q
+    M[n:, n:] = A.T
+    F = scipy.linalg.expm(M * dt)
+    Qd = F[n:, n:].T @ F[:n, n:]
+    return Ad, Bd, 0.5 * (Qd + Qd.T)

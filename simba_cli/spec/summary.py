@@ -1,0 +1,39 @@
+"""A plain-data summary of a problem, for `simba info` (rendered by the CLI, or printed as JSON)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from simba_cli.spec.problem import Problem
+from simba_cli.spec.shapes import measure
+
+
+def problem_summary(problem: Problem) -> dict:
+    """Dimensions, regions with their measure, propositions, formulas, gain, stability and noise map."""
+    s = problem.system
+    d = problem.dim
+    return {
+        "name": problem.name,
+        "description": problem.description,
+        "file": problem.path,
+        "sha256": problem.sha256,
+        "dimensions": {"n": s.n, "m": s.m, "p": s.p, "workspace": d},
+        "workspace": problem.workspace.tolist(),
+        "dt": s.dt,
+        "discretized": s.discretized,
+        "notes": list(problem.notes),
+        "regions": [{"name": r.name, "kind": r.kind, "pieces": len(r.pieces),
+                     "area" if d == 2 else "volume": measure(r.pieces)} for r in problem.regions.values()],
+        "propositions": [{"name": p.name, "region": p.region, "probability": p.probability}
+                         for p in problem.propositions.values()],
+        "formulas": dict(problem.formulas),
+        "default_formula": problem.default_formula,
+        "controller": {"source": s.gain_source, "K": np.round(s.K, 4).tolist(),
+                       "closed_loop_spectral_radius": s.spectral_radius},
+        "noise": {"default": np.diag(problem.noise.default).tolist(),
+                  "regions": [{"region": name, "R_diag": np.diag(R).tolist()}
+                              for name, R in problem.noise.entries]},
+        "initial_belief": {"mean": problem.initial.mean.tolist(),
+                           "covariance_diag": np.diag(problem.initial.covariance).tolist()},
+        "planner": problem.planner.model_dump(),
+    }
