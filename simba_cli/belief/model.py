@@ -1,0 +1,129 @@
+"""The belief model of a problem: every matrix and stacked half-space the belief layer needs, built once.
+
+`belief_model(problem)` flattens the system, the measurement-noise map R(x) and all propositions' regions
+into plain arrays, so that propagation (eq. (6)-(8)) and the chance constraints of the labels (eq. (7)) run
+as a few batched numpy calls with no Python loop over regions or pieces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from simba_cli.spec.problem import Atom, Problem, Region
+
+
+@dataclass(frozen=True, eq=False)
+class BeliefModel:
+    """Arrays of one problem for the belief layer.
+
+    Half-spaces are stacked row-wise; `*_piece_starts` hold the first row of each convex piece and
+    `*_region_starts` (`noise_entry_starts`) the first piece of each region, in the form
+    `numpy.ufunc.reduceat` takes, so per-piece and per-region reductions are single calls.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    Q: np.ndarray
+    K: np.ndarray
+    closed_loop: np.ndarray
+    position: np.ndarray
+    noise_A: np.ndarray
+    noise_b: np.ndarray
+    noise_piece_starts: np.ndarray
+    noise_entry_starts: np.ndarray
+    noise_R: np.ndarray
+    propositions: tuple[str, ...]
+    thresholds: np.ndarray
+    region_names: tuple[str, ...]
+    region_A: np.ndarray
+    region_b: np.ndarray
+    region_piece_starts: np.ndarray
+    region_starts: np.ndarray
+    proposition_region: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def p(self) -> int:
+        return self.C.shape[0]
+
+    @property
+    def atoms_inside(self) -> tuple[Atom, ...]:
+        """Atom(name) per proposition, in `propositions` order."""
+        return tuple(Atom(name, True) for name in self.propositions)
+
+    @property
+    def atoms_outside(self) -> tuple[Atom, ...]:
+        """Atom(name, False) (written `!name`) per proposition, in `propositions` order."""
+        return tuple(Atom(name, False) for name in self.propositions)
+
+
+def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Half-spaces of `regions` stacked: (A, b, first row of each piece, first piece of each region)."""
+    rows_A, rows_b, piece_starts, region_starts = [], [], [], []
+    row = piece = 0
+    for region in regions:
+        region_starts.append(piece)
+        for poly in region.pieces:
+            piece_starts.append(row)
+            rows_A.append(np.asarray(poly.A, dtype=float))
+            rows_b.append(np.asarray(poly.b, dtype=float))
+            row += len(poly.b)
+            piece += 1
+    A = np.vstack(rows_A) if rows_A else np.zeros((0, dim))
+    b = np.concatenate(rows_b) if rows_b else np.zeros(0)
+    return A, b, np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
+
+
+def belief_model(problem: Problem) -> BeliefModel:
+    """Precompute the belief layer's arrays for `problem` (system matrices, A - BK, noise map, regions)."""
+    system = problem.system
+    dim = len(system.position)
+    noise_regions = [problem.regions[name] for name, _ in problem.noise.entries]
+    noise_A, noise_b, noise_piece_starts, noise_entry_starts = _stack_regions(noise_regions, dim)
+    noise_R = np.stack([np.asarray(R, dtype=float) for _, R in problem.noise.entries]
+                       + [np.asarray(problem.noise.default, dtype=float)])
+    names = tuple(problem.propositions)
+    region_names = tuple(dict.fromkeys(problem.propositions[name].region for name in names))
+    region_A, region_b, region_piece_starts, region_starts = _stack_regions(
+        [problem.regions[name] for name in region_names], dim)
+    return BeliefModel(
+        A=np.asarray(system.A, dtype=float), B=np.asarray(system.B, dtype=float),
+        C=np.asarray(system.C, dtype=float), Q=np.asarray(system.Q, dtype=float),
+        K=np.asarray(system.K, dtype=float), closed_loop=np.asarray(system.closed_loop, dtype=float),
+        position=np.array(system.position, dtype=np.intp),
+        noise_A=noise_A, noise_b=noise_b, noise_piece_starts=noise_piece_starts,
+        noise_entry_starts=noise_entry_starts, noise_R=noise_R,
+        propositions=names,
+        thresholds=np.array([problem.propositions[name].probability for name in names], dtype=float),
+        region_names=region_names, region_A=region_A, region_b=region_b,
+        region_piece_starts=region_piece_starts, region_starts=region_starts,
+        proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
+                                    dtype=np.intp),
+    )
+
+
+def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
+    """R(x) for positions (..., d) -> (..., p, p): the R of the first listed noise region containing the
+    position (closed pieces), else the default (paper eq. (1), v ~ N(0, R(x)))."""
+    positions = np.asarray(positions, dtype=float)
+    lead = positions.shape[:-1]
+    flat = positions.reshape(-1, positions.shape[-1])
+    entries = len(model.noise_entry_starts)
+    if entries == 0:
+        index = np.full(len(flat), 0, dtype=np.intp)
+    else:
+        violated = flat @ model.noise_A.T > model.noise_b
+        in_piece = ~np.logical_or.reduceat(violated, model.noise_piece_starts, axis=1)
+        in_entry = np.logical_or.reduceat(in_piece, model.noise_entry_starts, axis=1)
+        index = np.where(in_entry.any(axis=1), in_entry.argmax(axis=1), entries)
+    return model.noise_R[index].reshape(*lead, model.p, model.p)

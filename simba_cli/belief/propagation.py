@@ -1,0 +1,234 @@
+"""Gaussian belief propagation under the feedback controller (paper eq. (2), (5), (6)-(8)).
+
+A belief is (x_check, Sigma, Lambda): the state is N(x_check, Sigma + Lambda), Sigma the online estimation
+error covariance and Lambda the covariance of the estimate x_hat around the nominal x_check. One step under
+the nominal control u_check:
+    x_check' = A x_check + B u_check
+    Sigma^-  = A Sigma A^T + Q
+    L        = Sigma^- C^T (C Sigma^- C^T + R(x_check'))^-1
+    Sigma^+  = (I - L C) Sigma^- (I - L C)^T + L R L^T          (Joseph form of Sigma^- - L C Sigma^-)
+    Lambda^+ = (A - B K) Lambda (A - B K)^T + L C Sigma^-
+The nominal means do not depend on the covariances, so they are rolled out first and R is looked up for
+all steps in one call; the covariance recursion then runs once per step for a whole batch (k, n, n).
+Everything is deterministic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from simba_cli.belief.chance import bounds, holds, symbols
+from simba_cli.belief.model import BeliefModel, noise_at
+from simba_cli.spec.errors import PlanningError
+from simba_cli.spec.problem import Atom, Problem
+
+
+@dataclass(frozen=True, eq=False)
+class Belief:
+    """b = (x_check, Sigma, Lambda) with x ~ N(mean, Sigma + Lambda) (paper eq. (5))."""
+
+    mean: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """Sigma + Lambda, the covariance of the state around the nominal mean."""
+        return self.Sigma + self.Lambda
+
+
+def initial_belief(problem: Problem) -> Belief:
+    """b0 of the problem: (mean, Sigma0, Lambda0)."""
+    init = problem.initial
+    return Belief(np.asarray(init.mean, dtype=float), np.asarray(init.covariance, dtype=float),
+                  np.asarray(init.estimate_covariance, dtype=float))
+
+
+@dataclass(frozen=True, eq=False)
+class BeliefPath:
+    """The beliefs after each step of one control sequence, with the chance-constraint bounds per step.
+
+    means (s, n), Sigma and Lambda (s, n, n), p_in and p_out (s, P) lower bounds on P(inside) and
+    P(outside) per proposition, inside and outside (s, P) whether the bound reaches the threshold.
+    `controls` (s, m) are the nominal controls that produced them."""
+
+    controls: np.ndarray
+    means: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+    p_in: np.ndarray
+    p_out: np.ndarray
+    inside: np.ndarray
+    outside: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.means)
+
+    @property
+    def covariances(self) -> np.ndarray:
+        return self.Sigma + self.Lambda
+
+    def belief(self, index: int) -> Belief:
+        return Belief(self.means[index], self.Sigma[index], self.Lambda[index])
+
+    @property
+    def final(self) -> Belief:
+        """The belief after the last kept step."""
+        if not len(self):
+            raise PlanningError("an empty belief path has no final belief")
+        return self.belief(-1)
+
+    def labels(self, model: BeliefModel) -> list[frozenset[Atom]]:
+        """The label of each step (see `chance.label`)."""
+        return symbols(model, self.inside, self.outside)
+
+    def prefix(self, length: int) -> BeliefPath:
+        """The first `length` steps."""
+        return BeliefPath(*(getattr(self, f)[:length] for f in _FIELDS))
+
+
+@dataclass(frozen=True, eq=False)
+class BeliefBatch:
+    """BeliefPath fields with a leading axis over k control sequences: means (k, s, n), Sigma (k, s, n, n), ...
+
+    `lengths` (k,) is the number of leading steps of each row that pass the validity predicate (s when
+    none was given); rows are not cut, so entries past a row's length are computed but not valid."""
+
+    controls: np.ndarray
+    means: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+    p_in: np.ndarray
+    p_out: np.ndarray
+    inside: np.ndarray
+    outside: np.ndarray
+    lengths: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.means)
+
+    @property
+    def covariances(self) -> np.ndarray:
+        return self.Sigma + self.Lambda
+
+    def path(self, row: int) -> BeliefPath:
+        """Row `row` cut at its valid length."""
+        length = int(self.lengths[row])
+        return BeliefPath(*(getattr(self, f)[row, :length] for f in _FIELDS))
+
+
+_FIELDS = ("controls", "means", "Sigma", "Lambda", "p_in", "p_out", "inside", "outside")
+
+
+def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
+    """Nominal means x_check_{t+1} = A x_check_t + B u_t after each step: x0 (..., n), controls (..., steps, m)
+    -> (..., steps, n) (the noise-free model; the start is not repeated)."""
+    x = np.asarray(x0, dtype=float)
+    controls = np.asarray(controls, dtype=float)
+    drive = controls @ model.B.T
+    out = np.empty(np.broadcast_shapes(x.shape[:-1], controls.shape[:-2]) + (controls.shape[-2], model.n))
+    At = model.A.T
+    for t in range(controls.shape[-2]):
+        x = x @ At + drive[..., t, :]
+        out[..., t, :] = x
+    return out
+
+
+def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray,
+                         R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sigma and Lambda after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), R (k, steps, p, p) the
+    measurement noise at each step's nominal mean -> 2 x (k, steps, n, n).
+
+    The gain comes from a batched linear solve with the innovation covariance (never an inverse): for
+    p x p systems numpy's batched LAPACK solve is ~25x faster than a loop of scipy's cho_solve. Joseph's
+    form keeps Sigma^+ PSD for any R (1e6 and 1e-2 in one matrix here), and both covariances are
+    symmetrized each step."""
+    A, At, C, Ct, Q = model.A, model.A.T, model.C, model.C.T, model.Q
+    F, Ft = model.closed_loop, model.closed_loop.T
+    eye = np.eye(model.n)
+    k, steps = R.shape[:2]
+    Sigma_out = np.empty((k, steps, model.n, model.n))
+    Lambda_out = np.empty_like(Sigma_out)
+    for t in range(steps):
+        prior = A @ Sigma @ At + Q
+        CP = C @ prior
+        Rt = R[:, t]
+        gain_t = np.linalg.solve(CP @ Ct + Rt, CP)
+        gain = gain_t.swapaxes(-1, -2)
+        IKC = eye - gain @ C
+        Sigma = IKC @ prior @ IKC.swapaxes(-1, -2) + gain @ Rt @ gain_t
+        Sigma = 0.5 * (Sigma + Sigma.swapaxes(-1, -2))
+        Lambda = F @ Lambda @ Ft + gain @ CP
+        Lambda = 0.5 * (Lambda + Lambda.swapaxes(-1, -2))
+        Sigma_out[:, t] = Sigma
+        Lambda_out[:, t] = Lambda
+    return Sigma_out, Lambda_out
+
+
+def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
+    """One belief step under nominal control u_check (m,) (eq. (6)-(8))."""
+    mean = nominal_rollout(model, belief.mean, np.asarray(control, dtype=float)[None, :])
+    Sigma, Lambda = covariance_recursion(model, belief.Sigma[None], belief.Lambda[None],
+                                         noise_at(model, mean[None, :, model.position]))
+    return Belief(mean[0], Sigma[0, 0], Lambda[0, 0])
+
+
+def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A start belief (shared, or stacked with a leading k axis) as (k, n), (k, n, n), (k, n, n) arrays."""
+    mean, Sigma, Lambda = ((belief.mean, belief.Sigma, belief.Lambda) if isinstance(belief, Belief) else belief)
+    n = model.n
+    return (np.broadcast_to(np.asarray(mean, dtype=float), (k, n)),
+            np.broadcast_to(np.asarray(Sigma, dtype=float), (k, n, n)),
+            np.broadcast_to(np.asarray(Lambda, dtype=float), (k, n, n)))
+
+
+def _valid_lengths(mask: np.ndarray) -> np.ndarray:
+    """Number of leading True entries along the last axis."""
+    return np.logical_and.accumulate(np.asarray(mask, dtype=bool), axis=-1).sum(axis=-1)
+
+
+def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.ndarray, *,
+                    valid: Callable[[BeliefBatch], np.ndarray] | None = None) -> BeliefBatch:
+    """Propagate k control sequences (k, steps, m) from one start belief (or k stacked starts given as a
+    Belief with a leading k axis or a (means, Sigma, Lambda) tuple), with the bounds and labels per step.
+
+    `valid(batch) -> (k, steps) bool` is an optional predicate; `lengths` counts each row's leading
+    valid steps. Cost per step: one batched recursion over all k; bounds for all steps in one call."""
+    controls = np.asarray(controls, dtype=float)
+    if controls.ndim != 3 or controls.shape[-1] != model.m:
+        raise PlanningError(f"controls must have shape (k, steps, {model.m}), got {controls.shape}")
+    k, steps = controls.shape[:2]
+    mean0, Sigma0, Lambda0 = _start_arrays(model, belief, k)
+    means = nominal_rollout(model, mean0, controls)
+    Sigma, Lambda = covariance_recursion(model, Sigma0, Lambda0, noise_at(model, means[..., model.position]))
+    p_in, p_out = bounds(model, means, Sigma + Lambda)
+    inside, outside = holds(model, p_in, p_out)
+    batch = BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside,
+                        np.full(k, steps, dtype=np.intp))
+    if valid is None:
+        return batch
+    return BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside, _valid_lengths(valid(batch)))
+
+
+def propagate(model: BeliefModel, belief: Belief, controls: np.ndarray, steps: int | None = None, *,
+              valid: Callable[[BeliefPath], np.ndarray] | None = None) -> BeliefPath:
+    """Propagate one control sequence (steps, m), or one control (m,) held for `steps` steps, with the
+    bounds and labels per step; rows are the beliefs after each step (the start is not repeated).
+
+    `valid(path) -> (steps,) bool` is an optional predicate; the path is cut before its first invalid
+    step. Runs as row 0 of `propagate_batch`, so both agree to rounding (tested to 1e-12 relative)."""
+    controls = np.asarray(controls, dtype=float)
+    if controls.ndim == 1:
+        if steps is None:
+            raise PlanningError("a single control (m,) needs steps=")
+        controls = np.broadcast_to(controls, (steps, controls.shape[0]))
+    elif steps is not None and steps != len(controls):
+        raise PlanningError(f"steps={steps} does not match {len(controls)} controls")
+    row = propagate_batch(model, belief, controls[None])
+    path = BeliefPath(*(getattr(row, f)[0] for f in _FIELDS))
+    if valid is None:
+        return path
+    return path.prefix(int(_valid_lengths(valid(path))))
