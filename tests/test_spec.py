@@ -1,0 +1,140 @@
+"""The problem file: shipped problems load, bad input fails with a message naming file and field."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from simba_cli.cli import main
+from simba_cli.spec import SpecError
+from simba_cli.spec.loader import build_problem, discretize, load_problem
+from simba_cli.spec.model import ProblemFile
+from simba_cli.spec.schema import problem_json_schema_text
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = Path(__file__).parent / "data"
+BAD = DATA / "bad"
+SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
+
+# file -> (field path the message must name, words the reason must contain)
+BAD_CASES = {
+    "malformed.yaml": ("", "YAML syntax error at line 9, column"),
+    "unknown_key.yaml": ("regoins", "did you mean 'regions'"),
+    "matrix_size.yaml": ("system.B", "expected 4x2 (n x m), got 4x3"),
+    "nonsymmetric_covariance.yaml": ("initial_belief.covariance", "symmetric"),
+    "indefinite_covariance.yaml": ("system.Q", "negative eigenvalue"),
+    "probability_range.yaml": ("propositions.a.probability", "greater than 0.5"),
+    "undefined_proposition.yaml": ("formulas.reach", "unknown proposition 'goal'"),
+    "region_dimension.yaml": ("regions.a.box", "2 dimensions"),
+    "noise_region.yaml": ("measurement_noise.regions[0].region", "unknown region 'beacon'"),
+    "unstable.yaml": ("controller", "not stable"),
+    "empty.yaml": ("", "empty"),
+    "trailing_comma.json": ("", "trailing comma at line 4"),
+    "nonconvex.yaml": ("regions.o.vertices", "not convex"),
+    "outside_workspace.yaml": ("regions.a", "outside the workspace"),
+    "controller_both.yaml": ("controller", "exactly one of K or lqr"),
+    "does_not_exist.yaml": ("", "no such file"),
+}
+
+
+def test_every_bad_file_has_a_case():
+    assert {p.name for p in BAD.iterdir()} == set(BAD_CASES) - {"does_not_exist.yaml"}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CASES))
+def test_bad_input_exit_2_names_file_and_field(name, capsys):
+    field, reason = BAD_CASES[name]
+    path = BAD / name
+    assert main(["validate", str(path)]) == 2
+    captured = capsys.readouterr()
+    message = " ".join(captured.err.split())
+    assert str(path) in message
+    assert (f"{field}:" in message) if field else True
+    assert reason in message
+    assert "Traceback" not in captured.err
+    assert "ok " not in captured.out
+
+
+def test_bad_input_raises_typed_error_with_field():
+    with pytest.raises(SpecError) as info:
+        load_problem(BAD / "matrix_size.yaml")
+    assert info.value.field == "system.B"
+    assert info.value.file == str(BAD / "matrix_size.yaml")
+
+
+def test_console_script_exit_code_and_no_traceback():
+    proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", "validate", str(BAD / "unstable.yaml")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "controller" in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", "--debug", "info", str(BAD / "unstable.yaml")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" in proc.stderr
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_shipped_problems_validate(path, capsys):
+    assert main(["validate", str(path)]) == 0
+    assert f"ok  {path}" in capsys.readouterr().out
+
+
+def test_validate_many_files_reports_each(capsys):
+    code = main(["validate", str(SHIPPED[0]), str(BAD / "empty.yaml")])
+    captured = capsys.readouterr()
+    assert code == 2 and "ok " in captured.out and "empty" in captured.err
+
+
+def test_underwater_matches_scenarios():
+    p = load_problem(ROOT / "problems" / "underwater.yaml")
+    np.testing.assert_allclose(p.system.K, [[0.651, 0, 1.314, 0], [0, 0.651, 0, 1.314]], atol=1e-3)
+    assert p.system.spectral_radius < 1
+    assert set(p.formulas) == {"phi1", "phi2", "phi3", "phi4", "phi5"}
+    assert [len(p.regions[r].pieces) for r in "abco"] == [1, 1, 1, 3]
+    np.testing.assert_array_equal(p.system.state_bounds[:2], [[0, 100], [-60, 100]])
+    np.testing.assert_array_equal(p.system.state_bounds[2:], [[-2, 2], [-2, 2]])
+    assert p.regions["o"].contains(np.array([[40, 60], [87, 60], [30, -45]])).tolist() == [True, False, True]
+
+
+def test_matrix_shorthands_expand():
+    doc = yaml.safe_load((DATA / "minimal.yaml").read_text())
+    p = build_problem(ProblemFile.model_validate(doc))
+    np.testing.assert_array_equal(p.system.C, np.eye(4))
+    np.testing.assert_array_equal(p.system.Q, 0.001 * np.eye(4))
+    np.testing.assert_array_equal(p.noise.default, np.diag([1, 1, 0.01, 0.01]))
+    np.testing.assert_array_equal(p.system.D, np.zeros((4, 2)))
+
+
+def test_vertices_and_halfspaces_pieces():
+    doc = yaml.safe_load((DATA / "minimal.yaml").read_text())
+    doc["regions"]["h"] = {"halfspaces": {"A": [[1, 1], [-1, 0], [0, -1]], "b": [8, -2, -2]}}
+    p = build_problem(ProblemFile.model_validate(doc))
+    tri = p.regions["h"].pieces[0]
+    assert sorted(map(tuple, tri.vertices.round(9).tolist())) == [(2, 2), (2, 6), (6, 2)]
+    np.testing.assert_allclose(np.linalg.norm(tri.A, axis=1), 1.0)
+    square = p.regions["o"].pieces[0]
+    assert square.contains(np.array([[5, 5], [3, 5]])).tolist() == [True, False]
+
+
+def test_continuous_system_is_discretized():
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    Q = np.diag([0.0, 0.2])
+    Ad, Bd, Qd = discretize(A, B, Q, 0.5)
+    np.testing.assert_allclose(Ad, [[1, 0.5], [0, 1]])
+    np.testing.assert_allclose(Bd, [[0.125], [0.5]])
+    # white acceleration noise of intensity q: Qd = q [[dt^3/3, dt^2/2], [dt^2/2, dt]]
+    np.testing.assert_allclose(Qd, 0.2 * np.array([[0.5 ** 3 / 3, 0.5 ** 2 / 2], [0.5 ** 2 / 2, 0.5]]))
+
+
+def test_schema_is_committed_and_current():
+    committed = (ROOT / "schemas" / "problem.schema.json").read_text()
+    assert committed == problem_json_schema_text(), "run `make schema` and commit schemas/problem.schema.json"
+    schema = json.loads(committed)
+    assert schema["additionalProperties"] is False
+    assert "description" in schema["$defs"]["SystemSpec"]["properties"]["Q"]
