@@ -1,0 +1,137 @@
+"""The belief model against a Monte Carlo simulation of the closed loop, and the state-dependent noise map on
+the shipped problems (the qualitative facts of shared/reference/scenarios.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from simba_cli.belief import BeliefModel, belief_model, initial_belief, noise_at, propagate
+from simba_cli.spec.loader import load_problem
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]
+SURFACE = [(60, -30), (60, -52), (87.5, 40), (87.5, 80), (10, 90)]
+CORRIDOR = [(5, 5), (8, 10), (12, 10), (17, 10)]
+
+
+def follow(model: BeliefModel, x0: np.ndarray, waypoints, speed: float = 1.5, tol: float = 0.5,
+           dt: float = 0.5) -> np.ndarray:
+    """Nominal accelerations (steps, 2) that fly a double integrator through `waypoints` at `speed`."""
+    x = np.array(x0, dtype=float)
+    controls = []
+    for target in np.asarray(waypoints, dtype=float):
+        while (dist := np.linalg.norm(target - x[:2])) >= tol:
+            wanted = (target - x[:2]) / dist * min(speed, dist)
+            u = np.clip((wanted - x[2:]) / dt, -1.0, 1.0)
+            controls.append(u)
+            x = model.A @ x + model.B @ u
+    return np.array(controls)
+
+
+def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray,
+                         runs: int, rng: np.random.Generator):
+    """Run the true system, noisy measurements with R at the nominal mean, a textbook Kalman filter and the
+    controller u = u_check - K (x_hat - x_check) (eq. (2)) for `runs` runs at once. Returns the
+    deviations x - x_check and x_hat - x_check after each step: 2 x (steps, runs, n)."""
+    n = model.n
+    R = noise_at(model, means[:, model.position])
+    x_check = np.broadcast_to(belief.mean, (runs, n))
+    x_hat = x_check + rng.multivariate_normal(np.zeros(n), belief.Lambda, size=runs, method="eigh")
+    x = x_hat + rng.multivariate_normal(np.zeros(n), belief.Sigma, size=runs, method="eigh")
+    P = belief.Sigma.copy()
+    Q_root = np.linalg.cholesky(model.Q)
+    true_dev = np.empty((len(controls), runs, n))
+    est_dev = np.empty_like(true_dev)
+    for t, u_check in enumerate(controls):
+        u = u_check - (x_hat - x_check) @ model.K.T
+        x = x @ model.A.T + u @ model.B.T + rng.standard_normal((runs, n)) @ Q_root.T
+        z = x @ model.C.T + rng.standard_normal((runs, model.p)) @ np.linalg.cholesky(R[t]).T
+        prediction = x_hat @ model.A.T + u @ model.B.T
+        P = model.A @ P @ model.A.T + model.Q
+        gain = P @ model.C.T @ np.linalg.inv(model.C @ P @ model.C.T + R[t])
+        x_hat = prediction + (z - prediction @ model.C.T) @ gain.T
+        P = (np.eye(n) - gain @ model.C) @ P
+        x_check = means[t]
+        true_dev[t] = x - x_check
+        est_dev[t] = x_hat - x_check
+    return true_dev, est_dev
+
+
+def assert_covariance_close(samples: np.ndarray, expected: np.ndarray, rel: float = 0.05):
+    """Empirical covariance of samples (runs, n) within `rel` of `expected`, entry-wise relative to the
+    standard deviations (so off-diagonals are compared as correlations)."""
+    empirical = np.cov(samples, rowvar=False)
+    scale = np.sqrt(np.outer(np.diag(expected), np.diag(expected)))
+    assert np.all(np.abs(empirical - expected) <= rel * scale), (empirical, expected)
+
+
+@pytest.mark.parametrize(("problem_file", "waypoints"),
+                         [("underwater.yaml", SURFACE), ("corridor.yaml", CORRIDOR)])
+def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(problem_file, waypoints):
+    """Over 20,000 simulated runs, cov(x_k - x_check_k) = Sigma_k + Lambda_k, cov(x_hat_k - x_check_k)
+    = Lambda_k and cov(x_k - x_hat_k) = Sigma_k within 5 % (sampling error about 1 %)."""
+    problem = load_problem(PROBLEMS / problem_file)
+    model = belief_model(problem)
+    b0 = initial_belief(problem)
+    controls = follow(model, b0.mean, waypoints)
+    path = propagate(model, b0, controls)
+    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 20_000, np.random.default_rng(11))
+    in_good = np.flatnonzero(np.any(noise_at(model, path.means[:, model.position]) != model.noise_R[-1],
+                                    axis=(1, 2)))
+    checks = sorted({1, 5, len(controls) // 4, len(controls) // 2, len(controls) - 1,
+                     int(in_good[-1]) if len(in_good) else 0})
+    for t in checks:
+        assert_covariance_close(true_dev[t], path.covariances[t])
+        assert_covariance_close(est_dev[t], path.Lambda[t])
+        assert_covariance_close(true_dev[t] - est_dev[t], path.Sigma[t])
+
+
+@pytest.fixture(scope="module")
+def underwater():
+    problem = load_problem(PROBLEMS / "underwater.yaml")
+    model = belief_model(problem)
+    b0 = initial_belief(problem)
+    return model, {name: propagate(model, b0, follow(model, b0.mean, wps))
+                   for name, wps in (("direct", DIRECT), ("surface", SURFACE))}
+
+
+def position_variance(path) -> np.ndarray:
+    return np.trace(path.covariances[:, :2, :2], axis1=1, axis2=2)
+
+
+def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(underwater):
+    model, paths = underwater
+    c = model.propositions.index("c")
+    direct, surface = paths["direct"], paths["surface"]
+    assert not direct.inside[:, c].any()
+    assert np.all(np.diff(position_variance(direct)) > 0)
+    at_surface = np.flatnonzero(surface.means[:, 1] <= -40)
+    first, last = at_surface[0], at_surface[-1]
+    variance = position_variance(surface)
+    assert variance[last] < 0.1 * variance[first]
+    assert np.all(np.diff(variance[:first]) > 0) and np.all(np.diff(variance[last + 1:]) > 0)
+
+
+def test_direct_path_fails_the_gap_surface_path_passes(underwater):
+    """scenarios.md: straight up through the gap, the position std is about 5.2 there (P(clear) about
+    0.85 < 0.95) and P(in a) about 0.88 at a; after a surface visit both are above 0.999."""
+    model, paths = underwater
+    a, o = model.propositions.index("a"), model.propositions.index("o")
+    direct, surface = paths["direct"], paths["surface"]
+    in_gap = (direct.means[:, 1] > 50) & (direct.means[:, 1] < 70)
+    assert 0.80 < direct.p_out[in_gap, o].min() < 0.95
+    assert not direct.outside[in_gap, o].all()
+    assert 0.85 < direct.p_in[-1, a] < 0.95 and not direct.inside[-1, a]
+    assert np.sqrt(direct.covariances[in_gap, 0, 0].max()) == pytest.approx(5.2, abs=0.2)
+
+    in_gap = (surface.means[:, 1] > 50) & (surface.means[:, 1] < 70)
+    assert surface.p_out[in_gap, o].min() > 0.999
+    assert surface.outside[:, o].all()
+    assert surface.p_in[-1, a] > 0.999
+    from simba_cli.spec.problem import Atom
+    assert {Atom("a"), Atom("o", False)} <= surface.labels(model)[-1]
+    assert Atom("o", False) not in set.intersection(*map(set, direct.labels(model)))
