@@ -93,7 +93,8 @@ class SystemSpec(_Strict):
         default=None,
         description="n pairs [low, high]; null (or omitting the list) gives the workspace for position "
                     "entries and no bound for the others.")
-    control_bounds: list[Interval] = Field(description="m pairs [low, high] bounding the nominal control.")
+    control_bounds: list[Interval] = Field(
+        min_length=1, description="m pairs [low, high] bounding the nominal control; m is their count.")
     continuous: bool = Field(
         default=False,
         description="If true, A, B and Q are continuous-time and are discretized with a zero-order hold "
@@ -198,6 +199,23 @@ class PlannerOptions(_Strict):
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
     small_covariance_probability: float = Field(
         default=0.1, ge=0, le=1, description="Probability that a sample's attached covariance is small.")
+    small_sample_variance: float = Field(
+        default=0.01, gt=0, description="Variance s of a small sample covariance s I (position block).")
+    large_sample_variance: float = Field(
+        default=1.0, gt=0, description="Variance s of a large sample covariance s I (position block).")
+    steer_lookahead: float = Field(
+        default=3.0, gt=0,
+        description="Distance (workspace units) of the steering reference ahead of the nominal position.")
+    batch_size: int = Field(
+        default=16, ge=1, description="Expansions propagated together in one batched belief call.")
+    guide_expansions: int = Field(
+        default=100, ge=1,
+        description="Guide-layer expansions per iteration when --max-iterations replaces time bounds.")
+    search_expansions: int = Field(
+        default=400, ge=1,
+        description="Belief-search expansions per iteration when --max-iterations replaces time bounds.")
+    abs_cells: int = Field(
+        default=20, ge=2, description="Grid cells per workspace dimension of the abs-based planner.")
 
 
 class ProblemFile(_Strict):

@@ -1,0 +1,99 @@
+"""Guide layer (paper section III.D, SiMBA): a kinematic model in the projected space of positions.
+
+x~' = x~ + v with |v| = v_max dt. SBA-SiMBA propagates the full system's covariances (eq. (6)-(8)) along
+the kinematic path, so the guide knows where measurements are good; Geo-SiMBA labels point beliefs. The
+guide path xi = ((x~_k, q_k)) yields one segment per task-plan state for biased sampling.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from simba_cli.belief import bounds, covariance_recursion, holds, noise_at
+from simba_cli.belief.model import BeliefModel
+from simba_cli.spec.errors import PlanningError
+from simba_cli.spec.problem import System
+
+
+def step_length(system: System) -> float:
+    """v_max dt: the largest per-step displacement of every position coordinate that the state and
+    control bounds allow, |((A - I) x + B u)_i| over the bound box (the minimum over coordinates, so the
+    kinematic step is isotropic)."""
+    A, B = np.asarray(system.A, float), np.asarray(system.B, float)
+    pos = list(system.position)
+    drift = A - np.eye(A.shape[0])
+    state_reach = np.max(np.abs(system.state_bounds), axis=1)
+    control_reach = np.max(np.abs(system.control_bounds), axis=1)
+    lengths = []
+    for i in pos:
+        cols = [j for j in range(A.shape[0]) if drift[i, j] != 0.0]
+        if any(not np.isfinite(state_reach[j]) for j in cols):
+            raise PlanningError("the guide's kinematic model needs finite state bounds on the coordinates that "
+                                f"move position {i} (set state_bounds in the problem file)")
+        lengths.append(float(np.abs(drift[i, cols]) @ state_reach[cols] + np.abs(B[i]) @ control_reach))
+    step = min(lengths)
+    if step <= 0.0:
+        raise PlanningError("the system cannot move its position: the guide's step length is zero")
+    return step
+
+
+def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray,
+                       targets: np.ndarray, step: float, max_steps: int, sba: bool):
+    """Straight kinematic moves of length `step` from positions `starts` (k, d) toward `targets` (k, d).
+
+    Returns full-state means (k, s, n) (positions set, other coordinates 0), Sigma and Lambda (k, s, n, n)
+    (SBA: eq. (6)-(8) with R at each point; Geo: zeros), the inside/outside booleans (k, s, P), the
+    positions (k, s, d) and the number of steps of each row (up to the target)."""
+    k, d = starts.shape
+    offset = targets - starts
+    dist = np.sqrt(np.einsum("ij,ij->i", offset, offset))
+    lengths = np.clip(np.ceil(dist / step).astype(np.intp), 0, max_steps)
+    s = max(int(lengths.max()), 1)
+    travel = np.minimum(step * np.arange(1, s + 1)[None, :], dist[:, None])
+    direction = offset / np.maximum(dist, 1e-12)[:, None]
+    positions = starts[:, None, :] + travel[..., None] * direction[:, None, :]
+    means = np.zeros((k, s, model.n))
+    means[..., model.position] = positions
+    if sba:
+        S, L = covariance_recursion(model, Sigma, Lambda, noise_at(model, positions))
+    else:
+        S = np.zeros((k, s, model.n, model.n))
+        L = S
+    p_in, p_out = bounds(model, means, S + L)
+    inside, outside = holds(model, p_in, p_out)
+    return means, S, L, inside, outside, positions, lengths
+
+
+def guide_path(tree, vid: int) -> tuple[np.ndarray, np.ndarray]:
+    """xi: the guide branch to `vid` densified to its per-step points (L, d) and their DFA states (L,).
+
+    Interior points of an edge carry the parent's DFA state (edges are cut where the state changes)."""
+    branch = tree.branch(vid)
+    pos = tree.position
+    points = [tree.mean[branch[0], pos][None, :]]
+    states = [np.array([tree.q[branch[0]]])]
+    for v in branch[1:]:
+        edge = tree.controls[v]
+        points.append(edge)
+        q_edge = np.full(len(edge), tree.q[tree.parent[v]], dtype=np.intp)
+        q_edge[-1] = tree.q[v]
+        states.append(q_edge)
+    return np.concatenate(points), np.concatenate(states)
+
+
+def guide_segments(states: np.ndarray, plan: list[int]) -> dict[int, np.ndarray]:
+    """Indices of the segment xi^{q_i} for each q_i of the task plan: the points labelled q_i (from the
+    first one) plus the point that moves the DFA to q_{i+1} (section III.D)."""
+    segments = {}
+    for i, q in enumerate(plan):
+        hits = np.flatnonzero(states == q)
+        if not len(hits):
+            continue
+        first = int(hits[0])
+        end = first
+        while end + 1 < len(states) and states[end + 1] == q:
+            end += 1
+        if i + 1 < len(plan) and end + 1 < len(states) and states[end + 1] == plan[i + 1]:
+            end += 1
+        segments[q] = np.arange(first, end + 1)
+    return segments

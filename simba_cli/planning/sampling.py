@@ -1,0 +1,83 @@
+"""Samples of the belief search (section III.C-III.D): near the guide segment with probability pr, in the
+target region of the next task-plan transition with the goal bias, else uniform; each with a random
+isotropic covariance s I that the nearest-neighbour term compares against."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from simba_cli.spec.problem import Region
+
+REGION_TRIES = 8
+
+
+def uniform_in_box(rng: np.random.Generator, box: np.ndarray, k: int) -> np.ndarray:
+    """k points uniform in an axis-aligned box (d x 2)."""
+    return box[:, 0] + rng.random((k, len(box))) * (box[:, 1] - box[:, 0])
+
+
+def sample_in_region(rng: np.random.Generator, region: Region, workspace: np.ndarray) -> np.ndarray:
+    """A point of `region` (rejection sampling in a random piece's bounding box, clipped to the workspace)."""
+    point = None
+    for _ in range(REGION_TRIES):
+        piece = region.pieces[int(rng.integers(len(region.pieces)))]
+        box = np.stack([piece.vertices.min(axis=0), piece.vertices.max(axis=0)], axis=1)
+        box = np.stack([np.maximum(box[:, 0], workspace[:, 0]), np.minimum(box[:, 1], workspace[:, 1])], axis=1)
+        point = uniform_in_box(rng, box, 1)[0]
+        if piece.contains(point[None])[0]:
+            return point
+    return point
+
+
+def necessary_regions(dfa, problem, q: int, target: int) -> list[Region]:
+    """Regions of the inside atoms held by every letter that moves the DFA from q to `target` (the
+    places a sample must reach for that transition); empty if none is forced."""
+    table = np.asarray(dfa.table)
+    letters = np.flatnonzero(table[q] == target)
+    if not len(letters):
+        return []
+    out = []
+    for j, atom in enumerate(dfa.atoms):
+        if atom.inside and np.all(letters & (1 << j)):
+            out.append(problem.regions[problem.propositions[atom.name].region])
+    return out
+
+
+class GuidedSampler:
+    """Draws the samples of one planner run; holds the guided radius d and its growth counter."""
+
+    def __init__(self, rng: np.random.Generator, workspace: np.ndarray, options):
+        self.rng = rng
+        self.workspace = workspace
+        self.options = options
+        self.radius = options.guide_radius
+        self.guided = 0
+
+    def reset_radius(self) -> None:
+        """d back to its start (the guide was rebuilt)."""
+        self.radius = self.options.guide_radius
+        self.guided = 0
+
+    def variances(self, k: int) -> np.ndarray:
+        """The variance s of each sample's covariance s I: small with its probability, else large."""
+        o = self.options
+        small = self.rng.random(k) < o.small_covariance_probability
+        return np.where(small, o.small_sample_variance, o.large_sample_variance)
+
+    def sample(self, k: int, segments: list[np.ndarray | None], targets: list[list[Region]]) -> np.ndarray:
+        """k sample positions; row r may use guide points `segments[r]` and goal regions `targets[r]`."""
+        o, rng = self.options, self.rng
+        out = uniform_in_box(rng, self.workspace, k)
+        for r in range(k):
+            seg = segments[r]
+            if seg is not None and len(seg) and rng.random() < o.bias_probability:
+                centre = seg[int(rng.integers(len(seg)))]
+                box = np.stack([centre - self.radius, centre + self.radius], axis=1)
+                out[r] = np.clip(uniform_in_box(rng, box, 1)[0], self.workspace[:, 0], self.workspace[:, 1])
+                self.guided += 1
+                if self.guided % o.guide_radius_every == 0:
+                    self.radius += o.guide_radius_growth
+            elif targets[r] and rng.random() < o.goal_bias:
+                region = targets[r][int(rng.integers(len(targets[r])))]
+                out[r] = sample_in_region(rng, region, self.workspace)
+        return out

@@ -1,0 +1,113 @@
+"""The independent check of a plan (Theorem 1): re-propagate, relabel, run the DFA, demand acceptance.
+
+It shares nothing with the search but the belief and logic layers: the belief is propagated afresh from
+the problem's initial belief and the plan's per-step controls, every label is recomputed, and the DFA is
+run with its own `step` on the atom sets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, symbols
+from simba_cli.spec.errors import CheckError
+from simba_cli.spec.problem import Atom, Problem
+
+CONTROL_TOLERANCE = 1e-9
+
+
+@dataclass(eq=False)
+class Verification:
+    """Outcome of `verify_plan`: `accepting` is True iff the plan satisfies the formula.
+
+    Per step k = 0..N (the initial belief is step 0): nominal means, Sigma, Lambda, DFA state after
+    reading the label, the label itself, and the bounds (p_in, p_out) per proposition; `controls` (N x m)."""
+
+    accepting: bool
+    reason: str
+    failed_step: int | None
+    controls: np.ndarray
+    means: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+    dfa_states: list[int]
+    symbols: list[frozenset[Atom]]
+    p_in: np.ndarray
+    p_out: np.ndarray
+    propositions: tuple[str, ...] = field(default=())
+
+    @property
+    def ok(self) -> bool:
+        return self.accepting
+
+
+def expand_controls(controls, m: int) -> np.ndarray:
+    """Per-step controls (N x m) from an array, from segments [(u_check, steps)] or [{u_check, steps}]."""
+    if isinstance(controls, np.ndarray):
+        return np.asarray(controls, dtype=float).reshape(-1, m)
+    rows = []
+    for seg in controls:
+        u, steps = (seg["u_check"], seg["steps"]) if isinstance(seg, dict) else seg
+        u = np.asarray(u, dtype=float).reshape(m)
+        if int(steps) < 1:
+            raise CheckError(f"a control segment has {steps} steps; each segment needs at least one")
+        rows.append(np.broadcast_to(u, (int(steps), m)))
+    return np.concatenate(rows) if rows else np.zeros((0, m))
+
+
+def verify_plan(problem: Problem, dfa_or_formula, initial_belief: Belief, controls) -> Verification:
+    """Re-check a plan from scratch: propagate `initial_belief` under `controls` (array or segments), check
+    control and state bounds, relabel every belief, run the DFA on L(b_0) ... L(b_N); accepting or not,
+    with the first failing step and the reason."""
+    if isinstance(dfa_or_formula, str):
+        from simba_cli.logic import problem_dfa
+
+        dfa = problem_dfa(problem, dfa_or_formula)[0]
+    else:
+        dfa = dfa_or_formula
+    model = belief_model(problem)
+    system = problem.system
+    U = expand_controls(controls, model.m)
+    b0 = initial_belief
+    if len(U):
+        path = propagate(model, b0, U)
+        means = np.concatenate([b0.mean[None], path.means])
+        Sigma = np.concatenate([b0.Sigma[None], path.Sigma])
+        Lambda = np.concatenate([b0.Lambda[None], path.Lambda])
+    else:
+        means, Sigma, Lambda = b0.mean[None], b0.Sigma[None], b0.Lambda[None]
+    p_in, p_out = bounds(model, means, Sigma + Lambda)
+    labels = symbols(model, *holds(model, p_in, p_out))
+    alphabet = frozenset(dfa.atoms)
+    result = dict(controls=U, means=means, Sigma=Sigma, Lambda=Lambda, symbols=labels, p_in=p_in, p_out=p_out,
+                  propositions=model.propositions)
+
+    low, high = system.control_bounds[:, 0], system.control_bounds[:, 1]
+    outside_u = np.flatnonzero(np.any((U < low - CONTROL_TOLERANCE) | (U > high + CONTROL_TOLERANCE), axis=1))
+    state_low, state_high = system.state_bounds[:, 0], system.state_bounds[:, 1]
+    outside_x = np.flatnonzero(np.any((means < state_low) | (means > state_high), axis=1))
+    states: list[int] = []
+    q = dfa.initial
+    for k, symbol in enumerate(labels):
+        if k and k - 1 in outside_u:
+            return Verification(False, f"the control of step {k - 1} leaves the control bounds", k - 1,
+                                dfa_states=states, **result)
+        if k in outside_x:
+            return Verification(False, f"the nominal state of step {k} leaves the state bounds", k,
+                                dfa_states=states, **result)
+        q = dfa.step_bits(q, dfa.bits(symbol & alphabet))
+        if q < 0:
+            shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
+            return Verification(False, f"step {k}: the label {shown} is not in the DFA's alphabet", k,
+                                dfa_states=states, **result)
+        if q == dfa.sink:
+            shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
+            return Verification(False, f"step {k}: the label {shown} sends the DFA to its rejecting sink",
+                                k, dfa_states=states, **result)
+        states.append(int(q))
+    if q not in dfa.accepting:
+        return Verification(False, f"the run ends in DFA state {q}, which is not accepting", len(labels) - 1,
+                            dfa_states=states, **result)
+    return Verification(True, "accepting", None, dfa_states=states, **result)
