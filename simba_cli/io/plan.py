@@ -1,0 +1,226 @@
+"""Plan files: JSON (the public interface users' scripts read) and CSV (one row a step), written atomically.
+
+Field names are stable: problem, problem_sha256, formula, planner, seed, options, success, time_s,
+iterations, belief_tree_size, guide_tree_size, guide_found, controls [{u_check, steps}], and steps
+[{k, nominal_state, nominal_control, Sigma, Lambda, dfa_state, symbol, bounds}]; `plan_schema` documents
+them (schemas/plan.schema.json is its output).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from simba_cli.io.files import atomic_write_text
+from simba_cli.spec.errors import SpecError
+
+FORMAT_VERSION = 1
+
+
+def plan_document(result, problem) -> dict:
+    """The plan as a JSON-ready dict (see `plan_schema`); steps are empty when there is none to show."""
+    v = result.verification
+    steps = []
+    if v is not None:
+        N = len(v.controls)
+        for k in range(len(v.means)):
+            steps.append({
+                "k": k,
+                "nominal_state": v.means[k].tolist(),
+                "nominal_control": v.controls[k].tolist() if k < N else None,
+                "Sigma": v.Sigma[k].tolist(),
+                "Lambda": v.Lambda[k].tolist(),
+                "dfa_state": int(v.dfa_states[k]) if k < len(v.dfa_states) else None,
+                "symbol": sorted(str(a) for a in v.symbols[k]),
+                "bounds": {name: {"inside": float(v.p_in[k, j]), "outside": float(v.p_out[k, j])}
+                           for j, name in enumerate(v.propositions)},
+            })
+    return {
+        "format_version": FORMAT_VERSION,
+        "problem": problem.name,
+        "problem_sha256": problem.sha256,
+        "formula": result.formula,
+        "planner": result.planner,
+        "seed": result.seed,
+        "options": result.options.model_dump(mode="json"),
+        "success": bool(result.success),
+        "partial": bool(result.partial),
+        "reason": result.reason,
+        "time_s": float(result.time_s),
+        "iterations": int(result.iterations),
+        "belief_tree_size": int(result.belief_tree_size),
+        "guide_tree_size": int(result.guide_tree_size),
+        "guide_found": bool(result.guide_found),
+        "task_plan": [int(q) for q in result.task_plan],
+        "controls": [{"u_check": np.asarray(u).tolist(), "steps": int(s)} for u, s in result.controls],
+        "steps": steps,
+    }
+
+
+def csv_columns(n: int, m: int, propositions) -> list[str]:
+    """CSV header: k, x0.., u0.., sigma_ij.., lambda_ij.., q, symbol, p_in_<prop>.., p_out_<prop>.."""
+    cols = ["k"] + [f"x{i}" for i in range(n)] + [f"u{i}" for i in range(m)]
+    cols += [f"sigma_{i}{j}" for i in range(n) for j in range(n)]
+    cols += [f"lambda_{i}{j}" for i in range(n) for j in range(n)]
+    cols += ["q", "symbol"] + [f"p_in_{p}" for p in propositions] + [f"p_out_{p}" for p in propositions]
+    return cols
+
+
+def plan_csv(result, problem) -> str:
+    """The plan's steps as CSV text; `symbol` is space-separated atoms, a missing control is empty."""
+    doc = plan_document(result, problem)
+    n = problem.system.n
+    m = problem.system.m
+    props = list(problem.propositions)
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(csv_columns(n, m, props))
+    for st in doc["steps"]:
+        u = st["nominal_control"] if st["nominal_control"] is not None else [""] * m
+        writer.writerow([st["k"], *map(repr, st["nominal_state"]), *(repr(x) if x != "" else "" for x in u),
+                         *(repr(x) for row in st["Sigma"] for x in row),
+                         *(repr(x) for row in st["Lambda"] for x in row),
+                         "" if st["dfa_state"] is None else st["dfa_state"], " ".join(st["symbol"]),
+                         *(repr(st["bounds"][p]["inside"]) for p in props),
+                         *(repr(st["bounds"][p]["outside"]) for p in props)])
+    return out.getvalue()
+
+
+def plan_text(result, problem, fmt: str = "json") -> str:
+    """The plan file's text in `fmt` ("json" or "csv")."""
+    if fmt == "json":
+        return json.dumps(plan_document(result, problem), indent=1) + "\n"
+    if fmt == "csv":
+        return plan_csv(result, problem)
+    raise SpecError(f"unknown plan format {fmt!r}: use json or csv")
+
+
+def write_plan(result, problem, path: str | Path, fmt: str = "json") -> Path:
+    """Write the plan to `path` atomically (temp file beside it, then os.replace)."""
+    return atomic_write_text(path, plan_text(result, problem, fmt))
+
+
+def _read_csv(text: str) -> dict:
+    rows = list(csv.DictReader(io.StringIO(text)))
+    header = rows[0].keys() if rows else []
+    n = sum(1 for c in header if c.startswith("x") and c[1:].isdigit())
+    m = sum(1 for c in header if c.startswith("u") and c[1:].isdigit())
+    props = [c[5:] for c in header if c.startswith("p_in_")]
+    steps = []
+    for row in rows:
+        u = [row[f"u{i}"] for i in range(m)]
+        steps.append({
+            "k": int(row["k"]),
+            "nominal_state": [float(row[f"x{i}"]) for i in range(n)],
+            "nominal_control": None if u[0] == "" else [float(x) for x in u],
+            "Sigma": [[float(row[f"sigma_{i}{j}"]) for j in range(n)] for i in range(n)],
+            "Lambda": [[float(row[f"lambda_{i}{j}"]) for j in range(n)] for i in range(n)],
+            "dfa_state": None if row["q"] == "" else int(row["q"]),
+            "symbol": row["symbol"].split(),
+            "bounds": {p: {"inside": float(row[f"p_in_{p}"]), "outside": float(row[f"p_out_{p}"])} for p in props},
+        })
+    controls = []
+    for st in steps:
+        u = st["nominal_control"]
+        if u is None:
+            continue
+        if controls and controls[-1]["u_check"] == u:
+            controls[-1]["steps"] += 1
+        else:
+            controls.append({"u_check": u, "steps": 1})
+    return {"controls": controls, "steps": steps}
+
+
+def read_plan(path: str | Path) -> dict:
+    """Read a plan file (JSON, or the CSV steps table) into the dict of `plan_document`'s fields
+    (a CSV gives only `steps` and the `controls` segments rebuilt from them)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise SpecError(f"cannot read plan: {err.strerror}", file=str(path)) from err
+    if text.lstrip().startswith("{"):
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise SpecError(f"not valid JSON: {err.msg} (line {err.lineno})", file=str(path)) from err
+        missing = [key for key in plan_schema()["required"] if key not in doc]
+        if missing:
+            raise SpecError(f"not a simba plan: missing {', '.join(missing)}", file=str(path))
+        return doc
+    try:
+        return _read_csv(text)
+    except (KeyError, ValueError, IndexError) as err:
+        raise SpecError(f"not a simba plan CSV: {err}", file=str(path)) from err
+
+
+def _matrix(description: str) -> dict:
+    return {"description": description, "type": "array", "items": {"type": "array", "items": {"type": "number"}}}
+
+
+def plan_schema() -> dict:
+    """JSON Schema (draft 2020-12) of the JSON plan file; schemas/plan.schema.json is this, verbatim."""
+    vector = {"type": "array", "items": {"type": "number"}}
+    step = {
+        "type": "object",
+        "description": "The belief after step k (k = 0 is the initial belief).",
+        "required": ["k", "nominal_state", "nominal_control", "Sigma", "Lambda", "dfa_state", "symbol", "bounds"],
+        "properties": {
+            "k": {"type": "integer", "minimum": 0, "description": "Time step."},
+            "nominal_state": {**vector, "description": "Nominal mean x_check_k (n)."},
+            "nominal_control": {"description": "Control u_check_k applied from step k to k+1; null on the last step.",
+                                "anyOf": [vector, {"type": "null"}]},
+            "Sigma": _matrix("Estimation-error covariance Sigma_k (n x n)."),
+            "Lambda": _matrix("Covariance Lambda_k of the state estimate around the nominal (n x n)."),
+            "dfa_state": {"description": "DFA state after reading this step's symbol (null past a failure).",
+                          "anyOf": [{"type": "integer"}, {"type": "null"}]},
+            "symbol": {"type": "array", "items": {"type": "string"},
+                       "description": "Atoms that hold: `a` (inside with its probability) or `!a` (outside)."},
+            "bounds": {"type": "object", "description": "Per proposition: lower bounds on P(inside), P(outside).",
+                       "additionalProperties": {
+                           "type": "object", "required": ["inside", "outside"],
+                           "properties": {"inside": {"type": "number", "minimum": 0, "maximum": 1},
+                                          "outside": {"type": "number", "minimum": 0, "maximum": 1}}}},
+        },
+        "additionalProperties": False,
+    }
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "simba plan",
+        "description": "A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan`.",
+        "type": "object",
+        "required": ["problem", "problem_sha256", "formula", "planner", "seed", "options", "success", "time_s",
+                     "iterations", "belief_tree_size", "guide_tree_size", "guide_found", "controls", "steps"],
+        "properties": {
+            "format_version": {"type": "integer", "const": FORMAT_VERSION, "description": "Plan format version."},
+            "problem": {"type": "string", "description": "Name of the problem."},
+            "problem_sha256": {"type": "string", "description": "SHA-256 of the problem file's bytes."},
+            "formula": {"type": "string", "description": "The LTLf formula planned for."},
+            "planner": {"type": "string", "enum": ["sba-simba", "geo-simba", "simba-free", "abs-based"]},
+            "seed": {"type": "integer", "description": "Seed of the planner's random generator."},
+            "options": {"type": "object", "description": "The planner options used (PlannerOptions)."},
+            "success": {"type": "boolean", "description": "True iff the plan satisfies the formula (checked)."},
+            "partial": {"type": "boolean", "description": "True for a best partial branch that does not satisfy."},
+            "reason": {"type": "string", "description": "`accepting`, or why no plan was found."},
+            "time_s": {"type": "number", "minimum": 0, "description": "Planning wall-clock time in seconds."},
+            "iterations": {"type": "integer", "minimum": 0, "description": "Planner iterations run."},
+            "belief_tree_size": {"type": "integer", "minimum": 0, "description": "Vertices of the belief tree."},
+            "guide_tree_size": {"type": "integer", "minimum": 0, "description": "Vertices of the last guide tree."},
+            "guide_found": {"type": "boolean", "description": "Whether a guide (SiMBA path or lead) was found."},
+            "task_plan": {"type": "array", "items": {"type": "integer"}, "description": "Last task plan T."},
+            "controls": {"type": "array", "description": "The nominal controls as segments held for `steps` steps.",
+                         "items": {"type": "object", "required": ["u_check", "steps"], "additionalProperties": False,
+                                   "properties": {"u_check": vector, "steps": {"type": "integer", "minimum": 1}}}},
+            "steps": {"type": "array", "items": step, "description": "One object per time step."},
+        },
+        "additionalProperties": False,
+    }
+
+
+def plan_schema_text() -> str:
+    """The schema as the exact text committed under schemas/plan.schema.json."""
+    return json.dumps(plan_schema(), indent=2) + "\n"
