@@ -1,0 +1,317 @@
+"""LTLf formulas: the syntax tree, a Spot-compatible parser with caret errors, printing and negation normal form.
+
+Precedence, lowest first (as in Spot): `->` `<->` (right-assoc) < `|` < `^` < `&` (left-assoc) <
+`U` `R` `W` `M` (right-assoc) < the prefix operators `!` `X` `X[!]` `N` `WX` `F` `G`. See docs/ltlf.md.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from simba_cli.spec.errors import FormulaError
+from simba_cli.spec.problem import Atom
+
+UNARY = ("not", "X", "N", "F", "G")
+TEMPORAL_BINARY = ("U", "R", "W", "M")
+BOOLEAN_BINARY = ("and", "or", "xor", "implies", "equiv")
+
+
+@dataclass(frozen=True)
+class Formula:
+    """One node of an LTLf syntax tree: op in true/false/ap/not/and/or/xor/implies/equiv/X/N/F/G/U/R/W/M.
+
+    `X` is the strong next (false at the last position), `N` the weak next; `name` is set for `ap` only."""
+
+    op: str
+    args: tuple[Formula, ...] = ()
+    name: str | None = None
+
+    def __str__(self) -> str:
+        return to_text(self)
+
+
+TRUE = Formula("true")
+FALSE = Formula("false")
+
+
+def ap(name: str) -> Formula:
+    return Formula("ap", name=name)
+
+
+def neg(f: Formula) -> Formula:
+    return Formula("not", (f,))
+
+
+# ---------------------------------------------------------------------------------------------- printing
+
+_SYMBOL = {"and": "&", "or": "|", "xor": "^", "implies": "->", "equiv": "<->",
+           "U": "U", "R": "R", "W": "W", "M": "M"}
+_PREFIX = {"not": "!", "X": "X", "N": "N", "F": "F", "G": "G"}
+_LEVEL = {"implies": 1, "equiv": 1, "or": 2, "xor": 3, "and": 4, "U": 5, "R": 5, "W": 5, "M": 5}
+_RIGHT_ASSOC = {"implies", "equiv", "U", "R", "W", "M"}
+_PREFIX_LEVEL = 6
+
+
+def _level(f: Formula) -> int:
+    return _LEVEL.get(f.op, _PREFIX_LEVEL + 1 if f.op in ("true", "false", "ap") else _PREFIX_LEVEL)
+
+
+def to_text(f: Formula) -> str:
+    """The formula in the parser's syntax with the fewest parentheses that parse back to the same tree."""
+    if f.op == "true":
+        return "true"
+    if f.op == "false":
+        return "false"
+    if f.op == "ap":
+        return f.name
+    if f.op in _PREFIX:
+        child = to_text(f.args[0])
+        if _level(f.args[0]) < _PREFIX_LEVEL:
+            child = f"({child})"
+        sep = "" if f.op == "not" else " "
+        return f"{_PREFIX[f.op]}{sep}{child}"
+    left, right = f.args
+    level = _LEVEL[f.op]
+    lt, rt = to_text(left), to_text(right)
+    # a same-level child needs parentheses on the side opposite to the associativity
+    if _level(left) < level or (_level(left) == level and f.op in _RIGHT_ASSOC):
+        lt = f"({lt})"
+    if _level(right) < level or (_level(right) == level and f.op not in _RIGHT_ASSOC):
+        rt = f"({rt})"
+    return f"{lt} {_SYMBOL[f.op]} {rt}"
+
+
+# ---------------------------------------------------------------------------------------------- lexing
+
+_TOKEN = re.compile(r"""
+    (?P<space>\s+)
+  | (?P<op><->|->|&&|\|\||&|\||\^|!|\(|\))
+  | (?P<strongx>X\[!\])
+  | (?P<word>[A-Za-z_][A-Za-z0-9_]*~?)
+  | (?P<number>[0-9]+)
+""", re.VERBOSE)
+
+_NAME = re.compile(r"[a-z_][a-z0-9_]*~?")
+_UNARY_WORDS = {"X": "X", "N": "N", "WX": "N", "F": "F", "G": "G", "X[!]": "X"}
+_BINARY_WORDS = {"U", "R", "W", "M"}
+_OPERATOR_LETTERS = set("XNFGURWM")
+
+
+@dataclass(frozen=True)
+class Token:
+    kind: str  # "op", "ap", "const", "end"
+    text: str
+    pos: int
+
+
+def _describe(tok: Token) -> str:
+    return "the end of the formula" if tok.kind == "end" else f"'{tok.text}'"
+
+
+def tokenize(text: str) -> list[Token]:
+    """Split `text` into tokens; an upper-case run such as `GFa` splits into `G`, `F`, `a` as in Spot."""
+    tokens: list[Token] = []
+    pos = 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            raise FormulaError(f"unexpected character '{text[pos]}' at column {pos + 1}", formula=text,
+                               position=pos)
+        kind, word = m.lastgroup, m.group()
+        if kind == "op":
+            tokens.append(Token("op", {"&&": "&", "||": "|"}.get(word, word), pos))
+        elif kind == "strongx":
+            tokens.append(Token("op", "X[!]", pos))
+        elif kind == "number":
+            if word not in ("0", "1"):
+                raise FormulaError(f"unexpected number '{word}' at column {pos + 1}: only 0 and 1 are constants",
+                                   formula=text, position=pos)
+            tokens.append(Token("const", "true" if word == "1" else "false", pos))
+        elif kind == "word":
+            tokens.extend(_split_word(word, pos, text))
+        pos = m.end()
+    tokens.append(Token("end", "", len(text)))
+    return tokens
+
+
+def _split_word(word: str, pos: int, text: str) -> list[Token]:
+    if word in ("true", "false"):
+        return [Token("const", word, pos)]
+    if word in _UNARY_WORDS or word in _BINARY_WORDS:
+        return [Token("op", word, pos)]
+    if _NAME.fullmatch(word):
+        return [Token("ap", word, pos)]
+    run = len(word) - len(word.lstrip("".join(_OPERATOR_LETTERS)))
+    rest = word[run:]
+    if run and (not rest or _NAME.fullmatch(rest)):
+        out = [Token("op", letter, pos + i) for i, letter in enumerate(word[:run])]
+        return out + ([Token("ap", rest, pos + run)] if rest else [])
+    raise FormulaError(f"unexpected '{word}' at column {pos + 1}: proposition names are lower case "
+                       "([a-z_][a-z0-9_]*) and the operators are X N WX F G U R W M", formula=text, position=pos)
+
+
+# ---------------------------------------------------------------------------------------------- parsing
+
+class _Parser:
+    """Recursive descent over the precedence levels; `prev` is the last operator, for error messages."""
+
+    def __init__(self, text: str):
+        self.text = text
+        self.tokens = tokenize(text)
+        self.i = 0
+
+    @property
+    def tok(self) -> Token:
+        return self.tokens[self.i]
+
+    def take(self) -> Token:
+        tok = self.tokens[self.i]
+        self.i += 1
+        return tok
+
+    def error(self, message: str, pos: int) -> FormulaError:
+        return FormulaError(f"{message} at column {pos + 1}", formula=self.text, position=pos)
+
+    def parse(self) -> Formula:
+        if self.tok.kind == "end":
+            raise self.error("expected a formula, found an empty text", 0)
+        f = self.implication(None)
+        if self.tok.kind != "end":
+            if self.tok.text == ")":
+                raise self.error("unexpected ')' without a matching '('", self.tok.pos)
+            raise self.error(f"expected an operator or the end of the formula, found {_describe(self.tok)}",
+                             self.tok.pos)
+        return f
+
+    def implication(self, prev: Token | None) -> Formula:
+        left = self.binary_left(0, prev)
+        if self.tok.kind == "op" and self.tok.text in ("->", "<->"):
+            op = self.take()
+            right = self.implication(op)
+            return Formula("implies" if op.text == "->" else "equiv", (left, right))
+        return left
+
+    _LEFT_LEVELS = (("|", "or"), ("^", "xor"), ("&", "and"))
+
+    def binary_left(self, level: int, prev: Token | None) -> Formula:
+        if level == len(self._LEFT_LEVELS):
+            return self.temporal(prev)
+        symbol, op = self._LEFT_LEVELS[level]
+        left = self.binary_left(level + 1, prev)
+        while self.tok.kind == "op" and self.tok.text == symbol:
+            tok = self.take()
+            left = Formula(op, (left, self.binary_left(level + 1, tok)))
+        return left
+
+    def temporal(self, prev: Token | None) -> Formula:
+        left = self.unary(prev)
+        if self.tok.kind == "op" and self.tok.text in _BINARY_WORDS:
+            tok = self.take()
+            return Formula(tok.text, (left, self.temporal(tok)))
+        return left
+
+    def unary(self, prev: Token | None) -> Formula:
+        tok = self.tok
+        if tok.kind == "op" and (tok.text == "!" or tok.text in _UNARY_WORDS):
+            self.take()
+            op = "not" if tok.text == "!" else _UNARY_WORDS[tok.text]
+            return Formula(op, (self.unary(tok),))
+        if tok.kind == "const":
+            self.take()
+            return TRUE if tok.text == "true" else FALSE
+        if tok.kind == "ap":
+            self.take()
+            if tok.text.endswith("~"):
+                return neg(ap(tok.text[:-1]))
+            return ap(tok.text)
+        if tok.kind == "op" and tok.text == "(":
+            self.take()
+            inner = self.implication(tok)
+            if self.tok.kind != "op" or self.tok.text != ")":
+                raise self.error(f"expected ')' to close the '(' of column {tok.pos + 1}, found "
+                                 f"{_describe(self.tok)}", self.tok.pos)
+            self.take()
+            return inner
+        if prev is not None and prev.text != "(":
+            raise self.error(f"expected a formula after '{prev.text}', found {_describe(tok)}", tok.pos)
+        raise self.error(f"expected a formula, found {_describe(tok)}", tok.pos)
+
+
+def parse(text: str) -> Formula:
+    """Parse LTLf text (Spot syntax; `X` strong, `N`/`WX` weak next); raises FormulaError with a caret."""
+    return _Parser(text).parse()
+
+
+def proposition_positions(text: str) -> dict[str, int]:
+    """Proposition name -> 0-based column of its first occurrence in `text` (for error carets)."""
+    out: dict[str, int] = {}
+    for tok in tokenize(text):
+        if tok.kind == "ap":
+            out.setdefault(tok.text.rstrip("~"), tok.pos)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- NNF
+
+_DUAL = {"X": "N", "N": "X", "F": "G", "G": "F", "U": "R", "R": "U", "W": "M", "M": "W", "and": "or", "or": "and"}
+
+
+def to_nnf(f: Formula) -> Formula:
+    """Negation normal form with the LTLf dualities (`!X f = N !f`, `!(f U g) = !f R !g`, `!(f W g) = !f M !g`
+    ...); `->`, `<->` and `^` are expanded, so `!` stands only in front of a proposition."""
+    return _nnf(f, False)
+
+
+def _nnf(f: Formula, negate: bool) -> Formula:
+    op = f.op
+    if op == "true":
+        return FALSE if negate else TRUE
+    if op == "false":
+        return TRUE if negate else FALSE
+    if op == "ap":
+        return neg(f) if negate else f
+    if op == "not":
+        return _nnf(f.args[0], not negate)
+    if op == "implies":
+        left, right = f.args
+        return _nnf(Formula("or", (neg(left), right)), negate)
+    if op in ("equiv", "xor"):
+        left, right = f.args
+        positive = (op == "equiv") != negate  # an equivalence after the negations are counted
+        if positive:
+            return Formula("and", (Formula("or", (_nnf(left, True), _nnf(right, False))),
+                                   Formula("or", (_nnf(left, False), _nnf(right, True)))))
+        return Formula("and", (Formula("or", (_nnf(left, False), _nnf(right, False))),
+                               Formula("or", (_nnf(left, True), _nnf(right, True)))))
+    new_op = _DUAL[op] if negate else op
+    return Formula(new_op, tuple(_nnf(arg, negate) for arg in f.args))
+
+
+def atoms_of(f: Formula) -> tuple[Atom, ...]:
+    """The belief atoms of the NNF of `f`, sorted by name with `a` before `!a`: `!a` is Atom("a", False)."""
+    found: set[Atom] = set()
+
+    def walk(g: Formula) -> None:
+        if g.op == "ap":
+            found.add(Atom(g.name, True))
+        elif g.op == "not" and g.args[0].op == "ap":
+            found.add(Atom(g.args[0].name, False))
+        else:
+            for arg in g.args:
+                walk(arg)
+
+    walk(to_nnf(f))
+    return tuple(sorted(found, key=lambda a: (a.name, not a.inside)))
+
+
+def propositions_of(f: Formula) -> tuple[str, ...]:
+    """The proposition names `f` mentions, sorted."""
+    names: set[str] = set()
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g.op == "ap":
+            names.add(g.name)
+        stack.extend(g.args)
+    return tuple(sorted(names))
