@@ -295,3 +295,54 @@ def test_spot_rewrites_weak_next_true_but_strong_next_stays():
     f = parse("X true")
     same, ours, theirs = spot_equivalent(f, ("p",))
     assert same and ours == 3
+
+
+# ------------------------------------------------------------------------------------------- exports
+
+def assert_guards_partition(dfa: Dfa) -> None:
+    from simba_cli.logic.export import guard_symbols, transitions
+    per_state: dict[int, list[frozenset[int]]] = {}
+    for q, r, guard in transitions(dfa):
+        symbols = guard_symbols(dfa, guard)
+        assert all(int(dfa.table[q, s]) == r for s in symbols), (q, r, guard)
+        per_state.setdefault(q, []).append(symbols)
+    for q in range(dfa.num_states):
+        sets = per_state[q]
+        assert sum(len(s) for s in sets) == len(frozenset().union(*sets))        # disjoint
+        assert frozenset().union(*sets) == frozenset(dfa.alphabet)              # cover
+
+
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_guards_are_disjoint_and_cover(name):
+    assert_guards_partition(build_dfa(PAPER[name]))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(formulas(("p", "q", "r")))
+def test_random_guards_are_disjoint_and_cover(f):
+    assert_guards_partition(build_dfa(f))
+
+
+def test_json_dot_and_text():
+    from simba_cli.logic import dfa_to_dot, dfa_to_json, dfa_to_text
+    dfa = build_dfa(PAPER["phi1"])
+    doc = dfa_to_json(dfa)
+    assert doc == {"propositions": ["a", "o"], "states": 3, "initial": 0, "accepting": [2], "sink": 1,
+                   "transitions": [{"from": 0, "to": 0, "guard": "!a & !o"}, {"from": 0, "to": 1, "guard": "o"},
+                                   {"from": 0, "to": 2, "guard": "a & !o"}, {"from": 1, "to": 1, "guard": "true"},
+                                   {"from": 2, "to": 1, "guard": "o"}, {"from": 2, "to": 2, "guard": "!o"}]}
+    dot = dfa_to_dot(dfa)
+    assert dot.startswith("digraph dfa {") and '0 -> 2 [label="a & !o"];' in dot and "doublecircle" in dot
+    text = dfa_to_text(dfa)
+    assert "accepting 2; sink 1" in text and "0 -> 2  a & !o" in text
+
+
+def test_guard_names_when_both_polarities_occur():
+    from simba_cli.logic.export import guard_symbols, transitions
+    dfa = build_dfa(PAPER["phi6"])
+    guards = [g for _, _, g in transitions(dfa)]
+    assert "a~ & !o" in guards              # surely outside a, written a~ since a occurs too
+    need = dfa.bits({Atom("a", False), Atom("o", False)})
+    assert guard_symbols(dfa, "a~ & !o") == {s for s in dfa.alphabet if s & need == need}
+    either = dfa.bits({Atom("a"), Atom("a", False)})
+    assert guard_symbols(dfa, "!a & !a~") == {s for s in dfa.alphabet if not s & either}

@@ -222,8 +222,6 @@ class _Parser:
             return TRUE if tok.text == "true" else FALSE
         if tok.kind == "ap":
             self.take()
-            if tok.text.endswith("~"):
-                return neg(ap(tok.text[:-1]))
             return ap(tok.text)
         if tok.kind == "op" and tok.text == "(":
             self.take()
@@ -270,6 +268,9 @@ def _nnf(f: Formula, negate: bool) -> Formula:
     if op == "false":
         return TRUE if negate else FALSE
     if op == "ap":
+        if f.name.endswith("~"):   # `a~` is another spelling of the literal `!a`
+            base = ap(f.name[:-1])
+            return base if negate else neg(base)
         return neg(f) if negate else f
     if op == "not":
         return _nnf(f.args[0], not negate)
@@ -312,6 +313,6 @@ def propositions_of(f: Formula) -> tuple[str, ...]:
     while stack:
         g = stack.pop()
         if g.op == "ap":
-            names.add(g.name)
+            names.add(g.name.rstrip("~"))
         stack.extend(g.args)
     return tuple(sorted(names))
