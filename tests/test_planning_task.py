@@ -111,3 +111,18 @@ def test_control_segments_run_length_encode():
     U = np.array([[1.0, 0], [1.0, 0], [0.5, 0], [1.0, 0]])
     segs = control_segments(U)
     assert [(u.tolist(), n) for u, n in segs] == [([1.0, 0.0], 2), ([0.5, 0.0], 1), ([1.0, 0.0], 1)]
+
+
+def test_batched_nearest_equals_one_query_at_a_time():
+    rng = np.random.default_rng(5)
+    tree = HybridTree(4, 2, [0, 1])
+    for i in range(60):
+        M = rng.normal(size=(4, 4))
+        tree.add(rng.uniform(0, 20, size=4), M @ M.T, np.zeros((4, 4)), i % 3)
+    qs = rng.integers(0, 3, size=25)
+    points = rng.uniform(0, 20, size=(25, 2))
+    variances = rng.choice([0.01, 1.0], size=25)
+    want = [tree.nearest(int(q), points[r], variances[r]) for r, q in enumerate(qs)]
+    assert tree.nearest_batch(qs, points, variances).tolist() == want
+    ids = tree.state_ids(1)
+    assert tree.nearest_among(ids, points[0], 0.5) == tree.nearest(1, points[0], 0.5)

@@ -224,7 +224,7 @@ class _Run:
             qs = self.choose_states(tree, self.guide_numsel, k)
             points = self.sampler.sample(k, [None] * k, [self.target_regions(int(q), int(nxt[q])) for q in qs])
             variances = self.sampler.variances(k)
-            parents = np.array([tree.nearest(int(q), points[r], variances[r]) for r, q in enumerate(qs)])
+            parents = tree.nearest_batch(qs, points, variances)
             starts = tree.mean[parents][:, self.position]
             means, S, L, inside, outside, positions, lengths = kinematic_rollouts(
                 self.model, starts, tree.Sigma[parents], tree.Lambda[parents], points, step, opts.guide_max_steps, sba)
@@ -240,7 +240,10 @@ class _Run:
 
     # ----- belief search layer
     def search_layer(self, budget: _Budget, status) -> bool:
-        """Grow the belief tree (section III.C) until a vertex is accepting or the bound is reached."""
+        """Grow the belief tree (section III.C) until a vertex is accepting or the bound is reached.
+
+        A batch of `batch_size` expansions is steered and propagated together; its rows share one random
+        duration (the marginal per expansion is unchanged) so no propagation is spent on padding."""
         tree, opts = self.tree, self.options
         nxt = self.successor()
         while True:
@@ -254,13 +257,11 @@ class _Run:
                 segments = [self.segments.get(int(q)) for q in qs]
                 points = self.sampler.sample(k, segments, [self.target_regions(int(q), int(nxt[q])) for q in qs])
                 variances = self.sampler.variances(k)
-                parents = np.array([tree.nearest(int(q), points[r], variances[r]) for r, q in enumerate(qs)])
-            durations = self.rng.integers(opts.min_steps, max(opts.min_steps, opts.max_steps) + 1, size=k)
-            horizon = int(durations.max())
-            controls, in_bounds = steer(self.model.A, self.model.B, self.model.K, self.position, tree.mean[parents],
-                                        points, horizon, opts.steer_lookahead, self.system.control_bounds,
-                                        self.system.state_bounds)
-            lengths = np.minimum(durations, in_bounds)
+                parents = tree.nearest_batch(qs, points, variances)
+            horizon = int(self.rng.integers(opts.min_steps, max(opts.min_steps, opts.max_steps) + 1))
+            controls, lengths = steer(self.model.A, self.model.B, self.model.K, self.position, tree.mean[parents],
+                                      points, horizon, opts.steer_lookahead, self.system.control_bounds,
+                                      self.system.state_bounds)
             batch = propagate_batch(self.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents]),
                                     controls)
             q_runs, valid = dfa_runs(self.table, self.sink, self.accepting, tree.q[parents],

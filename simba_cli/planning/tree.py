@@ -118,6 +118,20 @@ class HybridTree:
         b = self.buckets[int(q)]
         return int(b.ids[int(np.argmin(self.distances(q, point, variance)))])
 
+    def nearest_batch(self, qs: np.ndarray, points: np.ndarray, variances: np.ndarray) -> np.ndarray:
+        """`nearest` for k samples at once (k,), (k, d), (k,) -> (k,) ids: one distance matrix per DFA state."""
+        out = np.empty(len(qs), dtype=np.intp)
+        for q in np.unique(qs):
+            rows = np.flatnonzero(qs == q)
+            b = self.buckets[int(q)]
+            n = b.size
+            diff = b.positions[None, :n, :] - points[rows, None, :]
+            dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
+            s = variances[rows, None]
+            dist += b.trace[None, :n] + points.shape[1] * s - 2.0 * np.sqrt(s) * b.trace_sqrt[None, :n]
+            out[rows] = b.ids[np.argmin(dist, axis=1)]
+        return out
+
     def state_ids(self, q: int) -> np.ndarray:
         b = self.buckets.get(int(q))
         return np.empty(0, dtype=np.intp) if b is None else b.ids[: b.size]

@@ -207,7 +207,7 @@ class PlannerOptions(_Strict):
         default=3.0, gt=0,
         description="Distance (workspace units) of the steering reference ahead of the nominal position.")
     batch_size: int = Field(
-        default=16, ge=1, description="Expansions propagated together in one batched belief call.")
+        default=32, ge=1, description="Expansions propagated together in one batched belief call.")
     guide_expansions: int = Field(
         default=100, ge=1,
         description="Guide-layer expansions per iteration when --max-iterations replaces time bounds.")
