@@ -1,0 +1,7 @@
+"""Region geometry: realizable symbols, region adjacency, one-step reach of the nominal mean."""
+
+from simba_cli.geometry.adjacency import FREE, mean_set, region_adjacency, step_bound, symbol_distances
+from simba_cli.geometry.realizable import realizable_symbols, symbol_has_interior
+
+__all__ = ["FREE", "mean_set", "realizable_symbols", "region_adjacency", "step_bound", "symbol_distances",
+           "symbol_has_interior"]

@@ -1,0 +1,116 @@
+"""Region adjacency and the one-step reach of the nominal mean, for pruning DFA edges (paper section III.B.1).
+
+A belief satisfying `a` (p > 0.5) has its mean in the convex hull of region a: outside it a separating
+half-plane would hold at least half of the mass. So a symbol confines the mean to the intersection of the
+hulls of its inside atoms (outside atoms confine nothing), and two consecutive symbols need mean sets no
+farther apart than one step of the nominal dynamics can move.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Sequence
+
+import networkx as nx
+import numpy as np
+import shapely
+
+from simba_cli.geometry.polytopes import hull, linf_distance, polygon
+from simba_cli.spec.problem import Atom, Problem, System
+
+FREE = "free"
+
+
+def step_bound(system: System) -> float | None:
+    """An upper bound on how far the nominal position moves in one step, |P((A - I) x + B u)|, over the state
+    and control bounds; None when a bound it needs is infinite."""
+    pos = list(system.position)
+    D = (system.A - np.eye(system.n))[pos]
+    Bp = system.B[pos]
+    xmax = np.abs(system.state_bounds).max(axis=1)
+    umax = np.abs(system.control_bounds).max(axis=1)
+    used_x, used_u = np.any(D != 0, axis=0), np.any(Bp != 0, axis=0)
+    if not (np.isfinite(xmax[used_x]).all() and np.isfinite(umax[used_u]).all()):
+        return None
+    per_axis = np.abs(D[:, used_x]) @ xmax[used_x] + np.abs(Bp[:, used_u]) @ umax[used_u]
+    return float(np.linalg.norm(per_axis))
+
+
+def region_adjacency(problem: Problem, reach: float = 0.0) -> nx.Graph:
+    """Regions and the free remainder of the workspace as nodes; an edge (attribute `distance`) between two
+    that touch, intersect or lie within `reach`. In 3D distances are L-infinity (a lower bound) and the
+    remainder is joined to every region."""
+    g = nx.Graph()
+    names = list(problem.regions)
+    g.add_nodes_from(names + [FREE])
+    if problem.dim == 2:
+        shapes = {name: polygon(region) for name, region in problem.regions.items()}
+        lo, hi = problem.workspace[:, 0], problem.workspace[:, 1]
+        shapes[FREE] = shapely.box(lo[0], lo[1], hi[0], hi[1]).difference(shapely.union_all(list(shapes.values())))
+        for u, v in itertools.combinations(names + [FREE], 2):
+            if shapes[u].is_empty or shapes[v].is_empty:
+                continue
+            dist = shapes[u].distance(shapes[v])
+            if dist <= reach:
+                g.add_edge(u, v, distance=dist)
+        return g
+    for u, v in itertools.combinations(names, 2):
+        dist = min(linf_distance((p.A, p.b), (q.A, q.b))
+                   for p in problem.regions[u].pieces for q in problem.regions[v].pieces)
+        if dist <= reach:
+            g.add_edge(u, v, distance=dist)
+    for u in names:
+        g.add_edge(u, FREE, distance=0.0)
+    return g
+
+
+def _inside_regions(problem: Problem, symbol: Iterable[Atom]) -> tuple[str, ...]:
+    return tuple(sorted({problem.propositions[a.name].region for a in symbol if a.inside}))
+
+
+def mean_set(problem: Problem, symbol: Iterable[Atom]):
+    """Where the nominal mean of a belief with this label can be: the intersection of the hulls of its inside
+    atoms' regions (shapely in 2D, (A, b) otherwise); None when unconstrained."""
+    regions = _inside_regions(problem, symbol)
+    if not regions:
+        return None
+    if problem.dim == 2:
+        core = polygon(problem.regions[regions[0]]).convex_hull
+        for name in regions[1:]:
+            core = core.intersection(polygon(problem.regions[name]).convex_hull)
+        return core
+    parts = [hull(problem.regions[name]) for name in regions]
+    return np.vstack([A for A, _ in parts]), np.concatenate([b for _, b in parts])
+
+
+def symbol_distances(problem: Problem, symbols: Sequence[Iterable[Atom]]) -> np.ndarray:
+    """(k, k) lower bounds on the distance between the mean sets of the symbols (0 when one is unconstrained;
+    inf when a mean set is empty). Computed once per pair of distinct inside-region sets."""
+    keys = [_inside_regions(problem, s) for s in symbols]
+    distinct = sorted(set(keys))
+    sets = {key: mean_set(problem, [Atom(problem_atom, True) for problem_atom in _props_of(problem, key)])
+            for key in distinct}
+    between = {}
+    for u, v in itertools.combinations(distinct, 2):
+        a, b = sets[u], sets[v]
+        if a is None or b is None:
+            dist = 0.0
+        elif problem.dim == 2:
+            dist = np.inf if a.is_empty or b.is_empty else a.distance(b)
+        else:
+            dist = linf_distance(a, b)
+        between[u, v] = between[v, u] = dist
+    k = len(keys)
+    out = np.zeros((k, k))
+    for i, j in itertools.combinations(range(k), 2):
+        if keys[i] != keys[j]:
+            out[i, j] = out[j, i] = between[keys[i], keys[j]]
+    return out
+
+
+def _props_of(problem: Problem, regions: tuple[str, ...]) -> list[str]:
+    """One proposition per region name (the mean set depends only on the regions)."""
+    by_region = {}
+    for name, prop in problem.propositions.items():
+        by_region.setdefault(prop.region, name)
+    return [by_region[r] for r in regions]

@@ -1,0 +1,67 @@
+"""Small exact-or-conservative operations on the convex pieces of regions: shapely in 2D, LPs in any dimension."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
+
+from simba_cli.spec.problem import Polytope, Region
+
+INTERIOR_TOL = 1e-9
+
+
+def polygon(region: Region) -> shapely.Geometry:
+    """The 2D region as a shapely geometry: the union of its convex pieces."""
+    return shapely.union_all([shapely.MultiPoint(p.vertices).convex_hull for p in region.pieces])
+
+
+def hull(region: Region) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) of the convex hull of a region (of all its pieces' vertices), unit-normal rows."""
+    if len(region.pieces) == 1:
+        return region.pieces[0].A, region.pieces[0].b
+    h = ConvexHull(np.vstack([p.vertices for p in region.pieces]))
+    return h.equations[:, :-1], -h.equations[:, -1]
+
+
+def has_interior(A: np.ndarray, b: np.ndarray) -> bool:
+    """Whether {x : A x <= b} contains a ball of radius > INTERIOR_TOL (Chebyshev-centre LP)."""
+    d = A.shape[1]
+    norms = np.linalg.norm(A, axis=1)
+    res = linprog(np.r_[np.zeros(d), -1.0], A_ub=np.hstack([A, norms[:, None]]), b_ub=b,
+                  bounds=[(None, None)] * d + [(0, 1)], method="highs")
+    return res.status == 0 and -res.fun > INTERIOR_TOL
+
+
+def difference_has_interior(cell: tuple[np.ndarray, np.ndarray], holes: list[Polytope]) -> bool:
+    """Whether cell minus the union of the convex `holes` has non-empty interior: outside a hole means beyond
+    one of its facets, so search (depth first, pruned by LPs) for one facet per hole leaving a fat cell."""
+    A, b = cell
+    if not has_interior(A, b):
+        return False
+    if not holes:
+        return True
+    hole, rest = holes[0], holes[1:]
+    if not has_interior(np.vstack([A, hole.A]), np.r_[b, hole.b]):
+        return difference_has_interior(cell, rest)     # this hole does not cut the cell
+    for a_j, b_j in zip(hole.A, hole.b, strict=True):
+        if difference_has_interior((np.vstack([A, -a_j]), np.r_[b, -b_j]), rest):
+            return True
+    return False
+
+
+def linf_distance(first: tuple[np.ndarray, np.ndarray], second: tuple[np.ndarray, np.ndarray]) -> float:
+    """The L-infinity distance between two polytopes (a lower bound of the Euclidean one), by LP."""
+    (A1, b1), (A2, b2) = first, second
+    d = A1.shape[1]
+    eye = np.eye(d)
+    rows = [np.hstack([A1, np.zeros((len(A1), d)), np.zeros((len(A1), 1))]),
+            np.hstack([np.zeros((len(A2), d)), A2, np.zeros((len(A2), 1))]),
+            np.hstack([eye, -eye, -np.ones((d, 1))]),
+            np.hstack([-eye, eye, -np.ones((d, 1))])]
+    res = linprog(np.r_[np.zeros(2 * d), 1.0], A_ub=np.vstack(rows), b_ub=np.r_[b1, b2, np.zeros(2 * d)],
+                  bounds=[(None, None)] * (2 * d) + [(0, None)], method="highs")
+    if res.status != 0:
+        return np.inf if res.status == 2 else 0.0
+    return float(res.fun)

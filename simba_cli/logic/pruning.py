@@ -1,0 +1,139 @@
+"""The task layer's automaton for a problem (paper section III.B.1): the minimal DFA over the realizable symbols,
+with the transitions no robot can take in one step marked removed.
+
+A transition (q, s) is removed when q is not the initial state and no symbol that can bring the run into q
+has a mean set within one nominal step (geometry.step_bound) of s's mean set; removing transitions can make
+others unreachable, so this repeats until nothing changes. It assumes the DFA reads one label per time step,
+which is how the planner runs it.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import asdict, dataclass
+
+from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances
+from simba_cli.logic.dfa import Dfa, build_dfa
+from simba_cli.logic.formula import Formula, parse, proposition_positions, propositions_of
+from simba_cli.spec.errors import FormulaError
+from simba_cli.spec.problem import Problem
+
+DISTANCE_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class PruneReport:
+    """What pruning removed: symbols (geometry), DFA states and edges (state pairs) and single transitions."""
+
+    symbols_total: int
+    symbols_kept: int
+    states_full: int
+    states: int
+    edges_full: int
+    edges_alphabet: int
+    edges: int
+    transitions_removed: int
+    step_bound: float | None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def symbols_removed(self) -> int:
+        return self.symbols_total - self.symbols_kept
+
+    @property
+    def edges_removed(self) -> int:
+        return self.edges_full - self.edges
+
+    def as_dict(self) -> dict:
+        out = asdict(self)
+        out["notes"] = list(self.notes)
+        out["symbols_removed"] = self.symbols_removed
+        out["edges_removed"] = self.edges_removed
+        return out
+
+    def __str__(self) -> str:
+        lines = [f"pruning: {self.symbols_removed} of {self.symbols_total} symbols unrealizable; "
+                 f"states {self.states_full} -> {self.states}; edges {self.edges_full} -> {self.edges_alphabet} "
+                 f"(alphabet) -> {self.edges} (adjacency, {self.transitions_removed} transitions removed)"]
+        lines += [f"  note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+
+def check_names(problem: Problem, text: str, f: Formula, field: str | None = None) -> None:
+    """FormulaError (with a caret) for the first proposition the problem does not define."""
+    unknown = [name for name in propositions_of(f) if name not in problem.propositions]
+    if unknown:
+        positions = proposition_positions(text)
+        name = min(unknown, key=lambda n: positions.get(n, 0))
+        pos = positions.get(name, 0)
+        raise FormulaError(f"unknown proposition '{name}' at column {pos + 1} (the problem defines "
+                           f"{', '.join(sorted(problem.propositions))})", formula=text, position=pos,
+                           file=problem.path, field=field)
+
+
+def check_formulas(problem: Problem) -> None:
+    """Parse every formula of the problem and check that it names only defined propositions."""
+    for name, text in problem.formulas.items():
+        field = f"formulas.{name}"
+        try:
+            f = parse(text)
+        except FormulaError as err:
+            raise FormulaError(err.reason, formula=err.formula, position=err.position, file=problem.path,
+                               field=field) from None
+        check_names(problem, text, f, field)
+
+
+def _edge_count(dfa: Dfa) -> int:
+    return len(dfa.edges())
+
+
+def prune_transitions(dfa: Dfa, compatible) -> frozenset[tuple[int, int]]:
+    """(state, bits) transitions no run can take: `compatible(prev_bits, bits)` says whether two consecutive
+    symbols are geometrically possible. Fixpoint over reachability from the initial state."""
+    removed: set[tuple[int, int]] = set()
+    while True:
+        reach = {dfa.initial}
+        queue = deque([dfa.initial])
+        incoming: dict[int, set[int]] = {}
+        while queue:
+            q = queue.popleft()
+            for s in dfa.alphabet:
+                if (q, s) in removed:
+                    continue
+                r = int(dfa.table[q, s])
+                incoming.setdefault(r, set()).add(s)
+                if r not in reach:
+                    reach.add(r)
+                    queue.append(r)
+        new = {(q, s) for q in reach if q != dfa.initial for s in dfa.alphabet
+               if (q, s) not in removed and not any(compatible(p, s) for p in incoming.get(q, ()))}
+        if not new:
+            return frozenset(removed)
+        removed |= new
+
+
+def problem_dfa(problem: Problem, formula_text: str) -> tuple[Dfa, PruneReport]:
+    """The formula's minimal DFA over the problem's realizable symbols, with impossible transitions removed."""
+    f = parse(formula_text)
+    check_names(problem, formula_text, f)
+    full = build_dfa(f)
+    symbols = realizable_symbols(problem, full.atoms)
+    dfa = build_dfa(f, symbols)
+    edges_alphabet = _edge_count(dfa)
+    notes = []
+    bound = step_bound(problem.system)
+    if bound is None:
+        notes.append("no finite bound on the one-step motion (state or control bounds infinite): "
+                     "adjacency pruning skipped")
+        removed: frozenset[tuple[int, int]] = frozenset()
+    else:
+        column = {bits: i for i, bits in enumerate(dfa.alphabet)}
+        dist = symbol_distances(problem, [dfa.symbol(bits) for bits in dfa.alphabet])
+        limit = bound * (1 + DISTANCE_SLACK) + DISTANCE_SLACK
+        removed = prune_transitions(dfa, lambda p, s: dist[column[p], column[s]] <= limit)
+        dfa = dfa.with_removed(removed)
+    report = PruneReport(symbols_total=len(full.alphabet), symbols_kept=len(dfa.alphabet),
+                         states_full=full.num_states, states=dfa.num_states, edges_full=_edge_count(full),
+                         edges_alphabet=edges_alphabet, edges=_edge_count(dfa), transitions_removed=len(removed),
+                         step_bound=bound, notes=tuple(notes))
+    return dfa, report
