@@ -10,21 +10,29 @@ import json
 import sys
 import traceback
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 import click
 import typer
+from pydantic import ValidationError
 from rich.console import Console
+from rich.live import Live
 from rich.table import Table
 
 from simba_cli import __version__
 from simba_cli.io.files import atomic_write_text
+from simba_cli.io.plan import plan_text
+from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
+from simba_cli.planning import PLANNERS, PlanStatus
+from simba_cli.planning import plan as run_plan
 from simba_cli.spec.errors import CheckError, FormulaError, SimbaError, SpecError
 from simba_cli.spec.loader import load_problem
+from simba_cli.spec.model import PlannerOptions
 from simba_cli.spec.schema import problem_json_schema_text
 from simba_cli.spec.summary import problem_summary
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+PlannerName = Literal[PLANNERS]
 
 out = Console()
 err = Console(stderr=True)
@@ -68,8 +76,6 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
 
     Example: simba validate problems/*.yaml
     """
-    from simba_cli.logic import check_formulas
-
     failed = 0
     for path in files:
         try:
@@ -150,6 +156,147 @@ def schema(output: Path = typer.Option(Path("schemas/problem.schema.json"), "-o"
         return
     atomic_write_text(output, text)
     out.print(f"wrote {output}", highlight=False)
+
+
+@app.command()
+def dfa(
+    formula: str = typer.Argument(..., help="An LTLf formula, or with --problem the name of one of its formulas.",
+                                  show_default=False),
+    problem_file: Optional[Path] = typer.Option(
+        None, "--problem", help="Build over this problem's realizable symbols, with adjacency pruning."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON: propositions, states, initial, accepting, "
+                                                       "sink, transitions with guards."),
+    as_dot: bool = typer.Option(False, "--dot", help="Print Graphviz DOT (render with `dot -Tsvg`)."),
+) -> None:
+    """Translate an LTLf formula into its minimal complete DFA and print it.
+
+    Examples: simba dfa "G !o & F a";  simba dfa phi5 --problem problems/underwater.yaml --json
+    """
+    if as_json and as_dot:
+        raise SpecError("give --json or --dot, not both", field="--json")
+    report = None
+    if problem_file is not None:
+        problem = load_problem(problem_file)
+        text = problem.formulas.get(formula, formula)
+        automaton, report = problem_dfa(problem, text)
+    else:
+        automaton = build_dfa(formula)
+    if as_json:
+        sys.stdout.write(json.dumps(dfa_to_json(automaton, report), indent=2) + "\n")
+    elif as_dot:
+        sys.stdout.write(dfa_to_dot(automaton))
+    else:
+        sys.stdout.write(dfa_to_text(automaton, report))
+
+
+def _planner_options(problem_options: PlannerOptions, settings: list[str]) -> PlannerOptions:
+    """The problem's planner defaults with `--set key=value` overrides, validated by the model."""
+    update = {}
+    for item in settings:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
+        update[key.strip()] = value.strip()
+    try:
+        return PlannerOptions.model_validate({**problem_options.model_dump(), **update})
+    except ValidationError as exc:
+        raise SpecError("invalid planner option", field="--set", problems=[
+            ("--set " + ".".join(str(x) for x in e["loc"]), e["msg"].removeprefix("Value error, "))
+            for e in exc.errors(include_url=False)]) from None
+
+
+class _LiveStatus:
+    """Renders `PlanStatus` updates as one refreshing line on stderr (only on a terminal)."""
+
+    def __init__(self, total: float | None):
+        self.total = total
+        self.live = Live(console=err, refresh_per_second=8, transient=True)
+
+    def __enter__(self):
+        self.live.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self.live.__exit__(*exc)
+
+    def __call__(self, status: PlanStatus) -> None:
+        limit = f"/{self.total:g}" if self.total else ""
+        guide = "found" if status.guide_found else "searching"
+        self.live.update(
+            f"[bold]{status.planner}[/bold] {status.elapsed:6.1f}{limit} s  iteration {status.iteration}  "
+            f"task plan {'-'.join(map(str, status.task_plan)) or '-'}  belief tree {status.belief_tree_size}  "
+            f"guide tree {status.guide_tree_size} ({guide})  best distance {status.best_distance}")
+
+
+@app.command("plan")
+def plan_cmd(
+    problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
+    formula: Optional[str] = typer.Option(None, "--formula", "-f", help="Name of a formula of the problem."),
+    ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
+    planner: PlannerName = typer.Option("sba-simba", "--planner", "-p",
+                                        help="Which planner (the rows of the paper's Table I)."),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0,
+                                               help="Overall seconds (default: the problem's planner.time_limit)."),
+    max_iterations: Optional[int] = typer.Option(
+        None, "--max-iterations", min=1,
+        help="Deterministic budget: with --seed, a run is bit-for-bit reproducible (layers get expansion "
+             "budgets instead of time bounds)."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the run's numpy Generator."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Write the plan here ('-' for stdout)."),
+    fmt: Literal["json", "csv"] = typer.Option("json", "--format", help="Plan format."),
+    tree: Optional[Path] = typer.Option(None, "--tree", help="Also write the search trees (JSON) for plotting."),
+    settings: list[str] = typer.Option([], "--set", metavar="KEY=VALUE",
+                                       help="Override a planner option (see `simba schema`), repeatable."),
+    write_partial: bool = typer.Option(False, "--write-partial",
+                                       help="If no plan is found, write the best partial branch (marked as "
+                                            "not satisfying)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
+) -> None:
+    """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
+
+    The plan is re-checked independently before it is written (re-propagated belief, relabelled, DFA run).
+    Exit 0 with a plan, 1 when none was found within the limits, 2 on bad input.
+
+    Example: simba plan problems/underwater.yaml --formula phi2 -o out/plan.json
+    """
+    problem = load_problem(problem_file)
+    if formula is not None and ltlf is not None:
+        raise SpecError("give --formula or --ltlf, not both", field="--formula")
+    text = ltlf if ltlf is not None else problem.formula(formula)
+    options = _planner_options(problem.planner, settings)
+    show_live = not quiet and err.is_terminal
+    limit = time_limit if time_limit is not None else (None if max_iterations else options.time_limit)
+    live = _LiveStatus(limit) if show_live else None
+    if live is not None:
+        with live:
+            result = run_plan(problem, text, planner=planner, options=options, seed=seed,
+                              max_iterations=max_iterations, time_limit=time_limit, progress=live)
+    else:
+        result = run_plan(problem, text, planner=planner, options=options, seed=seed,
+                          max_iterations=max_iterations, time_limit=time_limit)
+    to_stdout = output is not None and str(output) == "-"
+    say = err if to_stdout else out
+    if output is not None and (result.success or (write_partial and result.has_steps)):
+        document = plan_text(result, problem, fmt)
+        if to_stdout:
+            sys.stdout.write(document)
+        else:
+            atomic_write_text(output, document)
+    if tree is not None:
+        atomic_write_text(tree, json.dumps(result.export_trees()) + "\n")
+    if not quiet:
+        steps = len(result.nominal_states) if result.has_steps else 0
+        head = "plan found" if result.success else f"no plan: {result.reason}"
+        say.print(f"{head}  ({planner}, seed {seed}, {result.time_s:.2f} s, {result.iterations} iterations, "
+                  f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
+                  + (f", {steps - 1} steps" if result.success else "") + ")", highlight=False)
+        if output is not None and not to_stdout and (result.success or (write_partial and result.has_steps)):
+            say.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
+                      highlight=False)
+    if not result.success:
+        if quiet:
+            err.print(f"no plan: {result.reason}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
 
 
 def main(argv: Optional[list[str]] = None) -> int:

@@ -16,7 +16,6 @@ import numpy as np
 import scipy.linalg
 import yaml
 from pydantic import BaseModel, ValidationError
-from scipy.signal import cont2discrete
 
 from simba_cli.spec.errors import SpecError
 from simba_cli.spec.model import ProblemFile
@@ -47,7 +46,8 @@ def read_document(path: str | Path) -> tuple[Any, bytes]:
         try:
             doc = json.loads(text)
         except json.JSONDecodeError as err:
-            raise SpecError(f"JSON syntax error at line {err.lineno}, column {err.colno}: {err.msg}",
+            hint = _json_hint(text, err)
+            raise SpecError(f"JSON syntax error at line {err.lineno}, column {err.colno}: {err.msg}{hint}",
                             file=file) from None
     else:
         try:
@@ -62,6 +62,15 @@ def read_document(path: str | Path) -> tuple[Any, bytes]:
         raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got "
                         f"{type(doc).__name__}", file=file)
     return doc, raw
+
+
+def _json_hint(text: str, err: json.JSONDecodeError) -> str:
+    """Name the usual culprit: a comma right before a closing bracket (JSON allows no trailing comma)."""
+    before = text[:err.pos].rstrip()
+    if before.endswith(",") and text[err.pos:err.pos + 1] in ("}", "]"):
+        line = text.count("\n", 0, len(before) - 1) + 1
+        return f" (a trailing comma at line {line}: JSON allows none before '{text[err.pos]}')"
+    return ""
 
 
 def load_problem(path: str | Path) -> Problem:
@@ -190,8 +199,7 @@ class _Builder:
         A = np.asarray(sys_.A, dtype=float)
         n = A.shape[0]
         A = self.matrix("system.A", sys_.A, (n, n), "n x n")
-        B0 = np.asarray(sys_.B, dtype=float)
-        m = B0.shape[1]
+        m = len(sys_.control_bounds)
         B = self.matrix("system.B", sys_.B, (n, m), "n x m")
         C0 = np.asarray(sys_.C, dtype=float)
         p = C0.shape[0]
@@ -211,8 +219,6 @@ class _Builder:
             self.fail("system.position", f"indices must be distinct and within 0..{n - 1}, got {list(position)}")
         state_bounds = self.state_bounds(n, position, workspace)
         control_bounds = np.asarray(sys_.control_bounds, dtype=float)
-        if control_bounds.shape != (m, 2):
-            self.fail("system.control_bounds", f"expected {m} [low, high] pairs (m), got {len(control_bounds)}")
         for i, (lo, hi) in enumerate(control_bounds):
             if not lo <= hi:
                 self.fail(f"system.control_bounds[{i}]", f"low {lo:g} must not exceed high {hi:g}")
@@ -331,6 +337,9 @@ def lqr_gain(A: np.ndarray, B: np.ndarray, Qw: np.ndarray, Rw: np.ndarray) -> np
 def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray,
                                                                                np.ndarray]:
     """Zero-order-hold A, B (scipy.signal.cont2discrete) and Van Loan's integral for the process noise Q."""
+    # Imported here: scipy.signal takes 0.6 s to import and only continuous-time problems need it.
+    from scipy.signal import cont2discrete
+
     n = A.shape[0]
     Ad, Bd, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, B.shape[1]))), dt, method="zoh")
     M = np.zeros((2 * n, 2 * n))

@@ -1,0 +1,116 @@
+"""The command line as a user drives it: exit codes, outputs, reproducibility, nothing half-written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from simba_cli import __version__
+from simba_cli.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+CORRIDOR = str(ROOT / "problems" / "corridor.yaml")
+UNDERWATER = str(ROOT / "problems" / "underwater.yaml")
+
+
+def _plan(tmp_path: Path, name: str, *args: str) -> tuple[int, Path]:
+    out = tmp_path / name
+    return main(["plan", CORRIDOR, "--max-iterations", "20", "-o", str(out), "--quiet", *args]), out
+
+
+def test_version(capsys):
+    assert main(["--version"]) == 0
+    assert __version__ in capsys.readouterr().out
+
+
+def test_plan_writes_a_verified_plan(tmp_path, capsys):
+    code, out = _plan(tmp_path, "plan.json", "--seed", "3")
+    assert code == 0
+    doc = json.loads(out.read_text())
+    assert doc["success"] is True and doc["problem"] == "corridor" and doc["seed"] == 3
+    steps = doc["steps"]
+    assert steps[0]["k"] == 0 and steps[-1]["nominal_control"] is None
+    assert sum(seg["steps"] for seg in doc["controls"]) == len(steps) - 1
+    assert "goal" in steps[-1]["symbol"] and all("!wall" in st["symbol"] for st in steps)
+    assert {"inside", "outside"} <= set(steps[0]["bounds"]["goal"])
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_same_seed_same_plan(tmp_path):
+    _, first = _plan(tmp_path, "a.json", "--seed", "5")
+    _, second = _plan(tmp_path, "b.json", "--seed", "5")
+    a, b = (json.loads(p.read_text()) for p in (first, second))
+    for doc in (a, b):
+        doc.pop("time_s")
+    assert a == b
+
+
+def test_plan_to_stdout_and_csv(tmp_path, capsys):
+    assert main(["plan", CORRIDOR, "--max-iterations", "20", "-o", "-", "--quiet"]) == 0
+    assert json.loads(capsys.readouterr().out)["success"] is True
+    code, out = _plan(tmp_path, "plan.csv", "--format", "csv")
+    header = out.read_text().splitlines()[0].split(",")
+    assert code == 0 and header[:3] == ["k", "x0", "x1"] and "q" in header and "symbol" in header
+
+
+def test_no_plan_exits_1_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    code = main(["plan", UNDERWATER, "--formula", "phi5", "--max-iterations", "1", "--set",
+                 "search_expansions=20", "--set", "guide_expansions=5", "-o", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1 and not out.exists()
+    assert "no plan" in captured.out
+
+
+def test_write_partial_marks_the_branch(tmp_path, capsys):
+    out = tmp_path / "partial.json"
+    code = main(["plan", UNDERWATER, "--formula", "phi5", "--max-iterations", "1", "--set",
+                 "search_expansions=20", "--set", "guide_expansions=5", "-o", str(out), "--write-partial",
+                 "--quiet"])
+    doc = json.loads(out.read_text())
+    assert code == 1 and doc["success"] is False and doc["partial"] is True and doc["steps"]
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--set", "no_such_option=1"], "--set"),
+    (["--set", "bias_probability=2"], "--set"),
+    (["--formula", "phi9"], "formulas"),
+    (["--ltlf", "G !wall & F nowhere"], "nowhere"),
+])
+def test_plan_bad_input_exit_2(args, field, capsys):
+    assert main(["plan", CORRIDOR, "--max-iterations", "1", *args]) == 2
+    assert field in capsys.readouterr().err
+
+
+def test_tree_export(tmp_path):
+    tree = tmp_path / "tree.json"
+    code, _ = _plan(tmp_path, "plan.json", "--tree", str(tree))
+    doc = json.loads(tree.read_text())
+    assert code == 0 and "belief_tree" in doc
+
+
+def test_dfa_json_shape(capsys):
+    assert main(["dfa", "G !o & F (a & F c)", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["states"] == 4 and doc["sink"] is not None and doc["accepting"]
+    assert {t["from"] for t in doc["transitions"]} == set(range(doc["states"]))
+
+
+def test_dfa_with_problem_reports_pruning(capsys):
+    assert main(["dfa", "phi3", "--problem", UNDERWATER]) == 0
+    assert "pruning:" in capsys.readouterr().out
+
+
+def test_dfa_formula_error_has_caret(capsys):
+    assert main(["dfa", "F (a & "]) == 2
+    err = capsys.readouterr().err
+    assert "column 8" in err and "^" in err
+
+
+def test_info_json(capsys):
+    assert main(["info", UNDERWATER, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["dimensions"] == {"n": 4, "m": 2, "p": 4, "workspace": 2}
+    assert doc["controller"]["closed_loop_spectral_radius"] < 1
