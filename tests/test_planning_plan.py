@@ -97,8 +97,10 @@ def test_no_plan_reports_a_partial_branch(corridor):
 
 
 def test_time_limit_is_honoured_on_a_hard_formula(underwater):
+    # reach a without ever being at the surface: no pruning rules it out, but without surface position
+    # fixes the belief never gets tight enough (scenarios.md), so the search runs into its limit
     start = time.perf_counter()
-    result = plan(underwater, underwater.formula("phi5"), seed=0, time_limit=2.0)
+    result = plan(underwater, "G !o & G !c & F a", seed=0, time_limit=2.0)
     elapsed = time.perf_counter() - start
     assert not result.success and result.stop == "time_limit"
     assert elapsed <= 2.2
