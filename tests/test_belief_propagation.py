@@ -9,8 +9,18 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from simba_cli.belief import (Belief, BeliefModel, belief_model, covariance_recursion, initial_belief, noise_at,
-                              nominal_rollout, propagate, propagate_batch, step)
+from simba_cli.belief import (
+    Belief,
+    BeliefModel,
+    belief_model,
+    covariance_recursion,
+    initial_belief,
+    noise_at,
+    nominal_rollout,
+    propagate,
+    propagate_batch,
+    step,
+)
 from simba_cli.spec.loader import load_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -18,7 +28,6 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
     """A BeliefModel with a constant R and no regions, straight from matrices."""
-    n, p = A.shape[0], C.shape[0]
     return BeliefModel(
         A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, position=np.array([0]),
         noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=np.zeros(0, dtype=np.intp),
