@@ -104,3 +104,13 @@ def test_time_limit_is_honoured_on_a_hard_formula(underwater):
     elapsed = time.perf_counter() - start
     assert not result.success and result.stop == "time_limit"
     assert elapsed <= 2.2
+
+
+def test_progress_receives_status_and_trees_export(corridor):
+    seen = []
+    result = plan(corridor, corridor.formula("reach"), seed=0, max_iterations=10, progress=seen.append)
+    assert seen and seen[-1].layer == "iteration" and seen[-1].belief_tree_size == result.belief_tree_size
+    trees = result.export_trees()
+    assert trees["belief_tree"]["size"] == result.belief_tree_size
+    assert len(trees["belief_tree"]["parent"]) == result.belief_tree_size
+    assert "guide_path" in trees and result.guide_found

@@ -85,6 +85,27 @@ class PlanResult:
         return self.verification.means
 
     @property
+    def Sigma(self) -> np.ndarray:
+        return self.verification.Sigma
+
+    @property
+    def Lambda(self) -> np.ndarray:
+        return self.verification.Lambda
+
+    @property
+    def dfa_states(self) -> list[int]:
+        return self.verification.dfa_states
+
+    @property
+    def symbols(self) -> list:
+        return self.verification.symbols
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p_in, p_out) per step and proposition (in `verification.propositions` order)."""
+        return self.verification.p_in, self.verification.p_out
+
+    @property
     def controls(self) -> list[tuple[np.ndarray, int]]:
         """The plan's controls as segments (u_check, steps): runs of equal consecutive per-step controls."""
         return control_segments(self.verification.controls) if self.verification is not None else []
