@@ -21,6 +21,7 @@ from simba_cli.spec.problem import Atom, Problem
 
 RELATIVE_TOLERANCE = 1e-9
 FILTER_NOISE = ("true", "estimate", "nominal")
+CHUNK = 8192  # runs simulated together: big enough to vectorize, small enough to stay in cache
 
 
 # ---------------------------------------------------------------------------------------------- plan input
@@ -276,7 +277,8 @@ def clopper_pearson(successes: np.ndarray, trials: int, confidence: float) -> tu
 @dataclass(frozen=True)
 class LiteralCheck:
     """One claimed literal at one step: the fraction of runs whose true state satisfies it, its confidence
-    interval, the plan's lower bound and the proposition's threshold."""
+    interval, the plan's lower bound and the proposition's threshold. `in_formula` tells whether the atom
+    is one the formula's DFA reads (the guarantee of Theorem 1 rests on those)."""
 
     k: int
     atom: str
@@ -286,6 +288,7 @@ class LiteralCheck:
     runs: int
     low: float
     high: float
+    in_formula: bool = True
 
     @property
     def probability(self) -> float:
@@ -304,7 +307,8 @@ class LiteralCheck:
     def to_dict(self) -> dict:
         return {"k": self.k, "atom": self.atom, "probability": self.probability, "low": self.low,
                 "high": self.high, "bound": self.bound, "threshold": self.threshold, "successes": self.successes,
-                "runs": self.runs, "below_threshold": self.below_threshold, "below_bound": self.below_bound}
+                "runs": self.runs, "in_formula": self.in_formula, "below_threshold": self.below_threshold,
+                "below_bound": self.below_bound}
 
 
 @dataclass(frozen=True, eq=False)
@@ -336,7 +340,15 @@ class MonteCarloReport:
 
     @property
     def violations(self) -> tuple[LiteralCheck, ...]:
-        return tuple(c for c in self.literals if c.below_threshold)
+        """Claimed literals of the formula below their threshold beyond sampling error: each contradicts
+        the plan's guarantee."""
+        return tuple(c for c in self.literals if c.below_threshold and c.in_formula)
+
+    @property
+    def other_shortfalls(self) -> tuple[LiteralCheck, ...]:
+        """Claimed literals outside the formula below their threshold: the labels are wrong there, but the
+        formula does not read them."""
+        return tuple(c for c in self.literals if c.below_threshold and not c.in_formula)
 
     @property
     def ok(self) -> bool:
@@ -365,6 +377,7 @@ class MonteCarloReport:
                 "satisfied": self.satisfied, "satisfaction": self.satisfaction,
                 "satisfaction_interval": [self.satisfied_low, self.satisfied_high],
                 "violations": [c.to_dict() for c in self.violations],
+                "other_shortfalls": [c.to_dict() for c in self.other_shortfalls],
                 "worst": [c.to_dict() for c in self.worst()],
                 "literals": [c.to_dict() for c in self.literals],
                 "steps": [{"k": k, "p_inside": dict(zip(self.propositions, self.p_inside[k].tolist(), strict=True)),
@@ -428,7 +441,7 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
         prior = A @ P @ At + model.Q
         CP = C @ prior
         gain_t = np.linalg.solve(CP @ Ct + R, CP)
-        x_hat = prediction + np.einsum("ip,ipn->in", z - prediction @ Ct, np.broadcast_to(gain_t, (runs,) + gain_t.shape[1:]))
+        x_hat = prediction + np.einsum("...p,...pn->...n", z - prediction @ Ct, gain_t)
         IKC = eye - gain_t.swapaxes(-1, -2) @ C
         P = IKC @ prior @ IKC.swapaxes(-1, -2) + gain_t.swapaxes(-1, -2) @ R @ gain_t
         P = 0.5 * (P + P.swapaxes(-1, -2))
@@ -440,7 +453,8 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
     """Execute the plan `runs` times on the real closed loop (see `simulate`) and compare, per step and per
     literal the plan claims, the fraction of runs whose true state satisfies it with the proposition's
     threshold (Clopper-Pearson interval at `confidence`); also the fraction of runs whose own trace of
-    point labels satisfies the formula. `keep_paths` true position paths are kept for plotting."""
+    point labels satisfies the formula. Runs go in chunks of CHUNK; `keep_paths` true position paths
+    are kept for plotting."""
     from simba_cli.logic.dfa import build_dfa
 
     if filter_noise not in FILTER_NOISE:
@@ -462,22 +476,28 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
     kept = min(keep_paths, runs)
     paths = np.empty((kept, steps, len(pos)))
     counts = np.zeros((steps, len(model.propositions)), dtype=np.int64)
-    error_mean = np.empty((steps, model.n))
-    error_cov = np.empty((steps, model.n, model.n))
-    q = np.full(runs, dfa.initial, dtype=np.int64)
+    error_sum = np.zeros((steps, model.n))
+    error_outer = np.zeros((steps, model.n, model.n))
+    satisfied = 0
+    for first in range(0, runs, CHUNK):
+        size = min(CHUNK, runs - first)
+        q = np.full(size, dfa.initial, dtype=np.int64)
 
-    def visit(k: int, x: np.ndarray, x_hat: np.ndarray) -> None:
-        nonlocal q
-        inside = inside_regions(model, x[:, pos])
-        counts[k] = inside.sum(axis=0)
-        q = table[q, _letters(dfa, model.propositions, inside)]
-        error = x - nominal[k]
-        error_mean[k] = error.mean(axis=0)
-        centred = error - error_mean[k]
-        error_cov[k] = centred.T @ centred / max(runs - 1, 1)
-        paths[:, k] = x[:kept, pos]
+        def visit(k: int, x: np.ndarray, x_hat: np.ndarray, first=first, size=size) -> None:
+            nonlocal q
+            inside = inside_regions(model, x[:, pos])
+            counts[k] += inside.sum(axis=0)
+            q = table[q, _letters(dfa, model.propositions, inside)]
+            error = x - nominal[k]
+            error_sum[k] += error.sum(axis=0)
+            error_outer[k] += error.T @ error
+            end = min(kept, first + size)
+            paths[first:end, k] = x[:max(end - first, 0), pos]
 
-    simulate(model, b0, verification.controls, nominal, runs, rng, filter_noise, visit)
+        simulate(model, b0, verification.controls, nominal, size, rng, filter_noise, visit)
+        satisfied += int(np.count_nonzero(accepting[q]))
+    error_mean = error_sum / runs
+    error_cov = (error_outer - runs * error_mean[:, :, None] * error_mean[:, None, :]) / max(runs - 1, 1)
     thresholds = dict(zip(model.propositions, model.thresholds.tolist(), strict=True))
     column = {name: i for i, name in enumerate(model.propositions)}
     literal_keys, successes, plan_bounds = [], [], []
@@ -490,10 +510,12 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
             successes.append(counts[k, j] if atom.inside else runs - counts[k, j])
             plan_bounds.append(stored.p_in[k, j] if atom.inside else stored.p_out[k, j])
     low, high = clopper_pearson(np.array(successes, dtype=float), runs, confidence)
+    read = frozenset(dfa.atoms)
     literals = tuple(LiteralCheck(k=k, atom=str(atom), threshold=thresholds[atom.name], bound=float(bound),
-                                  successes=int(s), runs=runs, low=float(lo), high=float(hi))
-                     for (k, atom), s, bound, lo, hi in zip(literal_keys, successes, plan_bounds, low, high, strict=True))
-    satisfied = int(np.count_nonzero(accepting[q]))
+                                  successes=int(s), runs=runs, low=float(lo), high=float(hi),
+                                  in_formula=atom in read)
+                     for (k, atom), s, bound, lo, hi
+                     in zip(literal_keys, successes, plan_bounds, low, high, strict=True))
     sat_low, sat_high = clopper_pearson(np.array([satisfied]), runs, confidence)
     return MonteCarloReport(problem=problem.name, formula=stored.formula, runs=runs, filter_noise=filter_noise,
                             confidence=confidence, literals=literals, satisfied=satisfied,

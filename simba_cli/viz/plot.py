@@ -27,7 +27,7 @@ AXIS_NAMES = ("x", "y", "z")
 ROLE_STYLE = {
     "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (G !a)"},
     "target": {"facecolor": "#2ca02c", "edgecolor": "#1b6e1b", "alpha": 0.35, "label": "target"},
-    "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.45, "label": "good measurements"},
+    "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.35, "label": "good measurements"},
     "other": {"facecolor": "none", "edgecolor": "#777777", "alpha": 1.0, "label": "other region"},
 }
 ROLE_ORDER = ("measurement", "other", "target", "obstacle")
@@ -128,13 +128,16 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
                 size = ConvexHull(corners).volume
                 if size > area:
                     largest, area = corners, size
-            ax.annotate(name, largest.mean(axis=0), ha="center", va="center", fontsize=9, zorder=6,
+            low, high = largest.min(axis=0), largest.max(axis=0)
+            corner = (low[0] + 0.03 * (high[0] - low[0]), high[1] - 0.03 * (high[1] - low[1]))
+            ax.annotate(name, corner, ha="left", va="top", fontsize=9, zorder=6,
                         color="white" if role == "obstacle" else "black", weight="bold")
     radius = float(np.sqrt(chi2.ppf(level, df=2)))
     init = problem.initial
-    mean0 = np.asarray(init.mean)[list(problem.system.position)][[i, j]]
     pos = np.asarray(problem.system.position)
-    cov0 = (np.asarray(init.covariance) + np.asarray(init.estimate_covariance))[pos[:, None], pos][np.ix_([i, j], [i, j])]
+    mean0 = np.asarray(init.mean)[pos][[i, j]]
+    view_pos = pos[[i, j]]
+    cov0 = (np.asarray(init.covariance) + np.asarray(init.estimate_covariance))[view_pos[:, None], view_pos]
     ax.add_patch(_ellipse(mean0, cov0, radius, facecolor="none", edgecolor="black", linestyle="--", zorder=5))
     ax.plot(*mean0, marker="o", color="black", markersize=6, zorder=7)
     if tree is not None:
