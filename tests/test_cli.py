@@ -114,3 +114,16 @@ def test_info_json(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["dimensions"] == {"n": 4, "m": 2, "p": 4, "workspace": 2}
     assert doc["controller"]["closed_loop_spectral_radius"] < 1
+
+
+def test_atomic_write_uses_the_umask(tmp_path):
+    import os
+
+    from simba_cli.io.files import atomic_write_text
+
+    old = os.umask(0o022)
+    try:
+        path = atomic_write_text(tmp_path / "x.txt", "hi")
+    finally:
+        os.umask(old)
+    assert path.read_text() == "hi" and (path.stat().st_mode & 0o777) == 0o644
