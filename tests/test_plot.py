@@ -107,6 +107,20 @@ def test_tree_overlay_and_pdf(tmp_path, corridor):
     assert pdf.read_bytes().startswith(b"%PDF")
 
 
+def test_planner_tree_export(tmp_path, corridor):
+    """The trees as `simba plan --tree` writes them (PlanResult.export_trees through JSON)."""
+    import json
+
+    from simba_cli.io.plan import plan_document
+    from simba_cli.planning import plan
+
+    result = plan(corridor, corridor.formula("reach"), seed=1, max_iterations=50)
+    tree = json.loads(json.dumps(result.export_trees()))
+    assert tree["belief_tree"]["size"] > 1
+    png = plot_problem(corridor, plan_document(result, corridor), tree=tree, path=tmp_path / "trees.png")
+    assert_picture(png, 900, 600)
+
+
 def test_bad_suffix_and_view_are_refused(tmp_path, corridor):
     with pytest.raises(SpecError):
         plot_problem(corridor, path=tmp_path / "figure.bmp")
