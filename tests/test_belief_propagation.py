@@ -29,11 +29,14 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
     """A BeliefModel with a constant R and no regions, straight from matrices."""
     return BeliefModel(
-        A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, position=np.array([0]),
+        A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, sandwich_A=np.kron(A, A).T,
+        sandwich_F=np.kron(A - B @ K, A - B @ K).T, sandwich_C=np.kron(C, C).T,
+        left_C=np.kron(C, np.eye(A.shape[0])).T, position=np.array([0]),
+        position_slice=slice(0, 1),
         noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=np.zeros(0, dtype=np.intp),
         noise_entry_starts=np.zeros(0, dtype=np.intp), noise_R=R[None],
         propositions=(), thresholds=np.zeros(0), region_names=(), region_A=np.zeros((0, 1)),
-        region_b=np.zeros(0), region_piece_starts=np.zeros(0, dtype=np.intp),
+        region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=np.zeros(0, dtype=np.intp),
         region_starts=np.zeros(0, dtype=np.intp), proposition_region=np.zeros(0, dtype=np.intp))
 
 
@@ -152,6 +155,11 @@ def test_nominal_rollout_is_the_noise_free_model(underwater):
             np.testing.assert_allclose(means[row, t], x, rtol=1e-13, atol=1e-12)
 
 
+def assert_agree(actual, expected):
+    """Equal to 1e-12 relative to the largest entry (BLAS rounding differs with the batch size)."""
+    np.testing.assert_allclose(actual, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
 def test_held_control_single_batch_and_step_loop_agree(underwater):
     """propagate with a held control, each row of propagate_batch, and a loop of `step` agree to 1e-12."""
     model = belief_model(underwater)
@@ -164,13 +172,13 @@ def test_held_control_single_batch_and_step_loop_agree(underwater):
     for row in range(8):
         path = propagate(model, b0, controls[row])
         for field in ("means", "Sigma", "Lambda", "p_in", "p_out"):
-            np.testing.assert_allclose(getattr(batch, field)[row], getattr(path, field), rtol=1e-12, atol=1e-300)
-    np.testing.assert_allclose(held.Sigma, batch.Sigma[2], rtol=1e-12)
+            assert_agree(getattr(batch, field)[row], getattr(path, field))
+    assert_agree(held.Sigma, batch.Sigma[2])
     belief = b0
     for t in range(40):
         belief = step(model, belief, controls[5, t])
-        np.testing.assert_allclose(belief.mean, batch.means[5, t], rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(belief.covariance, batch.covariances[5, t], rtol=1e-12)
+        assert_agree(belief.mean, batch.means[5, t])
+        assert_agree(belief.covariance, batch.covariances[5, t])
 
 
 def test_batch_from_stacked_start_beliefs(underwater):
@@ -184,7 +192,8 @@ def test_batch_from_stacked_start_beliefs(underwater):
     batch = propagate_batch(model, (means, Sigmas, Lambdas), controls)
     for row in range(5):
         path = propagate(model, Belief(means[row], Sigmas[row], Lambdas[row]), controls[row])
-        np.testing.assert_allclose(batch.covariances[row], path.covariances, rtol=1e-12)
+        assert_agree(batch.covariances[row], path.covariances)
+        assert_agree(batch.p_out[row], path.p_out)
 
 
 def test_validity_predicate_truncates_at_first_invalid_step(underwater):

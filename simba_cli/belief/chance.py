@@ -25,15 +25,19 @@ def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: 
 
     One matrix product for all margins and one `ndtr` call; a zero variance gives the point-mass value
     (0 on the closed side, 1 beyond it)."""
-    pos = model.position
-    mu = means[..., pos]
-    S = covariances[..., pos[:, None], pos]
-    normals = model.region_A.T
-    margin = model.region_b - mu @ normals
-    std = np.sqrt(np.maximum(np.sum((S @ normals) * normals, axis=-2), 0.0))
+    if model.position_slice is not None:
+        mu = means[..., model.position_slice]
+        S = covariances[..., model.position_slice, model.position_slice]
+    else:
+        pos = model.position
+        mu = means[..., pos]
+        S = covariances[..., pos[:, None], pos]
+    d = mu.shape[-1]
+    margin = model.region_b - mu @ model.region_A.T
+    variance = np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic
     with np.errstate(divide="ignore", invalid="ignore"):
-        z = margin / std
-    z[np.isnan(z)] = np.inf
+        z = margin / np.sqrt(np.maximum(variance, 0.0, out=variance), out=variance)
+    np.nan_to_num(z, copy=False, nan=np.inf, posinf=np.inf, neginf=-np.inf)
     return ndtr(-z)
 
 

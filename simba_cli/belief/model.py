@@ -21,6 +21,11 @@ class BeliefModel:
     Half-spaces are stacked row-wise; `*_piece_starts` hold the first row of each convex piece and
     `*_region_starts` (`noise_entry_starts`) the first piece of each region, in the form
     `numpy.ufunc.reduceat` takes, so per-piece and per-region reductions are single calls.
+    `sandwich_X` = (X kron X)^T maps a row-major flattened M to X M X^T (X = A, F = A - BK, C) and
+    `left_C` = (C kron I)^T to C M, so the covariance recursion is one product per term for a whole batch.
+    `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
+    of all half-spaces are one product S.reshape(d*d) @ region_quadratic. `position_slice` is the
+    position indices as a slice when they are contiguous (a view instead of a gather).
     """
 
     A: np.ndarray
@@ -29,7 +34,12 @@ class BeliefModel:
     Q: np.ndarray
     K: np.ndarray
     closed_loop: np.ndarray
+    sandwich_A: np.ndarray
+    sandwich_F: np.ndarray
+    sandwich_C: np.ndarray
+    left_C: np.ndarray
     position: np.ndarray
+    position_slice: slice | None
     noise_A: np.ndarray
     noise_b: np.ndarray
     noise_piece_starts: np.ndarray
@@ -40,6 +50,7 @@ class BeliefModel:
     region_names: tuple[str, ...]
     region_A: np.ndarray
     region_b: np.ndarray
+    region_quadratic: np.ndarray
     region_piece_starts: np.ndarray
     region_starts: np.ndarray
     proposition_region: np.ndarray
@@ -84,6 +95,14 @@ def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndar
     return A, b, np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
 
 
+def _as_slice(indices) -> slice | None:
+    """indices as a slice when they are consecutive and increasing, else None."""
+    indices = list(indices)
+    if indices == list(range(indices[0], indices[0] + len(indices))):
+        return slice(indices[0], indices[0] + len(indices))
+    return None
+
+
 def belief_model(problem: Problem) -> BeliefModel:
     """Precompute the belief layer's arrays for `problem` (system matrices, A - BK, noise map, regions)."""
     system = problem.system
@@ -96,16 +115,20 @@ def belief_model(problem: Problem) -> BeliefModel:
     region_names = tuple(dict.fromkeys(problem.propositions[name].region for name in names))
     region_A, region_b, region_piece_starts, region_starts = _stack_regions(
         [problem.regions[name] for name in region_names], dim)
+    A, C = np.asarray(system.A, dtype=float), np.asarray(system.C, dtype=float)
+    F = np.asarray(system.closed_loop, dtype=float)
     return BeliefModel(
-        A=np.asarray(system.A, dtype=float), B=np.asarray(system.B, dtype=float),
-        C=np.asarray(system.C, dtype=float), Q=np.asarray(system.Q, dtype=float),
-        K=np.asarray(system.K, dtype=float), closed_loop=np.asarray(system.closed_loop, dtype=float),
-        position=np.array(system.position, dtype=np.intp),
+        A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
+        K=np.asarray(system.K, dtype=float), closed_loop=F,
+        sandwich_A=np.kron(A, A).T, sandwich_F=np.kron(F, F).T, sandwich_C=np.kron(C, C).T,
+        left_C=np.kron(C, np.eye(A.shape[0])).T,
+        position=np.array(system.position, dtype=np.intp), position_slice=_as_slice(system.position),
         noise_A=noise_A, noise_b=noise_b, noise_piece_starts=noise_piece_starts,
         noise_entry_starts=noise_entry_starts, noise_R=noise_R,
         propositions=names,
         thresholds=np.array([problem.propositions[name].probability for name in names], dtype=float),
         region_names=region_names, region_A=region_A, region_b=region_b,
+        region_quadratic=np.einsum("mi,mj->ijm", region_A, region_A).reshape(dim * dim, -1),
         region_piece_starts=region_piece_starts, region_starts=region_starts,
         proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
                                     dtype=np.intp),
