@@ -1,0 +1,113 @@
+"""Belief steps per second on the underwater problem: propagation (eq. (6)-(8)) with the state-dependent R
+plus the chance-constraint bounds of every proposition, for the ways a planner can call the belief layer,
+next to the same covariance recursion written with filterpy's KalmanFilter per step.
+
+Run:  OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py [--write benchmarks/results/belief.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from simba_cli.belief import belief_model, bounds, holds, initial_belief, noise_at, propagate, propagate_batch, step  # noqa: E402
+from simba_cli.spec.loader import load_problem  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def rate(run, steps_per_call: int, min_time: float) -> tuple[float, float]:
+    """Belief steps per wall-clock second and per CPU second of `run` (best of 3 rounds of at least
+    min_time / 3 s each). The CPU rate is the one-core figure on a shared machine: with one BLAS thread
+    the process uses one core, and the CPU clock does not count time spent waiting for it."""
+    best_wall = best_cpu = 0.0
+    for _ in range(3):
+        calls, start, cpu = 0, time.perf_counter(), time.process_time()
+        while (elapsed := time.perf_counter() - start) < min_time / 3 or calls == 0:
+            run()
+            calls += 1
+        best_wall = max(best_wall, calls * steps_per_call / elapsed)
+        best_cpu = max(best_cpu, calls * steps_per_call / (time.process_time() - cpu))
+    return best_wall, best_cpu
+
+
+def main(argv: list[str] | None = None) -> str:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20, help="steps per control (an extension's duration)")
+    parser.add_argument("--time", type=float, default=3.0, help="seconds measured per variant")
+    parser.add_argument("--write", type=Path, help="also write the table to this markdown file")
+    args = parser.parse_args(argv)
+
+    problem = load_problem(ROOT / "problems" / "underwater.yaml")
+    model = belief_model(problem)
+    b0 = initial_belief(problem)
+    rng = np.random.default_rng(0)
+    steps = args.steps
+    control = rng.uniform(-1, 1, size=2)
+    controls = {k: rng.uniform(-1, 1, size=(k, 1, 2)).repeat(steps, axis=1) for k in (32, 256)}
+
+    def per_step_loop():
+        belief = b0
+        for _ in range(steps):
+            belief = step(model, belief, control)
+            holds(model, *bounds(model, belief.mean, belief.covariance))
+
+    def single_call():
+        propagate(model, b0, control, steps=steps)
+
+    def filterpy_loop():
+        from filterpy.kalman import KalmanFilter
+
+        kf = KalmanFilter(dim_x=model.n, dim_z=model.p)
+        kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, b0.Sigma.copy()
+        Lam, F, x = b0.Lambda.copy(), model.closed_loop, b0.mean.copy()
+        z = np.zeros(model.p)
+        for _ in range(steps):
+            x = model.A @ x + model.B @ control
+            kf.predict()
+            prior = kf.P
+            kf.update(z, R=noise_at(model, x[model.position]))
+            Lam = F @ Lam @ F.T + kf.K @ model.C @ prior
+
+    variants = [
+        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)", filterpy_loop, 1),
+        ("per-step loop: `step` + `bounds` each step", per_step_loop, 1),
+        ("`propagate`, one held control (batched over steps)", single_call, 1),
+        ("`propagate_batch`, 32 controls", lambda: propagate_batch(model, b0, controls[32]), 32),
+        ("`propagate_batch`, 256 controls", lambda: propagate_batch(model, b0, controls[256]), 256),
+    ]
+    results = [(name, rate(run, steps * k, args.time)) for name, run, k in variants]
+    reference = results[0][1][1]
+    pieces = len(model.region_piece_starts)
+    lines = [
+        f"Underwater problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
+        f"{pieces} convex pieces ({len(model.region_b)} half-spaces), {steps} steps per control; "
+        f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}, "
+        f"OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, load average {os.getloadavg()[0]:.1f} on "
+        f"{os.cpu_count()} cores.",
+        "",
+        "| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU) |",
+        "|---|---:|---:|---:|",
+        *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {cpu / reference:.1f}x |" for name, (wall, cpu) in results),
+    ]
+    table = "\n".join(lines)
+    print(table)
+    if args.write:
+        command = "OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py " + " ".join(sys.argv[1:])
+        args.write.parent.mkdir(parents=True, exist_ok=True)
+        args.write.write_text(f"# Belief layer throughput\n\nCommand: `{command.strip()}`\n\n{table}\n")
+    return table
+
+
+if __name__ == "__main__":
+    main()
