@@ -1,0 +1,249 @@
+"""`run_bench`: expand the settings into trials, skip those already in trials.csv (--resume), run the rest in
+worker processes or on a Dask cluster, and keep trials.csv, summary.json and summary.md up to date.
+
+Every finished trial is appended to trials.csv (flushed) before anything else happens, and the summary files
+are rewritten atomically after it, so an interrupted bench (Ctrl-C, SIGTERM, a kill) loses no finished trial
+and `--resume` runs exactly the missing ones; the table of a resumed bench equals that of an uninterrupted
+one because a trial's seed depends only on its names and index. When all trials are done, trials.csv is
+rewritten in table order, so its content does not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import shlex
+import signal
+import threading
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+from simba_cli import __version__
+from simba_cli.bench.config import BenchConfig, BenchPlan, TrialSpec, default_jobs, prepare
+from simba_cli.bench.stats import SummaryRow, summarize
+from simba_cli.bench.table import summary_markdown
+from simba_cli.bench.trial import run_trial
+from simba_cli.bench.workers import run_dask, run_local
+from simba_cli.io.bench import TrialLog, TrialRecord, ompl_log_text, read_trials, write_trials
+from simba_cli.io.files import atomic_write_text
+from simba_cli.spec.errors import SpecError
+
+
+@dataclass(frozen=True)
+class BenchUpdate:
+    """Progress of a bench, passed to the `progress` callback at the start and after every finished trial.
+
+    total: trials this run executes (resumed ones not included); done, successes, errors: among them."""
+
+    total: int
+    done: int
+    successes: int
+    errors: int
+    resumed: int
+    record: TrialRecord | None = None
+
+
+@dataclass(frozen=True)
+class BenchSummary:
+    """The table of a bench and where its files are."""
+
+    command: str
+    time_limit_s: float | None
+    rows: tuple[SummaryRow, ...]
+    out: Path
+    complete: bool
+    settings: dict
+    machine: dict
+
+    def to_json(self) -> dict:
+        return {"command": self.command, "time_limit_s": self.time_limit_s, "complete": self.complete,
+                **self.settings, "machine": self.machine, "rows": [r.to_json() for r in self.rows]}
+
+
+def command_line(config: BenchConfig) -> str:
+    """The `simba bench` command equivalent to `config` (recorded when the caller gives none)."""
+    parts = ["simba", "bench", *map(str, config.problems)]
+    if config.formulas is not None:
+        parts += ["--formulas", ",".join(config.formulas)]
+    parts += ["--planners", ",".join(config.planners), "--trials", str(config.trials)]
+    if config.time_limit is not None:
+        parts += ["--time-limit", f"{config.time_limit:g}"]
+    if config.max_iterations is not None:
+        parts += ["--max-iterations", str(config.max_iterations)]
+    parts += ["--seed", str(config.seed)]
+    parts += ["--scheduler", config.scheduler] if config.scheduler else ["--jobs", str(config.jobs or default_jobs())]
+    parts += ["--out", str(config.out)]
+    parts += ["--ompl-log"] if config.ompl_log else []
+    return shlex.join(parts)
+
+
+def machine_info() -> dict:
+    """What the timings were measured on."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"nproc": default_jobs(), "cpu": cpu, "system": f"{platform.system()} {platform.release()}",
+            "python": platform.python_version(), "simba": __version__}
+
+
+def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict:
+    """The settings a resumed bench must share with the first run; problems of earlier runs are kept."""
+    problems = {p["name"]: p for p in (stored or {}).get("problems", [])}
+    for problem in plan.problems:
+        problems[problem.name] = {"name": problem.name, "path": problem.path, "sha256": problem.sha256,
+                                  "time_limit_s": plan.time_limits[problem.name]}
+    return {"seed": config.seed, "max_iterations": config.max_iterations, "problems": list(problems.values())}
+
+
+def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, records: list[TrialRecord],
+                  out: Path) -> None:
+    """Refuse to mix trials made with other settings into one table."""
+    def refuse(what: str) -> None:
+        raise SpecError(f"cannot resume: {what}; use another --out for a different protocol",
+                        file=str(out / "trials.csv"))
+
+    if stored is not None:
+        for name in ("seed", "max_iterations"):
+            if stored.get(name) != getattr(config, name):
+                refuse(f"the bench was started with {name} {stored.get(name)}, not {getattr(config, name)}")
+        before = {p["name"]: p for p in stored.get("problems", [])}
+        for problem in plan.problems:
+            old = before.get(problem.name)
+            if old is None:
+                continue
+            if old["sha256"] != problem.sha256:
+                refuse(f"problem {problem.name} changed since the bench started ({problem.path})")
+            if old["time_limit_s"] != plan.time_limits[problem.name]:
+                refuse(f"problem {problem.name} was run with time limit {old['time_limit_s']} s, "
+                       f"not {plan.time_limits[problem.name]} s")
+    seeds = {spec.key: spec.seed for spec in plan.trials}
+    for r in records:
+        if r.key in seeds and seeds[r.key] != r.seed:
+            refuse(f"trial {r.key} has seed {r.seed}, but --seed {config.seed} gives {seeds[r.key]}")
+
+
+def _groups(plan: BenchPlan, records: list[TrialRecord]) -> list[tuple[str, str, str]]:
+    """Table order: the bench's own (problem, formula, planner) groups, then any others found in trials.csv."""
+    groups = [(problem, formula, planner) for problem, formula in plan.pairs for planner in plan.planners]
+    seen = set(groups)
+    for r in records:
+        g = (r.problem, r.formula, r.planner)
+        if g not in seen:
+            seen.add(g)
+            groups.append(g)
+    return groups
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt (as Ctrl-C does) while the bench runs, so it stops the same clean way."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | None = None, *,
+              trial_fn: Callable[[TrialSpec], TrialRecord] = run_trial) -> BenchSummary:
+    """Run a bench and return its table; files go to `config.out` (see the module docstring).
+
+    trial_fn runs one trial inside a worker (module-level, so it can be pickled); the planner by default.
+    Raises SpecError for bad settings or an incompatible resume; KeyboardInterrupt propagates after the
+    workers are stopped, with every finished trial in trials.csv."""
+    plan = prepare(config)
+    out = Path(config.out)
+    csv_path, json_path = out / "trials.csv", out / "summary.json"
+    records = read_trials(csv_path)
+    stored = json.loads(json_path.read_text(encoding="utf-8")) if json_path.exists() else None
+    if records and not config.resume:
+        raise SpecError("holds trials of an earlier bench: pass --resume to continue it, or choose another --out",
+                        file=str(csv_path))
+    if config.resume:
+        _check_resume(config, plan, stored, records, out)
+    else:
+        stored = None
+    done = {r.key for r in records}
+    todo = [spec for spec in plan.trials if spec.key not in done]
+    settings = _settings(config, plan, stored)
+    time_limits = {p["name"]: p["time_limit_s"] for p in settings["problems"]}
+    limits = {time_limits[p.name] for p in plan.problems}
+    common_limit = limits.pop() if len(limits) == 1 else None
+    command = config.command or command_line(config)
+    machine = machine_info()
+    groups = _groups(plan, records)
+    started = datetime.now()
+
+    def summary(complete: bool) -> BenchSummary:
+        rows = summarize(records, groups, time_limits)
+        result = BenchSummary(command, common_limit, tuple(rows), out, complete, settings, machine)
+        atomic_write_text(json_path, json.dumps(result.to_json(), indent=2) + "\n")
+        atomic_write_text(out / "summary.md", summary_markdown(result))
+        return result
+
+    counts = {"done": 0, "successes": 0, "errors": 0}
+
+    def finished(record: TrialRecord) -> None:
+        log.append(record)
+        records.append(record)
+        counts["done"] += 1
+        counts["successes"] += record.success
+        counts["errors"] += bool(record.error)
+        summary(complete=False)
+        if progress is not None:
+            progress(BenchUpdate(len(todo), **counts, resumed=len(plan.trials) - len(todo), record=record))
+
+    out.mkdir(parents=True, exist_ok=True)
+    with _sigterm_as_interrupt(), TrialLog(csv_path) as log:
+        summary(complete=False)
+        if progress is not None:
+            progress(BenchUpdate(len(todo), 0, 0, 0, resumed=len(plan.trials) - len(todo)))
+        if config.scheduler:
+            run_dask(todo, trial_fn, config.scheduler, finished)
+        else:
+            run_local(todo, trial_fn, config.jobs or default_jobs(), finished)
+    order = {g: i for i, g in enumerate(groups)}
+    records.sort(key=lambda r: (order[(r.problem, r.formula, r.planner)], r.trial))
+    write_trials(csv_path, records)
+    if config.ompl_log:
+        write_ompl_logs(out / "ompl", plan, records, config.seed, time_limits, command, machine, started)
+    return summary(complete=True)
+
+
+def write_ompl_logs(folder: Path, plan: BenchPlan, records: list[TrialRecord], seed: int,
+                    time_limits: dict[str, float | None], command: str, machine: dict, started: datetime) -> list[Path]:
+    """One OMPL benchmark log per (problem, formula) of the bench: `folder/PROBLEM-FORMULA.log`."""
+    paths = []
+    problems = {p.name: p for p in plan.problems}
+    for name, formula in plan.pairs:
+        problem = problems[name]
+        runs = {planner: [r for r in records if (r.problem, r.formula, r.planner) == (name, formula, planner)]
+                for planner in plan.planners}
+        setup = "\n".join([f"problem {name}: {problem.path} (sha256 {problem.sha256})",
+                           f"formula {formula}: {problem.formulas[formula]}", f"command: {command}"])
+        text = ompl_log_text(
+            experiment=f"{name}-{formula}", version=__version__, hostname=platform.node() or "localhost",
+            date=started.strftime("%Y-%m-%d %H:%M:%S"), setup=setup,
+            cpuinfo=f"{machine['cpu']}, {machine['nproc']} cores, {machine['system']}", seed=seed,
+            time_limit=time_limits[name], total_time=sum(r.time_s or 0.0 for rs in runs.values() for r in rs),
+            runs=runs)
+        paths.append(atomic_write_text(folder / f"{name}-{formula}.log", text))
+    return paths
+
+
+__all__ = ["BenchSummary", "BenchUpdate", "command_line", "machine_info", "run_bench", "write_ompl_logs"]

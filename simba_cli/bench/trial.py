@@ -1,0 +1,39 @@
+"""One bench trial: a planner run turned into a `TrialRecord` (what runs inside a worker process)."""
+
+from __future__ import annotations
+
+import time
+
+from simba_cli.bench.config import TrialSpec
+from simba_cli.io.bench import TrialRecord
+from simba_cli.planning.planner import plan
+
+# Ends of a failed run that are ordinary results; any other (no task plan, a failed independent check) is
+# recorded in the `error` column.
+LIMIT_STOPS = ("time_limit", "max_iterations")
+
+
+def run_trial(spec: TrialSpec) -> TrialRecord:
+    """Run the planner once with the trial's seed and limits."""
+    result = plan(spec.problem, spec.formula_text, planner=spec.planner, seed=spec.seed,
+                  max_iterations=spec.max_iterations, time_limit=spec.time_limit)
+    steps = len(result.nominal_controls) if result.success else None
+    error = "" if result.success or result.stop in LIMIT_STOPS else f"{result.stop}: {result.reason}"
+    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, result.success,
+                       result.time_s, result.iterations, result.belief_tree_size, result.guide_tree_size, steps,
+                       error)
+
+
+def error_record(spec: TrialSpec, error: str, time_s: float | None) -> TrialRecord:
+    """The record of a trial that raised, crashed or was killed: a failure with the reason."""
+    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, False, time_s,
+                       None, None, None, None, error)
+
+
+def guarded(trial_fn, spec: TrialSpec) -> TrialRecord:
+    """`trial_fn(spec)`, with an exception turned into an error record (KeyboardInterrupt passes)."""
+    start = time.perf_counter()
+    try:
+        return trial_fn(spec)
+    except Exception as exc:  # noqa: BLE001 - any failure of one trial is that trial's result
+        return error_record(spec, f"{type(exc).__name__}: {exc}".replace("\n", " "), time.perf_counter() - start)

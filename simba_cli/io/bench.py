@@ -1,0 +1,175 @@
+"""Benchmark files: the per-trial log `trials.csv` (appended and flushed row by row) and the OMPL benchmark log.
+
+`trials.csv` is the bench's only record of finished work: a row is written with one `write` call and
+flushed to disk before the next trial is counted, so a bench killed at any moment leaves complete rows
+(at worst a torn last line, which `read_trials` drops) and `--resume` can carry on from them.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from simba_cli.io.files import atomic_write_text
+
+TRIAL_COLUMNS = ("problem", "formula", "planner", "trial", "seed", "success", "time_s", "iterations",
+                 "belief_vertices", "guide_vertices", "plan_steps", "error")
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One planner run of a bench: what `trials.csv` holds per row (None: not measured, e.g. after a crash)."""
+
+    problem: str
+    formula: str
+    planner: str
+    trial: int
+    seed: int
+    success: bool
+    time_s: float | None
+    iterations: int | None
+    belief_vertices: int | None
+    guide_vertices: int | None
+    plan_steps: int | None
+    error: str = ""
+
+    @property
+    def key(self) -> tuple[str, str, str, int]:
+        """What identifies a trial across runs and resumes."""
+        return (self.problem, self.formula, self.planner, self.trial)
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _optional(text: str, kind):
+    return None if text == "" else kind(text)
+
+
+def trial_line(record: TrialRecord) -> str:
+    """The CSV line (with its newline) of one record."""
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow([_cell(getattr(record, name)) for name in TRIAL_COLUMNS])
+    return buffer.getvalue()
+
+
+def header_line() -> str:
+    return ",".join(TRIAL_COLUMNS) + "\n"
+
+
+def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
+    """Records from CSV text; a last line without its newline (torn by a kill) is ignored."""
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    reader = csv.DictReader(io.StringIO(text))
+    if reader.fieldnames is not None and tuple(reader.fieldnames) != TRIAL_COLUMNS:
+        raise ValueError(f"{source}: unexpected columns {reader.fieldnames}; expected {list(TRIAL_COLUMNS)}")
+    records = []
+    for row in reader:
+        records.append(TrialRecord(
+            problem=row["problem"], formula=row["formula"], planner=row["planner"], trial=int(row["trial"]),
+            seed=int(row["seed"]), success=row["success"] == "true", time_s=_optional(row["time_s"], float),
+            iterations=_optional(row["iterations"], int), belief_vertices=_optional(row["belief_vertices"], int),
+            guide_vertices=_optional(row["guide_vertices"], int), plan_steps=_optional(row["plan_steps"], int),
+            error=row["error"]))
+    return records
+
+
+def read_trials(path: str | Path) -> list[TrialRecord]:
+    """The records of a `trials.csv` (empty when the file does not exist)."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    return parse_trials(path.read_text(encoding="utf-8"), source=str(path))
+
+
+def write_trials(path: str | Path, records) -> Path:
+    """Replace `path` atomically with a header and `records` in the given order."""
+    return atomic_write_text(path, header_line() + "".join(trial_line(r) for r in records))
+
+
+class TrialLog:
+    """`trials.csv` opened for appending: each record is one write, flushed and fsynced before returning.
+
+    Opening it cuts a torn last line (left by a kill mid-write) so that appended rows start on a fresh line."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "a+", encoding="utf-8", newline="")
+        self._file.seek(0)
+        text = self._file.read()
+        if text and not text.endswith("\n"):
+            self._file.truncate(len(text[: text.rfind("\n") + 1].encode("utf-8")))
+            text = text[: text.rfind("\n") + 1]
+        if not text:
+            self._write(header_line())
+
+    def _write(self, line: str) -> None:
+        self._file.seek(0, os.SEEK_END)
+        self._file.write(line)
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def append(self, record: TrialRecord) -> None:
+        self._write(trial_line(record))
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self) -> TrialLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+OMPL_RUN_PROPERTIES = (("time", "REAL"), ("solved", "BOOLEAN"), ("seed", "INTEGER"), ("iterations", "INTEGER"),
+                       ("graph states", "INTEGER"), ("solution length", "REAL"))
+
+
+def _ompl_value(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def ompl_log_text(*, experiment: str, version: str, hostname: str, date: str, setup: str, cpuinfo: str,
+                  seed: int, time_limit: float | None, total_time: float, runs: dict[str, list[TrialRecord]]) -> str:
+    """An OMPL benchmark log (the format `ompl_benchmark_statistics.py` and Planner Arena read).
+
+    `runs` maps planner name -> its records, one block per planner with the per-run properties
+    OMPL_RUN_PROPERTIES; "graph states" is the belief tree's size, "solution length" the plan's steps.
+    A missing measurement is an empty field (NULL in the database)."""
+    counts = {len(records) for records in runs.values()}
+    lines = [f"simba version {version}", f"Experiment {experiment}", f"Running on {hostname}",
+             f"Starting at {date}", "<<<|", *setup.rstrip("\n").splitlines(), "|>>>",
+             "<<<|", *cpuinfo.rstrip("\n").splitlines(), "|>>>",
+             f"{seed} is the random seed",
+             f"{_ompl_value(float(time_limit)) if time_limit is not None else 'inf'} seconds per run",
+             "0 MB per run"]
+    if len(counts) == 1:
+        lines.append(f"{counts.pop()} runs per planner")
+    lines += [f"{total_time!r} seconds spent to collect the data", "0 enum types", f"{len(runs)} planners"]
+    for planner, records in runs.items():
+        lines += [planner, "0 common properties", f"{len(OMPL_RUN_PROPERTIES)} properties for each run"]
+        lines += [f"{name} {kind}" for name, kind in OMPL_RUN_PROPERTIES]
+        lines.append(f"{len(records)} runs")
+        for r in records:
+            values = (r.time_s, r.success, r.seed, r.iterations, r.belief_vertices,
+                      None if r.plan_steps is None else float(r.plan_steps))
+            lines.append("".join(f"{_ompl_value(v)}; " for v in values))
+        lines.append(".")
+    return "\n".join(lines) + "\n"
