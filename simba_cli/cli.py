@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Literal, Optional
 
 import click
+import numpy as np
 import typer
 from pydantic import ValidationError
 from rich.console import Console
@@ -21,15 +22,17 @@ from rich.table import Table
 
 from simba_cli import __version__
 from simba_cli.io.files import atomic_write_text
-from simba_cli.io.plan import plan_text
+from simba_cli.io.plan import plan_text, read_plan
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
+from simba_cli.planning.check import check_plan, monte_carlo
 from simba_cli.spec.errors import CheckError, FormulaError, SimbaError, SpecError
 from simba_cli.spec.loader import load_problem
 from simba_cli.spec.model import PlannerOptions
 from simba_cli.spec.schema import problem_json_schema_text
 from simba_cli.spec.summary import problem_summary
+from simba_cli.viz import plot_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 PlannerName = Literal[PLANNERS]
@@ -187,6 +190,121 @@ def dfa(
         sys.stdout.write(dfa_to_dot(automaton))
     else:
         sys.stdout.write(dfa_to_text(automaton, report))
+
+
+FilterNoise = Literal["true", "estimate", "nominal"]
+
+
+def _read_json(path: Path, what: str) -> dict:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise SpecError(f"cannot read {what}: {exc.strerror}", file=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise SpecError(f"{what} is not valid JSON: {exc.msg} at line {exc.lineno}", file=str(path)) from None
+
+
+@app.command()
+def check(
+    problem_file: Path = typer.Argument(..., help="The problem file the plan was made for.", show_default=False),
+    plan_file: Path = typer.Argument(..., help="A plan written by `simba plan -o` (JSON).", show_default=False),
+    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0,
+                             help="Also execute the plan N times in simulation (true state, noisy "
+                                  "measurements, Kalman filter, feedback controller)."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
+    filter_noise: FilterNoise = typer.Option(
+        "true", "--filter-noise",
+        help="R the simulated filter uses: at the true state (what a real sensor reports; default), at the "
+             "estimate (the paper's eq. (5)) or at the nominal state (what the planner assumes)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+) -> None:
+    """Check a plan: re-propagate, relabel and run the DFA; optionally execute it by Monte Carlo.
+
+    Exit 0 when the plan holds (and no claimed literal falls below its threshold in simulation), 1 when
+    it does not, 2 on bad input (e.g. a plan made for another problem).
+
+    Example: simba check problems/corridor.yaml out/plan.json --monte-carlo 10000
+    """
+    problem = load_problem(problem_file)
+    plan = read_plan(plan_file)
+    report = check_plan(problem, plan, file=str(plan_file))
+    mc = monte_carlo(problem, plan, runs, np.random.default_rng(seed), filter_noise,
+                     file=str(plan_file)) if runs else None
+    if as_json:
+        doc = {"check": report.to_dict()}
+        if mc is not None:
+            doc["monte_carlo"] = mc.to_dict()
+        sys.stdout.write(json.dumps(doc, indent=1) + "\n")
+    else:
+        _print_check(report, mc)
+    if not report.ok or (mc is not None and not mc.ok):
+        raise typer.Exit(EXIT_FAILED)
+
+
+def _print_check(report, mc) -> None:
+    style = "green" if report.ok else "bold red"
+    out.print(f"[{style}]{report.summary}[/{style}]  (largest relative belief difference "
+              f"{report.max_relative_error:.1e})", highlight=False)
+    if report.differences:
+        table = Table("step", "field", "what differs", title="Differences", title_justify="left")
+        for d in report.differences:
+            table.add_row(str(d.k), d.field, d.message)
+        out.print(table)
+    if mc is None:
+        return
+    table = Table("literal", "read", "step", "empirical", f"{mc.confidence:.0%} interval", "bound",
+                  "threshold", title=f"Monte Carlo: {mc.runs} runs, filter noise R at the {mc.filter_noise} "
+                                     f"{'state' if mc.filter_noise != 'estimate' else ''}".rstrip(),
+                  title_justify="left")
+    for c in mc.worst():
+        mark = "bold red" if c.below_threshold and c.in_formula else ("yellow" if c.below_threshold else "")
+        cells = [c.atom, "yes" if c.in_formula else "no", str(c.k), f"{c.probability:.4f}",
+                 f"[{c.low:.4f}, {c.high:.4f}]", f"{c.bound:.4f}", f"{c.threshold:g}"]
+        table.add_row(*(f"[{mark}]{x}[/{mark}]" if mark else x for x in cells))
+    out.print(table)
+    out.print("per literal its worst step; read: whether the formula's DFA reads it; bound: the plan's lower "
+              "bound", highlight=False)
+    out.print(f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
+              f"[{mc.satisfied_low:.4f}, {mc.satisfied_high:.4f}] (the guarantee is per step, not joint)",
+              highlight=False)
+    for c in mc.violations:
+        out.print(f"[bold red]VIOLATION step {c.k} {c.atom}: {c.probability:.4f} < {c.threshold:g} beyond "
+                  f"sampling error (interval [{c.low:.4f}, {c.high:.4f}])[/bold red]", highlight=False)
+    if mc.other_shortfalls:
+        out.print(f"[yellow]{len(mc.other_shortfalls)} claimed literals the formula does not read fall below "
+                  "their threshold[/yellow]", highlight=False)
+
+
+@app.command()
+def plot(
+    problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
+    plan_file: Optional[Path] = typer.Argument(None, help="A plan to draw (JSON).", show_default=False),
+    output: Optional[Path] = typer.Option(None, "-o", "--output",
+                                          help="Figure file: .png, .svg or .pdf (default out/<problem>.png)."),
+    tree: Optional[Path] = typer.Option(None, "--tree", help="Search trees written by `simba plan --tree`."),
+    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, help="Overlay N simulated executions."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
+    view: Literal["auto", "top", "side"] = typer.Option(
+        "auto", "--view", help="3D problems: top and side views side by side (auto), or one of them."),
+) -> None:
+    """Draw the workspace, regions by role, and a plan with its confidence ellipses (headless).
+
+    To draw an automaton, use `simba dfa FORMULA --dot | dot -Tsvg`.
+
+    Example: simba plot problems/underwater.yaml out/plan.json -o out/plan.png
+    """
+    problem = load_problem(problem_file)
+    plan = read_plan(plan_file) if plan_file is not None else None
+    trees = _read_json(tree, "the tree file") if tree is not None else None
+    paths = None
+    if runs:
+        if plan is None:
+            raise SpecError("--monte-carlo needs a plan to execute", field="--monte-carlo")
+        paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs,
+                            file=str(plan_file)).paths
+    target = output if output is not None else Path("out") / f"{problem.name}.png"
+    written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
+    out.print(f"wrote {written}", highlight=False)
 
 
 def _planner_options(problem_options: PlannerOptions, settings: list[str]) -> PlannerOptions:

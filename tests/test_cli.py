@@ -127,3 +127,31 @@ def test_atomic_write_uses_the_umask(tmp_path):
     finally:
         os.umask(old)
     assert path.read_text() == "hi" and (path.stat().st_mode & 0o777) == 0o644
+
+
+def test_check_passes_an_untouched_plan_and_fails_a_tampered_one(tmp_path, capsys):
+    code, out = _plan(tmp_path, "plan.json", "--seed", "2")
+    assert code == 0
+    assert main(["check", CORRIDOR, str(out), "--monte-carlo", "500", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["check"]["ok"] and doc["monte_carlo"]["runs"] == 500
+    plan = json.loads(out.read_text())
+    plan["controls"][0]["u_check"] = [-1.0, -1.0]
+    tampered = tmp_path / "tampered.json"
+    tampered.write_text(json.dumps(plan))
+    assert main(["check", CORRIDOR, str(tampered)]) == 1
+    assert "does not hold" in capsys.readouterr().out
+
+
+def test_check_refuses_a_plan_for_another_problem(tmp_path, capsys):
+    _, out = _plan(tmp_path, "plan.json")
+    assert main(["check", UNDERWATER, str(out)]) == 2
+    assert "problem_sha256" in capsys.readouterr().err
+
+
+def test_plot_writes_png(tmp_path):
+    _, out = _plan(tmp_path, "plan.json")
+    png = tmp_path / "plan.png"
+    assert main(["plot", CORRIDOR, str(out), "-o", str(png), "--monte-carlo", "20"]) == 0
+    assert png.stat().st_size > 10_000
+    assert main(["plot", CORRIDOR, "-o", str(tmp_path / "x.bmp")]) == 2
