@@ -135,3 +135,17 @@ def test_direct_path_fails_the_gap_surface_path_passes(underwater):
     from simba_cli.spec.problem import Atom
     assert {Atom("a"), Atom("o", False)} <= surface.labels(model)[-1]
     assert Atom("o", False) not in set.intersection(*map(set, direct.labels(model)))
+
+
+@pytest.mark.slow
+def test_closed_loop_monte_carlo_direct_path_100k_runs():
+    """The heavier variant: 100,000 runs on the underwater direct path (never localized), within 3 %."""
+    problem = load_problem(PROBLEMS / "underwater.yaml")
+    model = belief_model(problem)
+    b0 = initial_belief(problem)
+    controls = follow(model, b0.mean, DIRECT)
+    path = propagate(model, b0, controls)
+    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 100_000, np.random.default_rng(12))
+    for t in range(9, len(controls), 30):
+        assert_covariance_close(true_dev[t], path.covariances[t], rel=0.03)
+        assert_covariance_close(est_dev[t], path.Lambda[t], rel=0.03)
