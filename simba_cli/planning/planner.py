@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import belief_model, initial_belief, label, propagate_batch
+from simba_cli.logic import problem_dfa
 from simba_cli.planning.abstraction import Abstraction
 from simba_cli.planning.expand import Letters, add_rollouts, dfa_runs
 from simba_cli.planning.guide import guide_path, guide_segments, kinematic_rollouts, step_length
@@ -313,8 +314,6 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
     """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts.
 
     time_limit: overall seconds (default options.time_limit; with max_iterations, none unless given)."""
-    from simba_cli.logic import problem_dfa
-
     start = time.perf_counter()
     if planner not in PLANNERS:
         raise PlanningError(f"unknown planner {planner!r}: choose one of {', '.join(PLANNERS)}")

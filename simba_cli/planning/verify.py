@@ -2,7 +2,8 @@
 
 It shares nothing with the search but the belief and logic layers: the belief is propagated afresh from
 the problem's initial belief and the plan's per-step controls, every label is recomputed, and the DFA is
-run with its own `step` on the atom sets.
+run with its own `step` on the atom sets; acceptance must be confirmed by the direct LTLf evaluation of the
+label trace (logic.evaluate, no automaton), so a translation or pruning bug cannot certify a plan alone.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, symbols
+from simba_cli.logic import problem_dfa
+from simba_cli.logic.evaluate import satisfies
 from simba_cli.spec.errors import CheckError
 from simba_cli.spec.problem import Atom, Problem
 
@@ -59,14 +62,14 @@ def expand_controls(controls, m: int) -> np.ndarray:
 
 def verify_plan(problem: Problem, dfa_or_formula, initial_belief: Belief, controls) -> Verification:
     """Re-check a plan from scratch: propagate `initial_belief` under `controls` (array or segments), check
-    control and state bounds, relabel every belief, run the DFA on L(b_0) ... L(b_N); accepting or not,
-    with the first failing step and the reason."""
+    control and state bounds, relabel every belief, run the DFA on L(b_0) ... L(b_N) and evaluate the
+    formula on that trace directly; accepting or not, with the first failing step and the reason."""
     if isinstance(dfa_or_formula, str):
-        from simba_cli.logic import problem_dfa
-
-        dfa = problem_dfa(problem, dfa_or_formula)[0]
+        formula = dfa_or_formula
+        dfa = problem_dfa(problem, formula)[0]
     else:
         dfa = dfa_or_formula
+        formula = dfa.formula
     model = belief_model(problem)
     system = problem.system
     U = expand_controls(controls, model.m)
@@ -109,5 +112,9 @@ def verify_plan(problem: Problem, dfa_or_formula, initial_belief: Belief, contro
         states.append(int(q))
     if q not in dfa.accepting:
         return Verification(False, f"the run ends in DFA state {q}, which is not accepting", len(labels) - 1,
+                            dfa_states=states, **result)
+    if not satisfies(formula, labels):
+        return Verification(False, "internal error: the DFA accepts the label trace but the direct LTLf "
+                                   "evaluation of the formula rejects it", len(labels) - 1,
                             dfa_states=states, **result)
     return Verification(True, "accepting", None, dfa_states=states, **result)
