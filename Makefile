@@ -16,7 +16,9 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/simba validate problems/*.yaml
-	$(BIN)/simba info problems/underwater.yaml
+	$(BIN)/simba plan problems/underwater.yaml --formula phi2 --seed 0 -o out/plan.json --tree out/tree.json
+	$(BIN)/simba check problems/underwater.yaml out/plan.json
+	$(BIN)/simba plot problems/underwater.yaml out/plan.json --tree out/tree.json -o out/plan.png
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
