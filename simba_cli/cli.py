@@ -7,6 +7,7 @@ Exit codes: 0 ok; 1 the job ran but did not succeed (no plan found, a check fail
 from __future__ import annotations
 
 import json
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -21,6 +22,8 @@ from rich.live import Live
 from rich.table import Table
 
 from simba_cli import __version__
+from simba_cli.bench import BenchConfig, render_table, run_bench
+from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.io.files import atomic_write_text
 from simba_cli.io.plan import plan_text, read_plan
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
@@ -37,8 +40,10 @@ from simba_cli.viz import plot_problem
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 PlannerName = Literal[PLANNERS]
 
-out = Console()
-err = Console(stderr=True)
+# Piped output gets 120 columns (COLUMNS overrides) so tables stay readable in logs and files.
+_WIDTH = None if sys.stdout.isatty() or "COLUMNS" in os.environ else 120
+out = Console(width=_WIDTH)
+err = Console(stderr=True, width=None if sys.stderr.isatty() or "COLUMNS" in os.environ else 120)
 
 
 class _State:
@@ -305,6 +310,59 @@ def plot(
     target = output if output is not None else Path("out") / f"{problem.name}.png"
     written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
     out.print(f"wrote {written}", highlight=False)
+
+
+def _names(value: str | None, every: tuple[str, ...] | None, what: str) -> tuple[str, ...] | None:
+    """A comma-separated list, or `all` (None: every one)."""
+    if value is None or value.strip() == "all":
+        return every
+    names = tuple(x.strip() for x in value.split(",") if x.strip())
+    if not names:
+        raise SpecError(f"--{what} needs at least one name, or all", field=f"--{what}")
+    return names
+
+
+@app.command()
+def bench(
+    problems: list[Path] = typer.Argument(..., help="Problem files.", show_default=False),
+    formulas: Optional[str] = typer.Option(None, "--formulas", help="Comma-separated formula names, or all "
+                                                                    "(default: every formula of each problem)."),
+    planners: str = typer.Option("all", "--planners", help=f"Comma-separated: {', '.join(PLANNERS)}, or all."),
+    trials: int = typer.Option(10, "--trials", "-n", min=1, help="Trials per problem, formula and planner."),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0,
+                                               help="Seconds per trial (default: each problem's time_limit)."),
+    max_iterations: Optional[int] = typer.Option(None, "--max-iterations", min=1,
+                                                 help="Deterministic iteration budget per trial."),
+    seed: int = typer.Option(0, "--seed", "-s", help="Bench seed; each trial's seed is spawned from it."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1,
+                                       help="Worker processes (default: the number of cores)."),
+    out_dir: Path = typer.Option(Path("bench"), "--out", "-o", help="Output folder: trials.csv, summary.json, "
+                                                                    "summary.md."),
+    resume: bool = typer.Option(False, "--resume", help="Keep the finished trials in --out and run the rest."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                            help="Send trials to a Dask cluster (tcp://HOST:PORT; needs the "
+                                                 "dask extra)."),
+    ompl_log: bool = typer.Option(False, "--ompl-log", help="Also write OMPL benchmark logs (Planner Arena)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+) -> None:
+    """Run many planner trials and print a success/time table like the paper's Table I.
+
+    Failed trials count at the time limit in the mean (the paper's convention). An interrupted bench keeps
+    every finished trial; run it again with --resume.
+
+    Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
+    """
+    config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
+                         planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
+                         max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
+                         scheduler=scheduler, ompl_log=ompl_log, command=" ".join(["simba", *sys.argv[1:]]))
+    if quiet or not err.is_terminal:
+        summary = run_bench(config)
+    else:
+        with RichBenchProgress(err) as progress:
+            summary = run_bench(config, progress)
+    out.print(render_table(summary))
+    out.print(f"wrote {summary.out / 'trials.csv'}, summary.json, summary.md", highlight=False)
 
 
 def _planner_options(problem_options: PlannerOptions, settings: list[str]) -> PlannerOptions:

@@ -155,3 +155,14 @@ def test_plot_writes_png(tmp_path):
     assert main(["plot", CORRIDOR, str(out), "-o", str(png), "--monte-carlo", "20"]) == 0
     assert png.stat().st_size > 10_000
     assert main(["plot", CORRIDOR, "-o", str(tmp_path / "x.bmp")]) == 2
+
+
+def test_bench_writes_its_table(tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert main(["bench", CORRIDOR, "--formulas", "reach", "--planners", "sba-simba", "--trials", "2",
+                 "--max-iterations", "20", "--jobs", "1", "--out", str(out), "--quiet"]) == 0
+    rows = (out / "trials.csv").read_text().splitlines()
+    assert len(rows) == 3 and rows[0].startswith("problem,formula,planner,trial,seed,success")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["rows"][0]["trials"] == 2 and (out / "summary.md").exists()
+    assert "sba-simba" in capsys.readouterr().out
