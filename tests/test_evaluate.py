@@ -16,7 +16,7 @@ from simba_cli.spec.problem import Atom
 PROPS = ("p", "q")
 ATOMS = [Atom(p, inside) for p in PROPS for inside in (True, False)]
 # a belief symbol holds at most one of `p` and `!p` (p > 0.5)
-SYMBOLS = [frozenset(a for a, on in zip(ATOMS, bits) if on)
+SYMBOLS = [frozenset(a for a, on in zip(ATOMS, bits, strict=True) if on)
            for bits in np.ndindex(2, 2, 2, 2) if not (bits[0] and bits[1]) and not (bits[2] and bits[3])]
 
 

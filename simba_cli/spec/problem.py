@@ -26,7 +26,7 @@ class Atom:
         return self.name if self.inside else f"!{self.name}"
 
     @classmethod
-    def parse(cls, text: str) -> "Atom":
+    def parse(cls, text: str) -> Atom:
         """`"a"` -> Atom("a"), `"!a"` -> Atom("a", inside=False)."""
         text = text.strip()
         return cls(text[1:].strip(), False) if text.startswith("!") else cls(text, True)
