@@ -35,7 +35,6 @@ from simba_cli.spec.loader import load_problem
 from simba_cli.spec.model import PlannerOptions
 from simba_cli.spec.schema import problem_json_schema_text
 from simba_cli.spec.summary import problem_summary
-from simba_cli.viz import plot_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 PlannerName = Literal[PLANNERS]
@@ -298,6 +297,9 @@ def plot(
 
     Example: simba plot problems/underwater.yaml out/plan.json -o out/plan.png
     """
+    # Imported here: matplotlib costs 0.3 s of start-up that no other command needs.
+    from simba_cli.viz import plot_problem
+
     problem = load_problem(problem_file)
     plan = read_plan(plan_file) if plan_file is not None else None
     trees = _read_json(tree, "the tree file") if tree is not None else None
