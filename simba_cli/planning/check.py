@@ -12,7 +12,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import beta
+from scipy.special import betaincinv
 
 from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at
 from simba_cli.planning.verify import Verification, expand_controls, verify_plan
@@ -269,8 +269,9 @@ def clopper_pearson(successes: np.ndarray, trials: int, confidence: float) -> tu
     k = np.asarray(successes, dtype=float)
     tail = (1.0 - confidence) / 2.0
     with np.errstate(invalid="ignore"):
-        low = np.where(k > 0, beta.ppf(tail, k, trials - k + 1), 0.0)
-        high = np.where(k < trials, beta.ppf(1.0 - tail, k + 1, trials - k), 1.0)
+        # beta quantiles via scipy.special (scipy.stats.beta.ppf is the same function, 0.5 s to import)
+        low = np.where(k > 0, betaincinv(k, trials - k + 1, tail), 0.0)
+        high = np.where(k < trials, betaincinv(k + 1, trials - k, 1.0 - tail), 1.0)
     return low, high
 
 
