@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import stats
 
 from simba_cli.io.bench import TrialRecord
 
@@ -61,7 +60,7 @@ def summarize_group(problem: str, formula: str, planner: str, records: list[Tria
         problem=problem, formula=formula, planner=planner, trials=len(records), successes=successes,
         success_rate=successes / len(records) if records else 0.0,
         mean_time_s=_value(times.mean()) if len(times) else None,
-        sem_time_s=_value(stats.sem(times, ddof=1)) if len(times) > 1 else None,
+        sem_time_s=_value(np.std(times, ddof=1) / np.sqrt(len(times))) if len(times) > 1 else None,
         median_time_s=_value(np.median(times)) if len(times) else None,
         mean_success_time_s=_value(success_times.mean()) if len(success_times) else None,
         errors=sum(bool(r.error) for r in records), time_limit_s=time_limit)
