@@ -91,7 +91,13 @@ def test_axis_aligned_box_against_product_formula():
         assert p_in[0] <= exact + 1e-14
         assert p_in[0] >= exact - cross - 1e-14 or p_in[0] == 0.0
         assert p_out[0] <= 1 - exact + 1e-14
-        assert p_out[0] == pytest.approx(tails.max(), rel=1e-12)
+        # single faces, or (tightened where it can reach the threshold) the best pair of faces: opposite
+        # faces are disjoint tails, faces on different axes independent ones
+        flat = tails.T.ravel()
+        pair = max(flat[a] + flat[b] if a // 2 == b // 2 else 1 - (1 - flat[a]) * (1 - flat[b])
+                   for a in range(2 * d) for b in range(a + 1, 2 * d))
+        if p_out[0] != pytest.approx(tails.max(), rel=1e-12):
+            assert tails.sum() >= 0.95 and p_out[0] == pytest.approx(pair - 1e-9, abs=1e-12)
 
 
 def mc_upper(hits: np.ndarray, samples: int, alpha: float = 1e-7) -> np.ndarray:

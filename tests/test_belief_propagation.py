@@ -37,7 +37,11 @@ def linear_model(A, B, C, Q, K, R) -> BeliefModel:
         noise_entry_starts=np.zeros(0, dtype=np.intp), noise_R=R[None],
         propositions=(), thresholds=np.zeros(0), region_names=(), region_A=np.zeros((0, 1)),
         region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=np.zeros(0, dtype=np.intp),
-        region_starts=np.zeros(0, dtype=np.intp), proposition_region=np.zeros(0, dtype=np.intp))
+        region_starts=np.zeros(0, dtype=np.intp), proposition_region=np.zeros(0, dtype=np.intp),
+        pair_rows=np.zeros((0, 2), dtype=np.intp), pair_piece=np.zeros(0, dtype=np.intp),
+        pair_opposite=np.zeros(0, dtype=bool), region_pair_starts=np.zeros(1, dtype=np.intp),
+        region_row_starts=np.zeros(1, dtype=np.intp), region_threshold_range=np.zeros((2, 0)),
+        piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)), noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
 
 
 def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:

@@ -2,9 +2,12 @@
 noise, and conservative chance-constrained labels over polytopic regions."""
 
 from simba_cli.belief.chance import (
+                                     bivariate_normal_cdf,
                                      bounds,
                                      holds,
                                      label,
+                                     noise_for_belief,
+                                     outside_pairwise,
                                      piece_bounds,
                                      probability_inside,
                                      region_bounds,
@@ -24,6 +27,7 @@ from simba_cli.belief.propagation import (
                                      step,
 )
 
-__all__ = ["Belief", "BeliefBatch", "BeliefModel", "BeliefPath", "belief_model", "bounds", "covariance_recursion",
-           "holds", "initial_belief", "label", "noise_at", "nominal_rollout", "piece_bounds", "probability_inside",
-           "propagate", "propagate_batch", "region_bounds", "step", "symbols", "violation_probabilities"]
+__all__ = ["Belief", "BeliefBatch", "BeliefModel", "BeliefPath", "belief_model", "bivariate_normal_cdf", "bounds",
+           "covariance_recursion", "holds", "initial_belief", "label", "noise_at", "noise_for_belief",
+           "nominal_rollout", "outside_pairwise", "piece_bounds", "probability_inside", "propagate",
+           "propagate_batch", "region_bounds", "step", "symbols", "violation_probabilities"]

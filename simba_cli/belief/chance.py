@@ -4,7 +4,9 @@ For a Gaussian position x ~ N(mu, S) and one half-space a^T x <= b with unit nor
 violating it is exactly v = P(a^T x > b) = Phi(-(b - a^T mu) / sqrt(a^T S a)), because a^T x is a scalar
 Gaussian. A convex piece is the intersection of its half-spaces, and a region is a union of pieces; the
 bounds below combine the exact per-half-space values with Boole's inequality, so each one is a true lower
-bound and a label is never claimed that does not hold (Theorem 1 rests on this).
+bound and a label is never claimed that does not hold (Theorem 1 rests on this). Where it can change a
+label, the outside bound of a piece is tightened with pairs of half-spaces, whose union probability is
+exact through the bivariate normal orthant probability (Owen's T function).
 """
 
 from __future__ import annotations
@@ -12,12 +14,25 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
-from scipy.special import ndtr
+from scipy.special import ndtr, owens_t
 from scipy.stats import multivariate_normal
 
-from simba_cli.belief.model import BeliefModel
+from simba_cli.belief.model import BeliefModel, noise_at
 from simba_cli.spec.errors import SimbaError
 from simba_cli.spec.problem import Atom, Region
+
+PAIR_ROUNDING = 1e-9
+"""Subtracted from each pairwise union probability, so floating-point rounding cannot lift the bound
+above the true value."""
+
+
+def _tail(margin: np.ndarray, variance: np.ndarray) -> np.ndarray:
+    """Phi(-margin / sqrt(variance)), in place on `variance`; a zero variance gives the point-mass value
+    (0 on the closed side, 1 beyond it)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = margin / np.sqrt(np.maximum(variance, 0.0, out=variance), out=variance)
+    np.copyto(z, np.inf, where=np.isnan(z))
+    return ndtr(-z, out=z)
 
 
 def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
@@ -25,20 +40,142 @@ def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: 
 
     One matrix product for all margins and one `ndtr` call; a zero variance gives the point-mass value
     (0 on the closed side, 1 beyond it)."""
-    if model.position_slice is not None:
-        mu = means[..., model.position_slice]
-        S = covariances[..., model.position_slice, model.position_slice]
-    else:
-        pos = model.position
-        mu = means[..., pos]
-        S = covariances[..., pos[:, None], pos]
+    mu, S = _position_part(model, means, covariances)
     d = mu.shape[-1]
     margin = model.region_b - mu @ model.region_A.T
-    variance = np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic
+    return _tail(margin, np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic)
+
+
+def bivariate_normal_cdf(h, k, rho) -> np.ndarray:
+    """Phi2(h, k; rho) = P(X <= h, Y <= k) for standard normals with correlation rho, elementwise.
+
+    Owen's closed form (1956): Phi2 = (Phi(h) + Phi(k)) / 2 - T(h, a_h) - T(k, a_k) - delta with
+    a_h = (k - rho h) / (h sqrt(1 - rho^2)), a_k likewise, delta = 0 if h and k have the same sign, else
+    1/2. Edge cases: Phi2(x, 0; rho) = Phi(x) / 2 - T(x, -rho / sqrt(1 - rho^2)) (the limit of the formula,
+    symmetric in h and k), h = k = 0 gives 1/4 + arcsin(rho) / (2 pi), |rho| = 1 the limits Phi(min(h, k)) and
+    (Phi(h) + Phi(k) - 1)^+, infinite h or k the marginals. The result is clipped to the Frechet bounds."""
+    h, k, rho = (np.asarray(x, dtype=float) for x in (h, k, rho))
+    if not h.shape == k.shape == rho.shape:
+        h, k, rho = np.broadcast_arrays(h, k, rho)
+    rho = np.minimum(np.maximum(rho, -1.0), 1.0)
+    Ph, Pk = ndtr(h), ndtr(k)
+    s = np.sqrt((1.0 - rho) * (1.0 + rho))
+    general = np.isfinite(h) & np.isfinite(k) & (s > 0.0) & (h != 0.0) & (k != 0.0)
+    if general.all():
+        value = _owen(h, k, rho, s, Ph, Pk)
+    else:
+        value = np.where(np.isposinf(h), Pk, np.where(np.isposinf(k), Ph, 0.0))
+        finite = np.isfinite(h) & np.isfinite(k)
+        degenerate = finite & (s == 0.0)
+        value[degenerate] = np.where(rho > 0.0, np.minimum(Ph, Pk), Ph + Pk - 1.0)[degenerate]
+        origin = finite & ~degenerate & (h == 0.0) & (k == 0.0)
+        value[origin] = 0.25 + np.arcsin(rho[origin]) / (2.0 * np.pi)
+        axis = finite & ~degenerate & ~origin & ~general
+        x = np.where(h[axis] == 0.0, k[axis], h[axis])
+        value[axis] = 0.5 * ndtr(x) - owens_t(x, -rho[axis] / s[axis])
+        value[general] = _owen(h[general], k[general], rho[general], s[general], Ph[general], Pk[general])
+    return np.minimum(np.maximum(value, np.maximum(Ph + Pk - 1.0, 0.0)), np.minimum(Ph, Pk))
+
+
+def _owen(h, k, rho, s, Ph, Pk):
+    """Owen's formula for finite, non-zero h, k and |rho| < 1 (see `bivariate_normal_cdf`)."""
+    delta = np.where((h > 0.0) == (k > 0.0), 0.0, 0.5)
+    return 0.5 * (Ph + Pk) - owens_t(h, (k - rho * h) / (h * s)) - owens_t(k, (h - rho * k) / (k * s)) - delta
+
+
+def _pair_tightened(model: BeliefModel, mu: np.ndarray, S: np.ndarray, piece_out: np.ndarray,
+                    regions: np.ndarray) -> np.ndarray:
+    """Outside bounds of region regions[e] for F (position mean, covariance) pairs with pieces tightened
+    by pairs of half-spaces: mu (F, d), S (F, d, d), their single-half-space piece bounds piece_out
+    (F, pieces), regions (F,) -> (F,).
+
+    P(x not in piece) = P(V_1 or ... or V_m) >= P(V_i or V_j) = v_i + v_j - P(V_i and V_j) for every pair,
+    V_j = {a_j^T x > b_j}. With z_j = (b_j - a_j^T mu) / sigma_j and rho_ij = a_i^T S a_j / (sigma_i
+    sigma_j), P(V_i and V_j) = Phi2(-z_i, -z_j; rho_ij) exactly (0 for opposite faces of a slab). Each
+    pair value loses PAIR_ROUNDING, pairs with a zero-variance half-space are left to the single bound
+    (their union probability is then max(v_i, v_j)), the max with the single bound is kept, and pieces
+    combine as in `region_bounds`."""
+    first, last = model.region_pair_starts[regions], model.region_pair_starts[regions + 1]
+    counts = last - first
+    owner = np.repeat(np.arange(len(regions)), counts)
+    pair = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts - first, counts)
+    i, j = model.pair_rows[pair].T
+    A = model.region_A
+    gram = A @ S @ A.T
+    sigma = np.sqrt(np.maximum(np.diagonal(gram, axis1=-2, axis2=-1), 0.0))
+    margin = model.region_b - mu @ A.T
+    sd_i, sd_j = sigma[owner, i], sigma[owner, j]
+    degenerate = ~((sd_i > 0.0) & (sd_j > 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
-        z = margin / np.sqrt(np.maximum(variance, 0.0, out=variance), out=variance)
-    np.nan_to_num(z, copy=False, nan=np.inf, posinf=np.inf, neginf=-np.inf)
-    return ndtr(-z)
+        z_i, z_j = margin[owner, i] / sd_i, margin[owner, j] / sd_j
+        rho = gram[owner, i, j] / (sd_i * sd_j)
+    v_i, v_j = ndtr(-z_i), ndtr(-z_j)
+    both = np.maximum(v_i + v_j - 1.0, 0.0)
+    general = ~(degenerate | model.pair_opposite[pair])
+    if general.any():
+        both[general] = bivariate_normal_cdf(-z_i[general], -z_j[general], rho[general])
+    union = v_i + v_j - both - PAIR_ROUNDING
+    union = np.where(degenerate, 0.0, np.minimum(union, 1.0))
+    out = np.array(piece_out, dtype=float)
+    np.maximum.at(out, (owner, model.pair_piece[pair]), union)
+    region_out = 1.0 - (1.0 - out) @ model.region_sum
+    return region_out[np.arange(len(regions)), regions]
+
+
+def _position_part(model: BeliefModel, means: np.ndarray, covariances: np.ndarray):
+    """Position means (..., d) and covariances (..., d, d) of state means and covariances."""
+    if model.position_slice is not None:
+        return means[..., model.position_slice], covariances[..., model.position_slice, model.position_slice]
+    pos = model.position
+    return means[..., pos], covariances[..., pos[:, None], pos]
+
+
+def _rows(x: np.ndarray, lead: tuple, core: int) -> np.ndarray:
+    """x with its leading axes broadcast to `lead` and flattened into one: (..., core axes) -> (E, core axes)."""
+    if x.shape[:-core] != lead:
+        x = np.broadcast_to(x, lead + x.shape[-core:])
+    return x.reshape((-1,) + x.shape[-core:])
+
+
+def _tighten_outside(model: BeliefModel, means: np.ndarray, covariances: np.ndarray, piece_in: np.ndarray,
+                     piece_out: np.ndarray, region_out: np.ndarray) -> np.ndarray:
+    """region_out with the pairwise piece bounds (`_pair_tightened`) where they can change a label: some
+    proposition on the region has a threshold above the single bound but not above the union bound's
+    ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the smallest and largest threshold of
+    the region's propositions, so a superset when they differ). region_out may be updated in place."""
+    ceiling = 1.0 - np.maximum(piece_in, 0.0) @ model.region_sum
+    low, high = model.region_threshold_range
+    could = (region_out < high) & (ceiling >= low)
+    if not could.any():
+        return region_out
+    lead = region_out.shape[:-1]
+    regions = region_out.shape[-1]
+    elements, chosen = np.nonzero(could.reshape(-1, regions))
+    mu, S = _position_part(model, means, covariances)
+    mu, S = _rows(mu, lead, 1)[elements], _rows(S, lead, 2)[elements]
+    pieces = piece_out.reshape(-1, piece_out.shape[-1])[elements]
+    flat = region_out.reshape(-1, regions)
+    flat[elements, chosen] = _pair_tightened(model, mu, S, pieces, chosen)
+    return flat.reshape(region_out.shape)
+
+
+def outside_pairwise(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
+    """Lower bounds on P(x not in region) per proposition with the pairwise piece bound everywhere (not
+    only where it changes a label, as in `bounds`): (..., n), (..., n, n) -> (..., P). For verification
+    and benchmarks."""
+    means = np.asarray(means, dtype=float)
+    covariances = np.asarray(covariances, dtype=float)
+    piece_in, piece_out = piece_bounds(model, violation_probabilities(model, means, covariances))
+    lead = piece_out.shape[:-1]
+    regions = len(model.region_names)
+    mu, S = _position_part(model, means, covariances)
+    size = int(np.prod(lead))
+    mu = _rows(mu, lead, 1).repeat(regions, axis=0)
+    S = _rows(S, lead, 2).repeat(regions, axis=0)
+    pieces = piece_out.reshape(-1, piece_out.shape[-1]).repeat(regions, axis=0)
+    chosen = np.tile(np.arange(regions), size)
+    region_out = _pair_tightened(model, mu, S, pieces, chosen).reshape(lead + (regions,))
+    return np.clip(region_out[..., model.proposition_region], 0.0, 1.0)
 
 
 def piece_bounds(model: BeliefModel, violation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -46,7 +183,7 @@ def piece_bounds(model: BeliefModel, violation: np.ndarray) -> tuple[np.ndarray,
 
     inside:  P(x in piece) = 1 - P(some j violated) >= 1 - sum_j v_j (Boole's inequality);
     outside: P(x not in piece) = P(some j violated) >= max_j v_j (the union contains each event)."""
-    inside = 1.0 - np.add.reduceat(violation, model.region_piece_starts, axis=-1)
+    inside = 1.0 - violation @ model.piece_sum
     outside = np.maximum.reduceat(violation, model.region_piece_starts, axis=-1)
     return inside, outside
 
@@ -58,13 +195,14 @@ def region_bounds(model: BeliefModel, piece_in: np.ndarray, piece_out: np.ndarra
     outside: P(x in no piece) = 1 - P(x in some piece) >= 1 - sum_i P(x in piece_i)
              >= 1 - sum_i (1 - outside_i) (Boole again, with P(x in piece_i) <= 1 - outside_i)."""
     inside = np.maximum.reduceat(piece_in, model.region_starts, axis=-1)
-    outside = 1.0 - np.add.reduceat(1.0 - piece_out, model.region_starts, axis=-1)
+    outside = 1.0 - (1.0 - piece_out) @ model.region_sum
     return inside, outside
 
 
 def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Lower bounds (p_in, p_out) on P(x in region) and P(x not in region) for each proposition, in
-    `model.propositions` order: means (..., n), covariances (..., n, n) of the state -> 2 x (..., P)."""
+    `model.propositions` order: means (..., n), covariances (..., n, n) of the state -> 2 x (..., P).
+    p_out uses the pairwise piece bound only where it can change the label (`_tighten_outside`)."""
     means = np.asarray(means, dtype=float)
     covariances = np.asarray(covariances, dtype=float)
     if not model.propositions:
@@ -72,8 +210,33 @@ def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tu
         return empty, empty.copy()
     piece_in, piece_out = piece_bounds(model, violation_probabilities(model, means, covariances))
     region_in, region_out = region_bounds(model, piece_in, piece_out)
+    if len(model.pair_rows):
+        region_out = _tighten_outside(model, means, covariances, piece_in, piece_out, region_out)
     index = model.proposition_region
     return np.clip(region_in[..., index], 0.0, 1.0), np.clip(region_out[..., index], 0.0, 1.0)
+
+
+def noise_for_belief(model: BeliefModel, positions: np.ndarray, covariances: np.ndarray) -> np.ndarray:
+    """R for beliefs with nominal positions (..., d) and predicted state covariances (..., n, n) -> (..., p, p).
+
+    Without `model.noise_confidence` this is R at the nominal position (`noise_at`, eq. (5)). With q it is
+    the R of the first listed noise region whose Boole lower bound on P(x in region) under
+    N(position, covariance) (as for the labels' inside bound) reaches q, else the default R: a region's
+    good measurements are only counted on when the state is in it with probability >= q."""
+    q = model.noise_confidence
+    if q is None:
+        return noise_at(model, positions)
+    positions = np.asarray(positions, dtype=float)
+    covariances = np.asarray(covariances, dtype=float)
+    lead = np.broadcast_shapes(positions.shape[:-1], covariances.shape[:-2])
+    entries = len(model.noise_entry_starts)
+    if entries == 0:
+        return np.broadcast_to(model.noise_R[0], lead + model.noise_R.shape[1:])
+    margin = model.noise_b - positions @ model.noise_A.T
+    variance = np.reshape(covariances, covariances.shape[:-2] + (-1,)) @ model.noise_quadratic
+    piece_in = 1.0 - np.add.reduceat(_tail(margin, variance), model.noise_piece_starts, axis=-1)
+    confident = np.maximum.reduceat(piece_in, model.noise_entry_starts, axis=-1) >= q
+    return model.noise_R[np.where(confident.any(axis=-1), confident.argmax(axis=-1), entries)]
 
 
 def holds(model: BeliefModel, p_in: np.ndarray, p_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -26,6 +26,12 @@ class BeliefModel:
     `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
     of all half-spaces are one product S.reshape(d*d) @ region_quadratic. `position_slice` is the
     position indices as a slice when they are contiguous (a view instead of a gather).
+    `pair_rows` (pairs, 2) lists every pair i < j of half-spaces of one region piece (global rows),
+    `pair_piece` its piece, `pair_opposite` whether a_i = -a_j (faces of a slab: V_i and V_j are then
+    disjoint for every covariance), grouped by region with `region_pair_starts` / `region_row_starts`
+    (R + 1 offsets), for the pairwise outside bound. `noise_quadratic` (n*n, M_noise) maps a flattened
+    full-state covariance to the variances of the noise regions' half-spaces; `noise_confidence` is the
+    belief-aware noise map's q (None: R at the nominal mean, eq. (5)).
     """
 
     A: np.ndarray
@@ -54,6 +60,16 @@ class BeliefModel:
     region_piece_starts: np.ndarray
     region_starts: np.ndarray
     proposition_region: np.ndarray
+    pair_rows: np.ndarray
+    pair_piece: np.ndarray
+    pair_opposite: np.ndarray
+    region_pair_starts: np.ndarray
+    region_row_starts: np.ndarray
+    region_threshold_range: np.ndarray
+    piece_sum: np.ndarray
+    region_sum: np.ndarray
+    noise_quadratic: np.ndarray
+    noise_confidence: float | None = None
 
     @property
     def n(self) -> int:
@@ -95,6 +111,35 @@ def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndar
     return A, b, np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
 
 
+def _piece_pairs(piece_starts: np.ndarray, region_starts: np.ndarray, rows: int
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """All pairs i < j of rows within one piece: (pairs, 2) rows, (pairs,) piece, and per-region offsets
+    into the pairs and into the rows (R + 1 each)."""
+    sizes = np.diff(np.append(piece_starts, rows)).astype(np.intp)
+    pairs = [np.stack(np.triu_indices(size, k=1), axis=1) + first
+             for first, size in zip(piece_starts, sizes, strict=True)]
+    counts = sizes * (sizes - 1) // 2
+    pair_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.intp)
+    row_offsets = np.append(piece_starts, rows).astype(np.intp)
+    region_ends = np.append(region_starts, len(piece_starts)).astype(np.intp)
+    return (np.concatenate(pairs).astype(np.intp) if pairs else np.zeros((0, 2), dtype=np.intp),
+            np.repeat(np.arange(len(sizes), dtype=np.intp), counts),
+            pair_offsets[region_ends], row_offsets[region_ends])
+
+
+def _membership(starts: np.ndarray, size: int) -> np.ndarray:
+    """(size, groups) 0/1 matrix: entry [i, g] = 1 iff item i belongs to the group starting at starts[g]."""
+    group = np.searchsorted(starts, np.arange(size), side="right") - 1
+    return (group[:, None] == np.arange(len(starts))[None, :]).astype(float)
+
+
+def _opposite(A: np.ndarray, b: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """Pairs of half-spaces with opposite unit normals and a non-empty slab between them (b_i + b_j > 0):
+    their violations {a^T x > b_i} and {a^T x < -b_j} cannot both happen."""
+    i, j = pairs.T
+    return np.all(np.abs(A[i] + A[j]) <= 1e-12, axis=1) & (b[i] + b[j] > 0.0)
+
+
 def _as_slice(indices) -> slice | None:
     """indices as a slice when they are consecutive and increasing, else None."""
     indices = list(indices)
@@ -117,6 +162,11 @@ def belief_model(problem: Problem) -> BeliefModel:
         [problem.regions[name] for name in region_names], dim)
     A, C = np.asarray(system.A, dtype=float), np.asarray(system.C, dtype=float)
     F = np.asarray(system.closed_loop, dtype=float)
+    n = A.shape[0]
+    noise_state_A = np.zeros((len(noise_b), n))
+    noise_state_A[:, list(system.position)] = noise_A
+    pair_rows, pair_piece, region_pair_starts, region_row_starts = _piece_pairs(
+        region_piece_starts, region_starts, len(region_b))
     return BeliefModel(
         A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
         K=np.asarray(system.K, dtype=float), closed_loop=F,
@@ -132,6 +182,18 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_piece_starts=region_piece_starts, region_starts=region_starts,
         proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
                                     dtype=np.intp),
+        pair_rows=pair_rows, pair_piece=pair_piece,
+        pair_opposite=_opposite(region_A, region_b, pair_rows), region_pair_starts=region_pair_starts,
+        region_row_starts=region_row_starts,
+        piece_sum=_membership(region_piece_starts, len(region_b)),
+        region_sum=_membership(region_starts, len(region_piece_starts)),
+        region_threshold_range=np.array([[min(problem.propositions[p].probability for p in names
+                                              if problem.propositions[p].region == r) for r in region_names],
+                                         [max(problem.propositions[p].probability for p in names
+                                              if problem.propositions[p].region == r) for r in region_names]],
+                                        dtype=float).reshape(2, len(region_names)),
+        noise_quadratic=np.einsum("mi,mj->ijm", noise_state_A, noise_state_A).reshape(n * n, -1),
+        noise_confidence=getattr(problem.noise, "confidence", None),
     )
 
 

@@ -10,6 +10,8 @@ the nominal control u_check:
     Lambda^+ = (A - B K) Lambda (A - B K)^T + L C Sigma^-
 The nominal means do not depend on the covariances, so they are rolled out first and R is looked up for
 all steps in one call; the covariance recursion then runs once per step for a whole batch (k, n, n).
+With the belief-aware noise map (`measurement_noise.confidence`), R depends on each step's predicted
+covariance and is chosen inside the recursion instead (`chance.noise_for_belief`).
 Everything is deterministic.
 """
 
@@ -20,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simba_cli.belief.chance import bounds, holds, symbols
+from simba_cli.belief.chance import bounds, holds, noise_for_belief, symbols
 from simba_cli.belief.model import BeliefModel, noise_at
 from simba_cli.spec.errors import PlanningError
 from simba_cli.spec.problem import Atom, Problem
@@ -137,10 +139,13 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
     return out
 
 
-def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray,
-                         R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sigma and Lambda after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), R (k, steps, p, p) the
-    measurement noise at each step's nominal mean -> 2 x (k, steps, n, n).
+def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray | None = None,
+                         *, positions: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Sigma and Lambda after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n) and either R (k, steps, p, p)
+    the measurement noise of each step, or `positions` (k, steps, d) the nominal positions, from which R
+    is the problem's noise map (at the nominal position, or belief-aware with `model.noise_confidence`:
+    from N(position, Sigma^- + F Lambda F^T), the state's distribution before the step's measurement,
+    see `chance.noise_for_belief`) -> 2 x (k, steps, n, n).
 
     The sandwich products run on row-major flattened matrices, vec(A X A^T) = vec(X) (A kron A)^T
     (`model.sandwich_A`), so each is a single (k, n^2) x (n^2, n^2) product for the whole batch.
@@ -152,11 +157,17 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     optimal gain this equals Joseph's form (checked against filterpy's Joseph-form update to 1e-9),
     which would cost six more batched products per step. Both covariances are symmetrized each step
     and stay PSD over 10,000 steps with R switching between 1e6 and 1e-2."""
+    if (R is None) == (positions is None):
+        raise PlanningError("covariance_recursion takes either R or positions")
     n, p = model.n, model.p
-    k, steps = R.shape[:2]
+    per_step = R is None and model.noise_confidence is not None
+    if R is None and not per_step:
+        R = noise_at(model, positions)
+    k, steps = (positions.shape[:2] if per_step else R.shape[:2])
     AA, FF, CC, CI = model.sandwich_A, model.sandwich_F, model.sandwich_C, model.left_C
     Q = model.Q.reshape(n * n)
-    R = np.reshape(R, (k, steps, p * p))
+    if not per_step:
+        R = np.reshape(R, (k, steps, p * p))
     Sigma = np.reshape(Sigma, (k, n * n))
     Lambda = np.reshape(Lambda, (k, n * n))
     Sigma_out = np.empty((k, steps, n * n))
@@ -164,14 +175,19 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     for t in range(steps):
         prior = Sigma @ AA
         prior += Q
+        spread = Lambda @ FF
+        if per_step:
+            R_t = noise_for_belief(model, positions[:, t], (prior + spread).reshape(k, n, n)).reshape(k, p * p)
+        else:
+            R_t = R[:, t]
         innovation = prior @ CC
-        innovation += R[:, t]
+        innovation += R_t
         CP = (prior @ CI).reshape(k, p, n)
         correction = (np.linalg.solve(innovation.reshape(k, p, p), CP).swapaxes(-1, -2) @ CP).reshape(k, n * n)
         Sigma = prior - correction
         Sigma += Sigma.reshape(k, n, n).swapaxes(-1, -2).reshape(k, n * n)
         Sigma *= 0.5
-        Lambda = Lambda @ FF
+        Lambda = spread
         Lambda += correction
         Lambda += Lambda.reshape(k, n, n).swapaxes(-1, -2).reshape(k, n * n)
         Lambda *= 0.5
@@ -184,7 +200,7 @@ def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
     """One belief step under nominal control u_check (m,) (eq. (6)-(8))."""
     mean = nominal_rollout(model, belief.mean, np.asarray(control, dtype=float)[None, :])
     Sigma, Lambda = covariance_recursion(model, belief.Sigma[None], belief.Lambda[None],
-                                         noise_at(model, mean[None, :, model.position]))
+                                         positions=mean[None, :, model.position])
     return Belief(mean[0], Sigma[0, 0], Lambda[0, 0])
 
 
@@ -215,7 +231,7 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     k, steps = controls.shape[:2]
     mean0, Sigma0, Lambda0 = _start_arrays(model, belief, k)
     means = nominal_rollout(model, mean0, controls)
-    Sigma, Lambda = covariance_recursion(model, Sigma0, Lambda0, noise_at(model, means[..., model.position]))
+    Sigma, Lambda = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position])
     p_in, p_out = bounds(model, means, Sigma + Lambda)
     inside, outside = holds(model, p_in, p_out)
     batch = BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simba_cli.belief import bounds, covariance_recursion, holds, noise_at
+from simba_cli.belief import bounds, covariance_recursion, holds
 from simba_cli.belief.model import BeliefModel
 from simba_cli.spec.errors import PlanningError
 from simba_cli.spec.problem import System
@@ -55,7 +55,7 @@ def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray
     means = np.zeros((k, s, model.n))
     means[..., model.position] = positions
     if sba:
-        S, L = covariance_recursion(model, Sigma, Lambda, noise_at(model, positions))
+        S, L = covariance_recursion(model, Sigma, Lambda, positions=positions)
     else:
         S = np.zeros((k, s, model.n, model.n))
         L = S

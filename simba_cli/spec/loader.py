@@ -292,7 +292,7 @@ class _Builder:
                 self.fail(f"measurement_noise.regions[{i}].region", _unknown("region", entry.region, regions))
             R = self.covariance(f"measurement_noise.regions[{i}].R", entry.R, p, "p x p", definite=True)
             entries.append((entry.region, R))
-        return NoiseMap(default=default, entries=tuple(entries))
+        return NoiseMap(default=default, entries=tuple(entries), confidence=mn.confidence)
 
     def initial(self, n: int) -> InitialBelief:
         ib = self.spec.initial_belief

@@ -133,6 +133,10 @@ class MeasurementNoise(_Strict):
 
     default: Matrix = Field(description="R outside every listed region (p x p, symmetric positive definite).")
     regions: list[NoiseEntry] = Field(default_factory=list, description="Ordered list of {region, R}.")
+    confidence: float | None = Field(
+        default=None, gt=0.5, lt=1.0,
+        description="Belief-aware noise map: use a region's R only while the belief's predicted state is in the "
+                    "region with at least this probability (conservative bound); null: R at the nominal mean.")
 
 
 class HalfspacesSpec(_Strict):

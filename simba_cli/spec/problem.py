@@ -84,10 +84,13 @@ class Proposition:
 
 @dataclass(frozen=True, eq=False)
 class NoiseMap:
-    """R(x): the R of the first listed region containing the position of x, else `default`."""
+    """R(x): the R of the first listed region containing the position of x, else `default`. With
+    `confidence` q, a region counts as containing the state when it does with probability >= q under the
+    belief's predicted state distribution (None: the nominal mean's position decides)."""
 
     default: np.ndarray
     entries: tuple[tuple[str, np.ndarray], ...]
+    confidence: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
