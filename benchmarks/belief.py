@@ -1,6 +1,9 @@
 """Belief steps per second on the underwater problem: propagation (eq. (6)-(8)) with the state-dependent R
 plus the chance-constraint bounds of every proposition, for the ways a planner can call the belief layer,
-next to the same covariance recursion written with filterpy's KalmanFilter per step.
+next to the same covariance recursion written with filterpy's KalmanFilter per step; the belief-aware noise
+map (confidence 0.9); and the label cost alone on the 32-control batch's beliefs: single half-space bounds
+(the bound before the pairwise one), `bounds` (pairs only where they can change a label) and pairs
+everywhere.
 
 Run:  OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py [--write benchmarks/results/belief.md]
 """
@@ -8,6 +11,7 @@ Run:  OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py [--write benchmark
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import platform
 import sys
@@ -20,7 +24,20 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from simba_cli.belief import belief_model, bounds, holds, initial_belief, noise_at, propagate, propagate_batch, step  # noqa: E402
+from simba_cli.belief import (  # noqa: E402
+    belief_model,
+    bounds,
+    holds,
+    initial_belief,
+    noise_at,
+    outside_pairwise,
+    piece_bounds,
+    propagate,
+    propagate_batch,
+    region_bounds,
+    step,
+    violation_probabilities,
+)
 from simba_cli.spec.loader import load_problem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,12 +96,27 @@ def main(argv: list[str] | None = None) -> str:
             kf.update(z, R=noise_at(model, x[model.position]))
             Lam = F @ Lam @ F.T + kf.K @ model.C @ prior
 
+    confident = belief_model(dataclasses.replace(problem, noise=dataclasses.replace(problem.noise, confidence=0.9)))
+    batch = propagate_batch(model, b0, controls[32])
+    means, covariances = batch.means, batch.covariances
+
+    def single_bounds():
+        p_in, p_out = region_bounds(model, *piece_bounds(model, violation_probabilities(model, means, covariances)))
+        holds(model, p_in, p_out)
+
     variants = [
         ("filterpy KalmanFilter predict/update per step (covariances only, no labels)", filterpy_loop, 1),
         ("per-step loop: `step` + `bounds` each step", per_step_loop, 1),
         ("`propagate`, one held control (batched over steps)", single_call, 1),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(model, b0, controls[32]), 32),
         ("`propagate_batch`, 256 controls", lambda: propagate_batch(model, b0, controls[256]), 256),
+        ("`propagate_batch`, 32 controls, belief-aware noise map (confidence 0.9)",
+         lambda: propagate_batch(confident, b0, controls[32]), 32),
+        ("labels only (32 x 20 beliefs): single half-space bounds", single_bounds, 32),
+        ("labels only (32 x 20 beliefs): `bounds`, pairs where they can change a label",
+         lambda: holds(model, *bounds(model, means, covariances)), 32),
+        ("labels only (32 x 20 beliefs): pairwise outside bound everywhere",
+         lambda: outside_pairwise(model, means, covariances), 32),
     ]
     results = [(name, rate(run, steps * k, args.time)) for name, run, k in variants]
     reference = results[0][1][1]
