@@ -264,3 +264,28 @@ def test_planner_plan_round_trips_through_the_plan_file_and_holds(tmp_path, corr
     assert report.ok, report.summary
     runs = monte_carlo(corridor, document, 2000, np.random.default_rng(2))
     assert runs.ok and runs.satisfaction > 0.9
+
+
+def test_nominal_filter_noise_follows_the_planners_noise_rule():
+    """"nominal" filters with the R the planner assumed: R at the nominal state by default, and with
+    `measurement_noise.confidence` the beacon's R only where the belief is surely in the beacon."""
+    import yaml
+
+    from simba_cli.belief import belief_model, noise_at
+    from simba_cli.planning import plan
+    from simba_cli.planning.check import planned_noise
+    from simba_cli.spec import ProblemFile, build_problem
+
+    doc = yaml.safe_load((PROBLEMS / "corridor.yaml").read_text())
+    for confidence in (None, 0.9):
+        doc["measurement_noise"]["confidence"] = confidence
+        problem = build_problem(ProblemFile.model_validate(doc), "corridor.yaml", "x")
+        result = plan(problem, problem.formula(), seed=4, max_iterations=20)
+        model = belief_model(problem)
+        assumed = planned_noise(model, result.verification)[:, 0, 0]
+        at_nominal = noise_at(model, result.verification.means[1:, :2])[:, 0, 0]
+        if confidence is None:
+            np.testing.assert_array_equal(assumed, at_nominal)
+        else:
+            good = assumed < 1
+            assert good.any() and np.all(at_nominal[good] < 1)

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import betaincinv
 
-from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at
+from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at, noise_for_belief
+from simba_cli.logic import build_dfa
 from simba_cli.planning.verify import Verification, expand_controls, verify_plan
 from simba_cli.spec.errors import CheckError, SpecError
 from simba_cli.spec.problem import Atom, Problem
@@ -412,12 +413,22 @@ def _letters(dfa, propositions: tuple[str, ...], inside: np.ndarray) -> np.ndarr
     return bits
 
 
+def planned_noise(model: BeliefModel, verification) -> np.ndarray:
+    """The R the planner assumed at steps 1..N (N, p, p): its noise rule (`noise_for_belief`) at the nominal
+    position and the belief's predicted covariance A Sigma A^T + Q + (A-BK) Lambda (A-BK)^T."""
+    Sigma, Lambda = verification.Sigma[:-1], verification.Lambda[:-1]
+    A, F = model.A, model.A - model.B @ model.K
+    prior = A @ Sigma @ A.T + model.Q + F @ Lambda @ F.T
+    return noise_for_belief(model, verification.means[1:, list(model.position)], prior)
+
+
 def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.ndarray, runs: int,
-             rng: np.random.Generator, filter_noise: str, visit=None) -> None:
+             rng: np.random.Generator, filter_noise: str, visit=None, planned: np.ndarray | None = None) -> None:
     """Execute nominal controls (N, m) with nominal states (N+1, n) `runs` times at once: the true system
     x' = A x + B u + w (eq. (1)), measurements z = C x + v with v ~ N(0, R(x)) at the true state, a Kalman
-    filter using R at the true state, at its predicted estimate (eq. (5)) or at the nominal state, and
-    u = u_check - K (x_hat - x_check) (eq. (2)). Calls visit(k, x, x_hat) at every step k = 0..N."""
+    filter using R at the true state, at its predicted estimate (eq. (5)) or what the planner assumed
+    (`planned`, N x p x p; default R at the nominal state), and u = u_check - K (x_hat - x_check) (eq. (2)).
+    Calls visit(k, x, x_hat) at every step k = 0..N."""
     n, pos = model.n, model.position
     A, At, Bt, C, Ct, Kt = model.A, model.A.T, model.B.T, model.C, model.C.T, model.K.T
     x_hat = nominal[0] + rng.standard_normal((runs, n)) @ _psd_root(b0.Lambda).T
@@ -438,7 +449,7 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
         elif filter_noise == "estimate":
             R = noise_at(model, prediction[:, pos])
         else:
-            R = noise_at(model, nominal[t + 1, pos])[None]
+            R = (noise_at(model, nominal[t + 1, pos]) if planned is None else planned[t])[None]
         prior = A @ P @ At + model.Q
         CP = C @ prior
         gain_t = np.linalg.solve(CP @ Ct + R, CP)
@@ -456,8 +467,6 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
     threshold (Clopper-Pearson interval at `confidence`); also the fraction of runs whose own trace of
     point labels satisfies the formula. Runs go in chunks of CHUNK; `keep_paths` true position paths
     are kept for plotting."""
-    from simba_cli.logic.dfa import build_dfa
-
     if filter_noise not in FILTER_NOISE:
         raise SpecError(f"unknown filter noise {filter_noise!r}: use one of {', '.join(FILTER_NOISE)}",
                         field="filter_noise")
@@ -470,6 +479,7 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
     verification = verify_plan(problem, stored.formula, b0, stored.controls)
     nominal = verification.means
     steps = len(nominal)
+    planned = planned_noise(model, verification) if filter_noise == "nominal" and len(nominal) > 1 else None
     dfa = build_dfa(stored.formula)
     table, accepting = np.asarray(dfa.table), np.zeros(dfa.num_states, dtype=bool)
     accepting[list(dfa.accepting)] = True
@@ -495,7 +505,7 @@ def monte_carlo(problem: Problem, plan: dict, runs: int, rng: np.random.Generato
             end = min(kept, first + size)
             paths[first:end, k] = x[:max(end - first, 0), pos]
 
-        simulate(model, b0, verification.controls, nominal, size, rng, filter_noise, visit)
+        simulate(model, b0, verification.controls, nominal, size, rng, filter_noise, visit, planned)
         satisfied += int(np.count_nonzero(accepting[q]))
     error_mean = error_sum / runs
     error_cov = (error_outer - runs * error_mean[:, :, None] * error_mean[:, None, :]) / max(runs - 1, 1)
