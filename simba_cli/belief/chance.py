@@ -15,7 +15,6 @@ from itertools import combinations
 
 import numpy as np
 from scipy.special import ndtr, owens_t
-from scipy.stats import multivariate_normal
 
 from simba_cli.belief.model import BeliefModel, noise_at
 from simba_cli.spec.errors import SimbaError
@@ -269,12 +268,15 @@ def probability_inside(mu: np.ndarray, S: np.ndarray, region: Region, method: st
     (Genz's quasi-Monte Carlo integration; the transformed covariance may be singular)."""
     mu = np.asarray(mu, dtype=float)
     S = np.asarray(S, dtype=float)
+    if rng is None:
+        raise SimbaError(f"probability_inside(method={method!r}) needs a seeded numpy Generator as rng")
     if method == "mc":
-        if rng is None:
-            raise SimbaError("probability_inside(method='mc') needs a seeded numpy Generator as rng")
         draws = rng.multivariate_normal(mu, S, size=samples, method="eigh")
         return float(np.mean(region.contains(draws)))
     if method == "genz":
+        # Imported here: scipy.stats costs 0.5 s of start-up and only this verification path needs it.
+        from scipy.stats import multivariate_normal
+
         total = 0.0
         pieces = region.pieces
         for size in range(1, len(pieces) + 1):
@@ -282,7 +284,7 @@ def probability_inside(mu: np.ndarray, S: np.ndarray, region: Region, method: st
                 A = np.vstack([piece.A for piece in subset])
                 b = np.concatenate([piece.b for piece in subset])
                 value = multivariate_normal.cdf(b, mean=A @ mu, cov=A @ S @ A.T, allow_singular=True,
-                                                rng=rng if rng is not None else np.random.default_rng(0))
+                                                rng=rng)
                 total += (-1) ** (size + 1) * float(value)
         return float(np.clip(total, 0.0, 1.0))
     raise SimbaError(f"unknown method {method!r}: use 'mc' or 'genz'")
