@@ -198,7 +198,8 @@ def test_probability_inside_genz_and_mc_agree_with_exact():
     piece = box([0, 0], [3, 2])
     exact = np.prod(ndtr((np.array([3, 2]) - mu) / sd) - ndtr(-mu / sd))
     region = Region("r", (piece,))
-    assert probability_inside(mu, np.diag(sd**2), region, "genz", rng=np.random.default_rng(1)) == pytest.approx(exact, abs=1e-4)
+    genz = probability_inside(mu, np.diag(sd**2), region, "genz", rng=np.random.default_rng(1))
+    assert genz == pytest.approx(exact, abs=1e-4)
     samples = 200_000
     mc = probability_inside(mu, np.diag(sd**2), region, "mc", rng=np.random.default_rng(2), samples=samples)
     assert abs(mc - exact) < 4 * np.sqrt(exact * (1 - exact) / samples)

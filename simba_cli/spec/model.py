@@ -115,7 +115,7 @@ class ControllerSpec(_Strict):
     lqr: LqrSpec | None = Field(default=None, description="LQR weights from which K is computed.")
 
     @model_validator(mode="after")
-    def _one_of(self) -> "ControllerSpec":
+    def _one_of(self) -> ControllerSpec:
         if (self.K is None) == (self.lqr is None):
             raise ValueError("give exactly one of K or lqr")
         return self
@@ -152,11 +152,12 @@ class ShapeSpec(_Strict):
     box: list[Interval] | None = Field(default=None, description="One [low, high] per workspace dimension.")
     halfspaces: HalfspacesSpec | None = Field(default=None, description="{A, b} with A x <= b.")
     vertices: list[list[float]] | None = Field(
-        default=None, description="A convex polygon's corners in order (2D) or points whose convex hull is the piece (3D).")
-    union: list["ShapeSpec"] | None = Field(default=None, description="Convex pieces whose union is the region.")
+        default=None,
+        description="A convex polygon's corners in order (2D) or points whose convex hull is the piece (3D).")
+    union: list[ShapeSpec] | None = Field(default=None, description="Convex pieces whose union is the region.")
 
     @model_validator(mode="after")
-    def _one_of(self) -> "ShapeSpec":
+    def _one_of(self) -> ShapeSpec:
         given = [k for k in ("box", "halfspaces", "vertices", "union") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError("a shape has exactly one of box, halfspaces, vertices or union"
