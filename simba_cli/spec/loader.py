@@ -102,8 +102,9 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
             msg = "required field is missing"
         elif e["type"] in ("greater_than", "less_than", "greater_than_equal", "less_than_equal"):
             msg = f"{msg} (got {e.get('input')!r})"
-        problems.append((_field_path(loc), msg))
-    return problems
+        problems.append((e["type"] != "extra_forbidden", _field_path(loc), msg))
+    # An unknown key usually explains a "missing" one next to it (a typo), so it comes first.
+    return [(field, msg) for _, field, msg in sorted(problems, key=lambda p: p[0])]
 
 
 def _allowed_keys(loc: tuple) -> list[str]:
