@@ -135,11 +135,12 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     confidence = summary["noise"]["confidence"]
     rule = (f"a region's R once the belief is in it with probability >= {confidence:g}" if confidence is not None
             else "first match at the nominal mean wins")
-    noise = Table("where", "R (diagonal)", title=f"Measurement noise R(x): {rule}", title_justify="left")
+    noise = Table("where", "R (diagonal)", title="Measurement noise R(x)", title_justify="left")
     for entry in summary["noise"]["regions"]:
         noise.add_row(f"in {entry['region']}", _fmt_vec(entry["R_diag"]))
     noise.add_row("elsewhere", _fmt_vec(summary["noise"]["default"]))
     out.print(noise)
+    out.print(f"noise rule: {rule}", highlight=False)
 
     formulas = Table("formula", "LTLf", title="Formulas", title_justify="left")
     for name, text in summary["formulas"].items():
