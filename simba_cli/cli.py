@@ -16,6 +16,7 @@ from typing import Literal, Optional
 import click
 import numpy as np
 import typer
+from typer.core import TyperGroup
 from pydantic import ValidationError
 from rich.console import Console
 from rich.live import Live
@@ -49,8 +50,19 @@ class _State:
     debug = False
 
 
+class _WorkflowOrder(TyperGroup):
+    """Lists the commands in the order a user meets them, not the order they are defined."""
+
+    ORDER = ("validate", "info", "dfa", "plan", "check", "plot", "bench", "schema")
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        known = [name for name in self.ORDER if name in self.commands]
+        return known + [name for name in self.commands if name not in known]
+
+
 app = typer.Typer(
     name="simba",
+    cls=_WorkflowOrder,
     help="Motion planning under motion and sensing uncertainty for LTLf tasks (Planning with SiMBA).\n\n"
          "Exit codes: 0 ok; 1 the job ran but did not succeed; 2 bad input; 130 interrupted.",
     no_args_is_help=True,
