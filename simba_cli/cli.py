@@ -16,11 +16,11 @@ from typing import Literal, Optional
 import click
 import numpy as np
 import typer
-from typer.core import TyperGroup
 from pydantic import ValidationError
 from rich.console import Console
 from rich.live import Live
 from rich.table import Table
+from typer.core import TyperGroup
 
 from simba_cli import __version__
 from simba_cli.bench import BenchConfig, render_table, run_bench
