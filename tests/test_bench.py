@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import signal
 import sqlite3
 import subprocess
@@ -215,13 +214,21 @@ def test_ompl_log_parses_back(tmp_path):
                         ).fetchall()
     assert rows == [("sba-simba", 1.5, 1, 0, 1, 1, 5.0), ("sba-simba", 10.0, 0, 1, 1, 1, None),
                     ("abs-based", None, 0, 0, 1, 1, None), ("abs-based", 10.0, 0, 1, 1, 1, None)]
-    script = shutil.which("ompl_benchmark_statistics.py")
-    if script is not None:
-        log = tmp_path / "prob-phi.log"
-        log.write_text(text)
-        subprocess.run([sys.executable, script, str(log), "-d", str(tmp_path / "real.db")], check=True)
-        real = sqlite3.connect(tmp_path / "real.db")
-        assert real.execute("SELECT count(*) FROM runs").fetchone() == (4,)
+
+
+def test_ompl_reads_our_log(tmp_path):
+    """OMPL's own reader (ompl.tools.readBenchmarkLog, what ompl_benchmark_statistics.py and Planner Arena
+    use; the `ompl` test extra) loads our log into its SQLite database."""
+    tools = pytest.importorskip("ompl.tools")
+    runs = {"sba-simba": [_rec(True, 1.5, 5), _rec(False, 10.0, 0)], "abs-based": [_rec(False, 10.0, 1)]}
+    log = tmp_path / "prob-phi.log"
+    log.write_text(ompl_log_text(experiment="prob-phi", version="0.1", hostname="host",
+                                 date="2024-01-01 00:00:00", setup="problem prob", cpuinfo="cpu, 2 cores", seed=7,
+                                 time_limit=10.0, total_time=21.5, runs=runs))
+    tools.readBenchmarkLog(str(tmp_path / "real.db"), [str(log)], False)
+    real = sqlite3.connect(tmp_path / "real.db")
+    assert sorted(r[0] for r in real.execute("SELECT name FROM plannerConfigs")) == ["abs-based", "sba-simba"]
+    assert real.execute("SELECT count(*), sum(solved) FROM runs").fetchone() == (3, 1)
 
 
 # ---------------------------------------------------------------- the bench machinery
