@@ -179,6 +179,7 @@ class _Run:
         self.guide_found = False
         self.guide_points: np.ndarray | None = None
         self.segments: dict[int, np.ndarray] = {}
+        self.guide_step = step_length(system)
         self.abstraction = Abstraction(self) if planner == "abs-based" else None
         if self.q0 is not None and self.q0 >= 0 and self.q0 != self.sink:
             self.tree.add(self.b0.mean, self.b0.Sigma, self.b0.Lambda, int(self.q0))
@@ -300,12 +301,6 @@ class _Run:
             status("search")
             if self.solution is not None:
                 return True
-
-    @property
-    def guide_step(self) -> float:
-        if not hasattr(self, "_guide_step"):
-            self._guide_step = step_length(self.system)
-        return self._guide_step
 
 
 def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", options: PlannerOptions | None = None,
