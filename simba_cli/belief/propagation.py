@@ -18,7 +18,7 @@ Everything is deterministic.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -50,12 +50,8 @@ def initial_belief(problem: Problem) -> Belief:
 
 
 @dataclass(frozen=True, eq=False)
-class BeliefPath:
-    """The beliefs after each step of one control sequence, with the chance-constraint bounds per step.
-
-    means (s, n), Sigma and Lambda (s, n, n), p_in and p_out (s, P) lower bounds on P(inside) and
-    P(outside) per proposition, inside and outside (s, P) whether the bound reaches the threshold.
-    `controls` (s, m) are the nominal controls that produced them."""
+class _Steps:
+    """The per-step arrays that BeliefPath and BeliefBatch share (a batch adds a leading k axis)."""
 
     controls: np.ndarray
     means: np.ndarray
@@ -72,6 +68,15 @@ class BeliefPath:
     @property
     def covariances(self) -> np.ndarray:
         return self.Sigma + self.Lambda
+
+
+@dataclass(frozen=True, eq=False)
+class BeliefPath(_Steps):
+    """The beliefs after each step of one control sequence, with the chance-constraint bounds per step.
+
+    means (s, n), Sigma and Lambda (s, n, n), p_in and p_out (s, P) lower bounds on P(inside) and
+    P(outside) per proposition, inside and outside (s, P) whether the bound reaches the threshold.
+    `controls` (s, m) are the nominal controls that produced them."""
 
     def belief(self, index: int) -> Belief:
         return Belief(self.means[index], self.Sigma[index], self.Lambda[index])
@@ -93,28 +98,13 @@ class BeliefPath:
 
 
 @dataclass(frozen=True, eq=False)
-class BeliefBatch:
+class BeliefBatch(_Steps):
     """BeliefPath fields with a leading axis over k control sequences: means (k, s, n), Sigma (k, s, n, n), ...
 
     `lengths` (k,) is the number of leading steps of each row that pass the validity predicate (s when
     none was given); rows are not cut, so entries past a row's length are computed but not valid."""
 
-    controls: np.ndarray
-    means: np.ndarray
-    Sigma: np.ndarray
-    Lambda: np.ndarray
-    p_in: np.ndarray
-    p_out: np.ndarray
-    inside: np.ndarray
-    outside: np.ndarray
     lengths: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.means)
-
-    @property
-    def covariances(self) -> np.ndarray:
-        return self.Sigma + self.Lambda
 
     def path(self, row: int) -> BeliefPath:
         """Row `row` cut at its valid length."""
@@ -122,7 +112,7 @@ class BeliefBatch:
         return BeliefPath(*(getattr(self, f)[row, :length] for f in _FIELDS))
 
 
-_FIELDS = ("controls", "means", "Sigma", "Lambda", "p_in", "p_out", "inside", "outside")
+_FIELDS = tuple(f.name for f in fields(_Steps))
 
 
 def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
