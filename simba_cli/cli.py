@@ -40,10 +40,16 @@ from simba_cli.spec.summary import problem_summary
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 PlannerName = Literal[PLANNERS]
 
-# Piped output gets 120 columns (COLUMNS overrides) so tables stay readable in logs and files.
-_WIDTH = None if sys.stdout.isatty() or "COLUMNS" in os.environ else 120
-out = Console(width=_WIDTH)
-err = Console(stderr=True, width=None if sys.stderr.isatty() or "COLUMNS" in os.environ else 120)
+def _console(stderr: bool) -> Console:
+    """Stdout or stderr (looked up when printing, so redirection works); piped output gets 120 columns
+    (COLUMNS overrides) so tables stay readable in logs and files."""
+    stream = sys.stderr if stderr else sys.stdout
+    width = None if stream.isatty() or "COLUMNS" in os.environ else 120
+    return Console(stderr=stderr, width=width)
+
+
+out = _console(stderr=False)
+err = _console(stderr=True)
 
 
 class _State:

@@ -148,6 +148,13 @@ def _as_slice(indices) -> slice | None:
     return None
 
 
+def _threshold_range(problem: Problem, names: tuple[str, ...], region_names: tuple[str, ...]) -> np.ndarray:
+    """(2, regions): the lowest and highest threshold among the propositions on each region."""
+    per_region = [[problem.propositions[p].probability for p in names if problem.propositions[p].region == r]
+                  for r in region_names]
+    return np.array([[min(t) for t in per_region], [max(t) for t in per_region]], dtype=float).reshape(2, -1)
+
+
 def belief_model(problem: Problem) -> BeliefModel:
     """Precompute the belief layer's arrays for `problem` (system matrices, A - BK, noise map, regions)."""
     system = problem.system
@@ -187,13 +194,9 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_row_starts=region_row_starts,
         piece_sum=_membership(region_piece_starts, len(region_b)),
         region_sum=_membership(region_starts, len(region_piece_starts)),
-        region_threshold_range=np.array([[min(problem.propositions[p].probability for p in names
-                                              if problem.propositions[p].region == r) for r in region_names],
-                                         [max(problem.propositions[p].probability for p in names
-                                              if problem.propositions[p].region == r) for r in region_names]],
-                                        dtype=float).reshape(2, len(region_names)),
+        region_threshold_range=_threshold_range(problem, names, region_names),
         noise_quadratic=np.einsum("mi,mj->ijm", noise_state_A, noise_state_A).reshape(n * n, -1),
-        noise_confidence=getattr(problem.noise, "confidence", None),
+        noise_confidence=problem.noise.confidence,
     )
 
 
