@@ -19,6 +19,7 @@ from simba_cli.belief import (
     nominal_rollout,
     propagate,
     propagate_batch,
+    recursion_maps,
     step,
 )
 from simba_cli.spec.loader import load_problem
@@ -29,19 +30,20 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
     """A BeliefModel with a constant R and no regions, straight from matrices."""
     return BeliefModel(
-        A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, sandwich_A=np.kron(A, A).T,
-        sandwich_F=np.kron(A - B @ K, A - B @ K).T, sandwich_C=np.kron(C, C).T,
-        left_C=np.kron(C, np.eye(A.shape[0])).T, position=np.array([0]),
+        A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, **recursion_maps(A, C, Q, A - B @ K),
+        position=np.array([0]),
         position_slice=slice(0, 1),
         noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=np.zeros(0, dtype=np.intp),
         noise_entry_starts=np.zeros(0, dtype=np.intp), noise_R=R[None],
+        noise_piece_rows=np.zeros((1, 0), dtype=np.intp), noise_entry_pieces=np.zeros((1, 0), dtype=np.intp),
         propositions=(), thresholds=np.zeros(0), region_names=(), region_A=np.zeros((0, 1)),
         region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=np.zeros(0, dtype=np.intp),
         region_starts=np.zeros(0, dtype=np.intp), proposition_region=np.zeros(0, dtype=np.intp),
         pair_rows=np.zeros((0, 2), dtype=np.intp), pair_piece=np.zeros(0, dtype=np.intp),
         pair_opposite=np.zeros(0, dtype=bool), region_pair_starts=np.zeros(1, dtype=np.intp),
         region_row_starts=np.zeros(1, dtype=np.intp), region_threshold_range=np.zeros((2, 0)),
-        piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)), noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
+        piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)), piece_rows=np.zeros((1, 0), dtype=np.intp),
+        region_pieces=np.zeros((1, 0), dtype=np.intp), noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
 
 
 def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:

@@ -16,7 +16,7 @@ from itertools import combinations
 import numpy as np
 from scipy.special import ndtr, owens_t
 
-from simba_cli.belief.model import BeliefModel, noise_at
+from simba_cli.belief.model import BeliefModel, noise_at, segment_max
 from simba_cli.spec.errors import SimbaError
 from simba_cli.spec.problem import Atom, Region
 
@@ -28,6 +28,9 @@ above the true value."""
 def _tail(margin: np.ndarray, variance: np.ndarray) -> np.ndarray:
     """Phi(-margin / sqrt(variance)), in place on `variance`; a zero variance gives the point-mass value
     (0 on the closed side, 1 beyond it)."""
+    if (variance > 0.0).all():
+        z = np.divide(margin, np.sqrt(variance, out=variance), out=variance)
+        return ndtr(np.negative(z, out=z), out=z)
     with np.errstate(divide="ignore", invalid="ignore"):
         z = margin / np.sqrt(np.maximum(variance, 0.0, out=variance), out=variance)
     np.copyto(z, np.inf, where=np.isnan(z))
@@ -183,7 +186,7 @@ def piece_bounds(model: BeliefModel, violation: np.ndarray) -> tuple[np.ndarray,
     inside:  P(x in piece) = 1 - P(some j violated) >= 1 - sum_j v_j (Boole's inequality);
     outside: P(x not in piece) = P(some j violated) >= max_j v_j (the union contains each event)."""
     inside = 1.0 - violation @ model.piece_sum
-    outside = np.maximum.reduceat(violation, model.region_piece_starts, axis=-1)
+    outside = segment_max(violation, model.piece_rows)
     return inside, outside
 
 
@@ -193,7 +196,7 @@ def region_bounds(model: BeliefModel, piece_in: np.ndarray, piece_out: np.ndarra
     inside:  P(x in union) >= max_i P(x in piece_i) >= max_i inside_i;
     outside: P(x in no piece) = 1 - P(x in some piece) >= 1 - sum_i P(x in piece_i)
              >= 1 - sum_i (1 - outside_i) (Boole again, with P(x in piece_i) <= 1 - outside_i)."""
-    inside = np.maximum.reduceat(piece_in, model.region_starts, axis=-1)
+    inside = segment_max(piece_in, model.region_pieces)
     outside = 1.0 - (1.0 - piece_out) @ model.region_sum
     return inside, outside
 
@@ -212,7 +215,7 @@ def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tu
     if len(model.pair_rows):
         region_out = _tighten_outside(model, means, covariances, piece_in, piece_out, region_out)
     index = model.proposition_region
-    return np.clip(region_in[..., index], 0.0, 1.0), np.clip(region_out[..., index], 0.0, 1.0)
+    return np.maximum(region_in[..., index], 0.0), np.maximum(region_out[..., index], 0.0)
 
 
 def noise_for_belief(model: BeliefModel, positions: np.ndarray, covariances: np.ndarray) -> np.ndarray:

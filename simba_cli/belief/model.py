@@ -20,9 +20,10 @@ class BeliefModel:
 
     Half-spaces are stacked row-wise; `*_piece_starts` hold the first row of each convex piece and
     `*_region_starts` (`noise_entry_starts`) the first piece of each region, in the form
-    `numpy.ufunc.reduceat` takes, so per-piece and per-region reductions are single calls.
-    `sandwich_X` = (X kron X)^T maps a row-major flattened M to X M X^T (X = A, F = A - BK, C) and
-    `left_C` = (C kron I)^T to C M, so the covariance recursion is one product per term for a whole batch.
+    `numpy.ufunc.reduceat` takes; `piece_sum` / `region_sum` are the 0/1 membership matrices (a sum per
+    group is one product) and `piece_rows` / `region_pieces` the members of each group (`segment_max`).
+    The covariance recursion works on the upper triangles of Sigma and Lambda (`upper`, row-major flat
+    indices; `full_from_upper` expands them back) with the maps of `recursion_maps`.
     `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
     of all half-spaces are one product S.reshape(d*d) @ region_quadratic. `position_slice` is the
     position indices as a slice when they are contiguous (a view instead of a gather).
@@ -40,16 +41,18 @@ class BeliefModel:
     Q: np.ndarray
     K: np.ndarray
     closed_loop: np.ndarray
-    sandwich_A: np.ndarray
-    sandwich_F: np.ndarray
-    sandwich_C: np.ndarray
-    left_C: np.ndarray
+    upper: np.ndarray
+    full_from_upper: np.ndarray
+    predict_map: np.ndarray
+    spread_map: np.ndarray
     position: np.ndarray
     position_slice: slice | None
     noise_A: np.ndarray
     noise_b: np.ndarray
     noise_piece_starts: np.ndarray
     noise_entry_starts: np.ndarray
+    noise_piece_rows: np.ndarray
+    noise_entry_pieces: np.ndarray
     noise_R: np.ndarray
     propositions: tuple[str, ...]
     thresholds: np.ndarray
@@ -68,6 +71,8 @@ class BeliefModel:
     region_threshold_range: np.ndarray
     piece_sum: np.ndarray
     region_sum: np.ndarray
+    piece_rows: np.ndarray
+    region_pieces: np.ndarray
     noise_quadratic: np.ndarray
     noise_confidence: float | None = None
 
@@ -127,6 +132,62 @@ def _piece_pairs(piece_starts: np.ndarray, region_starts: np.ndarray, rows: int
             pair_offsets[region_ends], row_offsets[region_ends])
 
 
+def recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
+    """The linear maps of one covariance step (eq. (6)-(8)) on upper triangles, as BeliefModel fields.
+
+    A symmetric X is carried as u = X[upper] (row-major upper triangle, n(n+1)/2 entries); its row-major
+    flattening is u @ D with the 0/1 duplication matrix D, and vec(M X M^T) = vec(X) @ (M kron M)^T.
+    One product [u(Sigma), 1, vec(R)] @ `predict_map` gives Sigma^-[upper] (Sigma^- = A Sigma A^T + Q)
+    followed by the flattened (p + n) x (p + n) array
+        [[C Sigma^- C^T + R, C Sigma^-], [Sigma^- C^T, 2 Sigma^- + I]]
+    whose Cholesky factor holds W^T = Sigma^- C^T L^-T below the innovation block (`covariance_recursion`);
+    u(Lambda) @ `spread_map` gives (F Lambda F^T)[upper]."""
+    n, p = A.shape[0], C.shape[0]
+    size = p + n
+    rows, cols = np.triu_indices(n)
+    upper = rows * n + cols
+    index = np.zeros((n, n), dtype=np.intp)
+    index[rows, cols] = index[cols, rows] = np.arange(len(upper))
+    full_from_upper = index.reshape(-1)
+    duplicate = (full_from_upper[None, :] == np.arange(len(upper))[:, None]).astype(float)
+
+    def array(X: np.ndarray) -> np.ndarray:
+        return np.block([[C @ X @ C.T, C @ X], [X @ C.T, 2.0 * X]]).reshape(-1)
+
+    to_array = np.stack([array(E) for E in np.eye(n * n).reshape(n * n, n, n)])
+    vec_prior = np.kron(A, A).T
+    constant = np.concatenate([Q.reshape(-1)[upper], array(Q)])
+    constant[len(upper) + (size + 1) * np.arange(p, size)] += 1.0
+    noise = np.zeros((p * p, len(constant)))
+    a, b = np.divmod(np.arange(p * p), p)
+    noise[np.arange(p * p), len(upper) + a * size + b] = 1.0
+    return {
+        "upper": upper, "full_from_upper": full_from_upper,
+        "predict_map": np.vstack([duplicate @ np.hstack([vec_prior[:, upper], vec_prior @ to_array]),
+                                  constant, noise]),
+        "spread_map": duplicate @ np.kron(F, F).T[:, upper],
+    }
+
+
+def _members(starts: np.ndarray, size: int) -> np.ndarray:
+    """(h, groups) indices: column g lists the items of the group starting at starts[g] (items starts[g] ..
+    up to the next start), padded by repeating its last item, h the largest group (1 with no groups)."""
+    ends = np.append(starts[1:], size).astype(np.intp)
+    depth = int(max(ends - starts, default=1))
+    return np.minimum(starts[None, :] + np.arange(depth)[:, None], ends[None, :] - 1).astype(np.intp)
+
+
+def segment_max(x: np.ndarray, members: np.ndarray) -> np.ndarray:
+    """max over each group of x's last axis, groups given as `_members` columns: (..., size) -> (..., groups).
+
+    Repeated padding items do not change a maximum; for a few short groups this is several times faster
+    than `np.maximum.reduceat` (which loops per row and group)."""
+    out = x[..., members[0]]
+    for row in members[1:]:
+        np.maximum(out, x[..., row], out=out)
+    return out
+
+
 def _membership(starts: np.ndarray, size: int) -> np.ndarray:
     """(size, groups) 0/1 matrix: entry [i, g] = 1 iff item i belongs to the group starting at starts[g]."""
     group = np.searchsorted(starts, np.arange(size), side="right") - 1
@@ -177,11 +238,12 @@ def belief_model(problem: Problem) -> BeliefModel:
     return BeliefModel(
         A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
         K=np.asarray(system.K, dtype=float), closed_loop=F,
-        sandwich_A=np.kron(A, A).T, sandwich_F=np.kron(F, F).T, sandwich_C=np.kron(C, C).T,
-        left_C=np.kron(C, np.eye(A.shape[0])).T,
+        **recursion_maps(A, C, np.asarray(system.Q, dtype=float), F),
         position=np.array(system.position, dtype=np.intp), position_slice=_as_slice(system.position),
         noise_A=noise_A, noise_b=noise_b, noise_piece_starts=noise_piece_starts,
         noise_entry_starts=noise_entry_starts, noise_R=noise_R,
+        noise_piece_rows=_members(noise_piece_starts, len(noise_b)),
+        noise_entry_pieces=_members(noise_entry_starts, len(noise_piece_starts)),
         propositions=names,
         thresholds=np.array([problem.propositions[name].probability for name in names], dtype=float),
         region_names=region_names, region_A=region_A, region_b=region_b,
@@ -194,24 +256,26 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_row_starts=region_row_starts,
         piece_sum=_membership(region_piece_starts, len(region_b)),
         region_sum=_membership(region_starts, len(region_piece_starts)),
+        piece_rows=_members(region_piece_starts, len(region_b)),
+        region_pieces=_members(region_starts, len(region_piece_starts)),
         region_threshold_range=_threshold_range(problem, names, region_names),
         noise_quadratic=np.einsum("mi,mj->ijm", noise_state_A, noise_state_A).reshape(n * n, -1),
         noise_confidence=problem.noise.confidence,
     )
 
 
-def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
-    """R(x) for positions (..., d) -> (..., p, p): the R of the first listed noise region containing the
-    position (closed pieces), else the default (paper eq. (1), v ~ N(0, R(x)))."""
+def noise_index(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
+    """Which `noise_R` entry R(x) is for positions (..., d) -> (...) indices: the first listed noise region
+    containing the position (closed pieces: no a^T x - b > 0), else the default (the last entry)."""
     positions = np.asarray(positions, dtype=float)
-    lead = positions.shape[:-1]
-    flat = positions.reshape(-1, positions.shape[-1])
     entries = len(model.noise_entry_starts)
     if entries == 0:
-        index = np.full(len(flat), 0, dtype=np.intp)
-    else:
-        violated = flat @ model.noise_A.T > model.noise_b
-        in_piece = ~np.logical_or.reduceat(violated, model.noise_piece_starts, axis=1)
-        in_entry = np.logical_or.reduceat(in_piece, model.noise_entry_starts, axis=1)
-        index = np.where(in_entry.any(axis=1), in_entry.argmax(axis=1), entries)
-    return model.noise_R[index].reshape(*lead, model.p, model.p)
+        return np.zeros(positions.shape[:-1], dtype=np.intp)
+    in_piece = segment_max(positions @ model.noise_A.T - model.noise_b, model.noise_piece_rows) <= 0.0
+    in_entry = segment_max(in_piece, model.noise_entry_pieces)
+    return np.where(in_entry.any(axis=-1), in_entry.argmax(axis=-1), entries)
+
+
+def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
+    """R(x) for positions (..., d) -> (..., p, p) (paper eq. (1), v ~ N(0, R(x))), see `noise_index`."""
+    return model.noise_R[noise_index(model, positions)]

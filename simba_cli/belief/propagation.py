@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from simba_cli.belief.chance import bounds, holds, noise_for_belief, symbols
-from simba_cli.belief.model import BeliefModel, noise_at
+from simba_cli.belief.model import BeliefModel, noise_index
 from simba_cli.spec.errors import PlanningError
 from simba_cli.spec.problem import Atom, Problem
 
@@ -137,53 +137,49 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     from N(position, Sigma^- + F Lambda F^T), the state's distribution before the step's measurement,
     see `chance.noise_for_belief`) -> 2 x (k, steps, n, n).
 
-    The sandwich products run on row-major flattened matrices, vec(A X A^T) = vec(X) (A kron A)^T
-    (`model.sandwich_A`), so each is a single (k, n^2) x (n^2, n^2) product for the whole batch.
-    The gain comes from a batched linear solve with the innovation covariance, never an inverse (for
-    p x p blocks numpy's batched LAPACK solve is ~25x faster than a loop of scipy's cho_solve).
-    L C Sigma^- is computed once and
-    shared, Sigma^+ = Sigma^- - L C Sigma^- and Lambda^+ = F Lambda F^T + L C Sigma^-, so Sigma^+ +
-    Lambda^+ = Sigma^- + F Lambda F^T holds to rounding whatever the gain's rounding error; with the
-    optimal gain this equals Joseph's form (checked against filterpy's Joseph-form update to 1e-9),
-    which would cost six more batched products per step. Both covariances are symmetrized each step
-    and stay PSD over 10,000 steps with R switching between 1e6 and 1e-2."""
+    Both covariances are carried as upper triangles, so they are symmetric by construction. One product
+    per step gives Sigma^- and the array [[S, C Sigma^-], [Sigma^- C^T, X]] with the innovation covariance
+    S = C Sigma^- C^T + R (`recursion_maps`); its batched Cholesky factor [[L, 0], [W^T, .]] has
+    W = L^-1 C Sigma^-, so the correction L C Sigma^- = Sigma^- C^T S^-1 C Sigma^- = W^T W is a Cholesky
+    solve with S (never an inverse) and positive semi-definite by construction. X = 2 Sigma^- + I only
+    keeps the array positive definite (its Schur complement is Sigma^- + Sigma^+ + I); numpy's batched
+    Cholesky of the (p + n) array costs less than its batched LU solve with p x p blocks, and far less than
+    a loop of scipy's cho_solve. Sigma^+ = Sigma^- - W^T W and Lambda^+ = F Lambda F^T + W^T W, so
+    Sigma^+ + Lambda^+ = Sigma^- + F Lambda F^T holds to rounding; with the optimal gain this equals
+    Joseph's form (checked against filterpy's Joseph-form update to 1e-9). Both stay PSD over 10,000 steps
+    with R switching between 1e6 and 1e-2."""
     if (R is None) == (positions is None):
         raise PlanningError("covariance_recursion takes either R or positions")
     n, p = model.n, model.p
     per_step = R is None and model.noise_confidence is not None
-    if R is None and not per_step:
-        R = noise_at(model, positions)
-    k, steps = (positions.shape[:2] if per_step else R.shape[:2])
-    AA, FF, CC, CI = model.sandwich_A, model.sandwich_F, model.sandwich_C, model.left_C
-    Q = model.Q.reshape(n * n)
-    if not per_step:
-        R = np.reshape(R, (k, steps, p * p))
-    Sigma = np.reshape(Sigma, (k, n * n))
-    Lambda = np.reshape(Lambda, (k, n * n))
-    Sigma_out = np.empty((k, steps, n * n))
-    Lambda_out = np.empty_like(Sigma_out)
+    k, steps = (R if R is not None else positions).shape[:2]
+    upper, full = model.upper, model.full_from_upper
+    u, size = len(upper), p + n
+    state = np.zeros((steps + 1, k, u + 1 + p * p))
+    state[0, :, :u] = np.reshape(Sigma, (k, n * n))[:, upper]
+    state[..., u] = 1.0
+    if R is not None:
+        state[:steps, :, u + 1:] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
+    elif not per_step:
+        state[:steps, :, u + 1:] = model.noise_R.reshape(-1, p * p)[noise_index(model, positions).T]
+    Lambda = np.reshape(Lambda, (k, n * n))[:, upper]
+    Lambda_out = np.empty((steps, k, u))
+    predicted = np.empty((k, model.predict_map.shape[1]))
+    spread = np.empty((k, u))
+    array = predicted[:, u:].reshape(k, size, size)
     for t in range(steps):
-        prior = Sigma @ AA
-        prior += Q
-        spread = Lambda @ FF
+        np.matmul(state[t], model.predict_map, out=predicted)
+        np.matmul(Lambda, model.spread_map, out=spread)
         if per_step:
-            R_t = noise_for_belief(model, positions[:, t], (prior + spread).reshape(k, n, n)).reshape(k, p * p)
-        else:
-            R_t = R[:, t]
-        innovation = prior @ CC
-        innovation += R_t
-        CP = (prior @ CI).reshape(k, p, n)
-        correction = (np.linalg.solve(innovation.reshape(k, p, p), CP).swapaxes(-1, -2) @ CP).reshape(k, n * n)
-        Sigma = prior - correction
-        Sigma += Sigma.reshape(k, n, n).swapaxes(-1, -2).reshape(k, n * n)
-        Sigma *= 0.5
-        Lambda = spread
-        Lambda += correction
-        Lambda += Lambda.reshape(k, n, n).swapaxes(-1, -2).reshape(k, n * n)
-        Lambda *= 0.5
-        Sigma_out[:, t] = Sigma
-        Lambda_out[:, t] = Lambda
-    return Sigma_out.reshape(k, steps, n, n), Lambda_out.reshape(k, steps, n, n)
+            before = (predicted[:, :u] + spread)[:, full].reshape(k, n, n)
+            array[:, :p, :p] += noise_for_belief(model, positions[:, t], before)
+        W_T = np.linalg.cholesky(array)[:, p:, :p]
+        correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
+        np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])
+        Lambda = np.add(spread, correction, out=Lambda_out[t])
+    shape = (k, steps, n, n)
+    return (state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
+            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape))
 
 
 def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
@@ -196,11 +192,17 @@ def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
 
 def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A start belief (shared, or stacked with a leading k axis) as (k, n), (k, n, n), (k, n, n) arrays."""
-    mean, Sigma, Lambda = ((belief.mean, belief.Sigma, belief.Lambda) if isinstance(belief, Belief) else belief)
     n = model.n
-    return (np.broadcast_to(np.asarray(mean, dtype=float), (k, n)),
-            np.broadcast_to(np.asarray(Sigma, dtype=float), (k, n, n)),
-            np.broadcast_to(np.asarray(Lambda, dtype=float), (k, n, n)))
+    starts = []
+    for x, shape in zip((belief.mean, belief.Sigma, belief.Lambda) if isinstance(belief, Belief) else belief,
+                        ((n,), (n, n), (n, n)), strict=True):
+        x = np.asarray(x, dtype=float)
+        if x.shape == shape:
+            x = np.repeat(x[None], k, axis=0)
+        elif x.shape != (k, *shape):
+            raise PlanningError(f"a start belief array must have shape {shape} or {(k, *shape)}, got {x.shape}")
+        starts.append(x)
+    return starts[0], starts[1], starts[2]
 
 
 def _valid_lengths(mask: np.ndarray) -> np.ndarray:
@@ -224,8 +226,7 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     Sigma, Lambda = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position])
     p_in, p_out = bounds(model, means, Sigma + Lambda)
     inside, outside = holds(model, p_in, p_out)
-    batch = BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside,
-                        np.full(k, steps, dtype=np.intp))
+    batch = BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside, np.full(k, steps))
     if valid is None:
         return batch
     return BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside, _valid_lengths(valid(batch)))
