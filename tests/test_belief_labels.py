@@ -13,7 +13,19 @@ from scipy.spatial import ConvexHull
 from scipy.special import ndtr
 from scipy.stats import beta, norm
 
-from simba_cli.belief import Belief, belief_model, bounds, label, probability_inside, propagate_batch
+from simba_cli.belief import (
+    Belief,
+    belief_model,
+    bounds,
+    label,
+    piece_bounds,
+    probability_inside,
+    propagate_batch,
+    region_bounds,
+    violation_probabilities,
+)
+from simba_cli.belief.chance import FAR
+from simba_cli.belief.model import _members, segment_max
 from simba_cli.spec.problem import Atom, NoiseMap, Polytope, Proposition, Region
 
 
@@ -223,3 +235,32 @@ def check_union_genz(pieces):
     assert abs(genz - mc) < 4 * np.sqrt(mc * (1 - mc) / samples) + 1e-4
     p_in, _ = bounds(model_for({"u": union.pieces}, 2, (0, 1)), np.array([2.0, 2.0]), S)
     assert p_in[0] <= genz
+
+
+def test_far_pieces_skip_ndtr_without_changing_a_bound():
+    """`bounds` skips `ndtr` in pieces violated by FAR sigma at the mean; Phi(FAR) rounds to exactly 1, so
+    its inside bounds equal the ones from every exact violation probability, bit for bit, and its outside
+    bounds are never below them (pairs can only raise them)."""
+    assert ndtr(FAR) == 1.0 and ndtr(np.linspace(FAR, 40.0, 1001)).min() == 1.0
+    rng = np.random.default_rng(11)
+    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2)))),
+                       "far": (box([200, 200], [210, 210]), box([-300, 0], [-290, 5]))}, 4, (2, 0))
+    means = rng.normal(size=(300, 4)) * 6
+    covs = np.stack([random_spd(rng, 4, s) for s in rng.uniform(0.01, 9.0, size=300)])
+    p_in, p_out = bounds(model, means, covs)
+    single_in, single_out = region_bounds(model, *piece_bounds(model, violation_probabilities(model, means, covs)))
+    np.testing.assert_array_equal(p_in, np.maximum(single_in[:, model.proposition_region], 0.0))
+    assert np.all(p_out >= np.maximum(single_out[:, model.proposition_region], 0.0))
+    assert np.all(p_out[:, model.propositions.index("far")] == 1.0)
+
+
+def test_segment_max_equals_reduceat():
+    """The column-gather maximum over groups (padded by repetition) equals numpy's reduceat."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        sizes = rng.integers(1, 7, size=rng.integers(1, 6))
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        x = rng.normal(size=(4, 3, sizes.sum()))
+        members = _members(starts, sizes.sum())
+        np.testing.assert_array_equal(segment_max(x, members), np.maximum.reduceat(x, starts, axis=-1))
+        np.testing.assert_array_equal(segment_max(x, members, np.minimum), np.minimum.reduceat(x, starts, axis=-1))

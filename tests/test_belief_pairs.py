@@ -156,3 +156,40 @@ def test_drone_start_is_outside_the_buildings():
                                    rng=np.random.default_rng(0))
     assert p_out[o] <= exact + 1e-5
     assert holds(model, *bounds(model, b0.mean, b0.covariance))[1][o]
+
+
+def pairwise_reference(model, mu: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """The pairwise outside bound of every region for one Gaussian, by plain loops over every pair of every
+    piece (no filtering), from the formulas in `_pair_tightened`'s docstring."""
+    A, b = model.region_A, model.region_b
+    sd = np.sqrt(np.einsum("mi,ij,mj->m", A, S, A))
+    z = (b - A @ mu) / sd
+    v = ndtr(-z)
+    ends = np.append(model.region_piece_starts[1:], len(b))
+    piece_out = []
+    for start, end in zip(model.region_piece_starts, ends, strict=True):
+        best = v[start:end].max()
+        for i in range(start, end):
+            for j in range(i + 1, end):
+                if np.allclose(A[i], -A[j]) and b[i] + b[j] > 0:
+                    both = max(v[i] + v[j] - 1.0, 0.0)
+                else:
+                    rho = A[i] @ S @ A[j] / (sd[i] * sd[j])
+                    both = float(bivariate_normal_cdf(-z[i], -z[j], rho))
+                best = max(best, min(v[i] + v[j] - both - PAIR_ROUNDING, 1.0))
+        piece_out.append(best)
+    return 1.0 - (1.0 - np.array(piece_out)) @ model.region_sum
+
+
+def test_pairs_evaluated_only_where_they_can_raise_a_bound_give_every_pair_s_value():
+    """`_pair_tightened` skips pairs with v_i + v_j at or below the piece's single bound (or a bound of 1);
+    its values equal a loop over every pair of every piece."""
+    rng = np.random.default_rng(21)
+    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(7, 2))))},
+                      2, (0, 1), probability=0.9)
+    for _ in range(60):
+        mu = rng.normal(size=2) * 4
+        M = rng.normal(size=(2, 2))
+        S = M @ M.T * rng.uniform(0.05, 4.0) + 0.01 * np.eye(2)
+        expected = np.clip(pairwise_reference(model, mu, S)[model.proposition_region], 0.0, 1.0)
+        np.testing.assert_allclose(outside_pairwise(model, mu, S), expected, rtol=0, atol=1e-12)

@@ -29,21 +29,20 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
     """A BeliefModel with a constant R and no regions, straight from matrices."""
+    none, empty = np.zeros(0, dtype=np.intp), np.zeros((1, 0), dtype=np.intp)
     return BeliefModel(
         A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, **recursion_maps(A, C, Q, A - B @ K),
-        position=np.array([0]),
-        position_slice=slice(0, 1),
-        noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=np.zeros(0, dtype=np.intp),
-        noise_entry_starts=np.zeros(0, dtype=np.intp), noise_R=R[None],
-        noise_piece_rows=np.zeros((1, 0), dtype=np.intp), noise_entry_pieces=np.zeros((1, 0), dtype=np.intp),
+        position=np.array([0]), position_slice=slice(0, 1),
+        noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=none, noise_entry_starts=none,
+        noise_piece_rows=empty, noise_entry_pieces=empty, noise_R=R[None],
         propositions=(), thresholds=np.zeros(0), region_names=(), region_A=np.zeros((0, 1)),
-        region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=np.zeros(0, dtype=np.intp),
-        region_starts=np.zeros(0, dtype=np.intp), proposition_region=np.zeros(0, dtype=np.intp),
-        pair_rows=np.zeros((0, 2), dtype=np.intp), pair_piece=np.zeros(0, dtype=np.intp),
-        pair_opposite=np.zeros(0, dtype=bool), region_pair_starts=np.zeros(1, dtype=np.intp),
-        region_row_starts=np.zeros(1, dtype=np.intp), region_threshold_range=np.zeros((2, 0)),
-        piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)), piece_rows=np.zeros((1, 0), dtype=np.intp),
-        region_pieces=np.zeros((1, 0), dtype=np.intp), noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
+        region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=none, region_starts=none,
+        proposition_region=none, pair_rows=np.zeros((0, 2), dtype=np.intp), pair_piece=none,
+        pair_opposite=np.zeros(0, dtype=bool), region_pairs=np.zeros((0, 1), dtype=np.intp),
+        region_pair_mask=np.zeros((0, 1), dtype=bool), pair_quadratic=np.zeros((1, 0)),
+        region_threshold_range=np.zeros((2, 0)), piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)),
+        piece_rows=empty, region_pieces=empty, region_row_piece=none,
+        noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
 
 
 def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
@@ -90,6 +89,27 @@ def test_sigma_matches_filterpy_kalman_filter(seed):
         # eq. (8) with filterpy's gain: L C Sigma^- = Sigma^- - Sigma^+
         Lambda_ref = closed @ Lambda_ref @ closed.T + kf.K @ model.C @ prior
         np.testing.assert_allclose(Lambda[0, t], Lambda_ref, rtol=1e-8, atol=1e-11)
+
+
+def test_singular_noise_and_exact_start_match_filterpy():
+    """A rank-1 Q and an exactly known start (Sigma0 = Lambda0 = 0) make Sigma^- singular; the augmented
+    Cholesky array stays positive definite and the recursion still equals filterpy's Kalman filter."""
+    filterpy = pytest.importorskip("filterpy.kalman")
+    rng = np.random.default_rng(9)
+    n, p = 4, 2
+    base = random_system(rng, n, 2, p)
+    direction = rng.normal(size=(n, 1))
+    model = linear_model(base.A, base.B, base.C, 0.3 * direction @ direction.T, base.K, random_spd(rng, p, 0.2))
+    R = model.noise_R[[0] * 25]
+    Sigma, Lambda = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
+    kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
+    kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, np.zeros((n, n))
+    for t in range(len(R)):
+        kf.predict()
+        kf.update(np.zeros(p), R=R[t])
+        np.testing.assert_allclose(Sigma[0, t], kf.P, rtol=1e-9, atol=1e-12)
+    assert np.linalg.matrix_rank(Sigma[0, 0], tol=1e-12) == 1
+    assert np.all(np.linalg.eigvalsh(Sigma[0] + Lambda[0])[:, 0] >= -1e-12)
 
 
 def test_scalar_recursion_closed_form():

@@ -25,27 +25,59 @@ PAIR_ROUNDING = 1e-9
 above the true value."""
 
 
-def _tail(margin: np.ndarray, variance: np.ndarray) -> np.ndarray:
-    """Phi(-margin / sqrt(variance)), in place on `variance`; a zero variance gives the point-mass value
-    (0 on the closed side, 1 beyond it)."""
+FAR = 9.0
+"""A half-space violated by FAR standard deviations at the mean has violation probability Phi(FAR), which
+rounds to exactly 1.0 (1 - 1.1e-19), so its piece's bounds are fixed: outside 1, inside <= 0."""
+
+
+def _standardized(margin: np.ndarray, variance: np.ndarray) -> np.ndarray:
+    """z = margin / sqrt(variance), in place on `variance`; a zero variance gives the point-mass limit
+    (+inf on the closed side margin >= 0, -inf beyond it)."""
     if (variance > 0.0).all():
-        z = np.divide(margin, np.sqrt(variance, out=variance), out=variance)
-        return ndtr(np.negative(z, out=z), out=z)
+        return np.divide(margin, np.sqrt(variance, out=variance), out=variance)
     with np.errstate(divide="ignore", invalid="ignore"):
         z = margin / np.sqrt(np.maximum(variance, 0.0, out=variance), out=variance)
     np.copyto(z, np.inf, where=np.isnan(z))
-    return ndtr(-z, out=z)
+    return z
 
 
-def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
-    """P(a_j^T x > b_j) for every stacked region half-space j: (..., n), (..., n, n) -> (..., M).
-
-    One matrix product for all margins and one `ndtr` call; a zero variance gives the point-mass value
+def _tail(margin: np.ndarray, variance: np.ndarray) -> np.ndarray:
+    """Phi(-margin / sqrt(variance)), in place on `variance`; a zero variance gives the point-mass value
     (0 on the closed side, 1 beyond it)."""
+    z = _standardized(margin, variance)
+    return ndtr(np.negative(z, out=z), out=z)
+
+
+def _margins(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
+    """z_j = (b_j - a_j^T mu) / sqrt(a_j^T S a_j) for every stacked region half-space j: (..., M), from one
+    matrix product for the margins and one for the variances."""
     mu, S = _position_part(model, means, covariances)
     d = mu.shape[-1]
     margin = model.region_b - mu @ model.region_A.T
-    return _tail(margin, np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic)
+    return _standardized(margin, np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic)
+
+
+def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
+    """P(a_j^T x > b_j) = Phi(-z_j) for every stacked region half-space j: (..., n), (..., n, n) -> (..., M).
+
+    One `ndtr` call on all margins; a zero variance gives the point-mass value (0 on the closed side, 1
+    beyond it)."""
+    z = _margins(model, means, covariances)
+    return ndtr(np.negative(z, out=z), out=z)
+
+
+def _near_violations(model: BeliefModel, z: np.ndarray) -> np.ndarray:
+    """Phi(-z) (`violation_probabilities`) where it can matter: in a piece with a half-space violated by FAR
+    or more standard deviations every entry is 1 instead, which gives the same piece bounds after the
+    clipping at 0 in `bounds` (outside max_j v_j = 1, inside 1 - sum_j v_j <= 0) and saves most of the
+    `ndtr` calls, as a belief is usually far outside most pieces."""
+    far = segment_max(z, model.piece_rows, np.minimum) <= -FAR
+    if not far.any():
+        return ndtr(-z)
+    near = np.flatnonzero(~far[..., model.region_row_piece])
+    v = np.ones(z.shape)
+    v.reshape(-1)[near] = ndtr(-z.reshape(-1)[near])
+    return v
 
 
 def bivariate_normal_cdf(h, k, rho) -> np.ndarray:
@@ -85,41 +117,40 @@ def _owen(h, k, rho, s, Ph, Pk):
     return 0.5 * (Ph + Pk) - owens_t(h, (k - rho * h) / (h * s)) - owens_t(k, (h - rho * k) / (k * s)) - delta
 
 
-def _pair_tightened(model: BeliefModel, mu: np.ndarray, S: np.ndarray, piece_out: np.ndarray,
+def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndarray, piece_out: np.ndarray,
                     regions: np.ndarray) -> np.ndarray:
-    """Outside bounds of region regions[e] for F (position mean, covariance) pairs with pieces tightened
-    by pairs of half-spaces: mu (F, d), S (F, d, d), their single-half-space piece bounds piece_out
-    (F, pieces), regions (F,) -> (F,).
+    """Outside bounds of region regions[e] for F beliefs with pieces tightened by pairs of half-spaces:
+    position covariances S (F, d, d), standardized margins z and violation probabilities v (F, M) (exact
+    in every piece whose single bound piece_out (F, pieces) is below 1), regions (F,) -> (F,).
 
     P(x not in piece) = P(V_1 or ... or V_m) >= P(V_i or V_j) = v_i + v_j - P(V_i and V_j) for every pair,
     V_j = {a_j^T x > b_j}. With z_j = (b_j - a_j^T mu) / sigma_j and rho_ij = a_i^T S a_j / (sigma_i
     sigma_j), P(V_i and V_j) = Phi2(-z_i, -z_j; rho_ij) exactly (0 for opposite faces of a slab). Each
     pair value loses PAIR_ROUNDING, pairs with a zero-variance half-space are left to the single bound
     (their union probability is then max(v_i, v_j)), the max with the single bound is kept, and pieces
-    combine as in `region_bounds`."""
-    first, last = model.region_pair_starts[regions], model.region_pair_starts[regions + 1]
-    counts = last - first
-    owner = np.repeat(np.arange(len(regions)), counts)
-    pair = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts - first, counts)
+    combine as in `region_bounds`. A pair is only evaluated where it can raise its piece's bound: the
+    bound is below 1 and v_i + v_j, which the union cannot exceed, is above it."""
+    owner, slot = np.nonzero(model.region_pair_mask[regions])
+    pair = model.region_pairs[regions[owner], slot]
     i, j = model.pair_rows[pair].T
-    A = model.region_A
-    gram = A @ S @ A.T
-    sigma = np.sqrt(np.maximum(np.diagonal(gram, axis1=-2, axis2=-1), 0.0))
-    margin = model.region_b - mu @ A.T
-    sd_i, sd_j = sigma[owner, i], sigma[owner, j]
-    degenerate = ~((sd_i > 0.0) & (sd_j > 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z_i, z_j = margin[owner, i] / sd_i, margin[owner, j] / sd_j
-        rho = gram[owner, i, j] / (sd_i * sd_j)
-    v_i, v_j = ndtr(-z_i), ndtr(-z_j)
+    piece = model.pair_piece[pair]
+    current = piece_out[owner, piece]
+    v_i, v_j = v[owner, i], v[owner, j]
+    S = S.reshape(len(regions), -1)
+    sd = np.sqrt(np.maximum(S @ model.region_quadratic, 0.0))
+    sd_i, sd_j = sd[owner, i], sd[owner, j]
+    keep = np.flatnonzero((current < 1.0) & (v_i + v_j > current) & (sd_i > 0.0) & (sd_j > 0.0))
+    owner, i, j, pair, piece = owner[keep], i[keep], j[keep], pair[keep], piece[keep]
+    v_i, v_j, sd_i, sd_j = v_i[keep], v_j[keep], sd_i[keep], sd_j[keep]
     both = np.maximum(v_i + v_j - 1.0, 0.0)
-    general = ~(degenerate | model.pair_opposite[pair])
-    if general.any():
-        both[general] = bivariate_normal_cdf(-z_i[general], -z_j[general], rho[general])
-    union = v_i + v_j - both - PAIR_ROUNDING
-    union = np.where(degenerate, 0.0, np.minimum(union, 1.0))
+    general = np.flatnonzero(~model.pair_opposite[pair])
+    if len(general):
+        o, g = owner[general], pair[general]
+        rho = (S @ model.pair_quadratic)[o, g] / (sd_i[general] * sd_j[general])
+        both[general] = bivariate_normal_cdf(-z[o, i[general]], -z[o, j[general]], rho)
+    union = np.minimum(v_i + v_j - both - PAIR_ROUNDING, 1.0)
     out = np.array(piece_out, dtype=float)
-    np.maximum.at(out, (owner, model.pair_piece[pair]), union)
+    np.maximum.at(out, (owner, piece), union)
     region_out = 1.0 - (1.0 - out) @ model.region_sum
     return region_out[np.arange(len(regions)), regions]
 
@@ -127,9 +158,16 @@ def _pair_tightened(model: BeliefModel, mu: np.ndarray, S: np.ndarray, piece_out
 def _position_part(model: BeliefModel, means: np.ndarray, covariances: np.ndarray):
     """Position means (..., d) and covariances (..., d, d) of state means and covariances."""
     if model.position_slice is not None:
-        return means[..., model.position_slice], covariances[..., model.position_slice, model.position_slice]
+        return means[..., model.position_slice], _position_covariance(model, covariances)
+    return means[..., model.position], _position_covariance(model, covariances)
+
+
+def _position_covariance(model: BeliefModel, covariances: np.ndarray) -> np.ndarray:
+    """Position covariances (..., d, d) of state covariances."""
+    if model.position_slice is not None:
+        return covariances[..., model.position_slice, model.position_slice]
     pos = model.position
-    return means[..., pos], covariances[..., pos[:, None], pos]
+    return covariances[..., pos[:, None], pos]
 
 
 def _rows(x: np.ndarray, lead: tuple, core: int) -> np.ndarray:
@@ -139,8 +177,8 @@ def _rows(x: np.ndarray, lead: tuple, core: int) -> np.ndarray:
     return x.reshape((-1,) + x.shape[-core:])
 
 
-def _tighten_outside(model: BeliefModel, means: np.ndarray, covariances: np.ndarray, piece_in: np.ndarray,
-                     piece_out: np.ndarray, region_out: np.ndarray) -> np.ndarray:
+def _tighten_outside(model: BeliefModel, covariances: np.ndarray, z: np.ndarray, v: np.ndarray,
+                     piece_in: np.ndarray, piece_out: np.ndarray, region_out: np.ndarray) -> np.ndarray:
     """region_out with the pairwise piece bounds (`_pair_tightened`) where they can change a label: some
     proposition on the region has a threshold above the single bound but not above the union bound's
     ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the smallest and largest threshold of
@@ -153,11 +191,10 @@ def _tighten_outside(model: BeliefModel, means: np.ndarray, covariances: np.ndar
     lead = region_out.shape[:-1]
     regions = region_out.shape[-1]
     elements, chosen = np.nonzero(could.reshape(-1, regions))
-    mu, S = _position_part(model, means, covariances)
-    mu, S = _rows(mu, lead, 1)[elements], _rows(S, lead, 2)[elements]
-    pieces = piece_out.reshape(-1, piece_out.shape[-1])[elements]
+    S = _rows(_position_covariance(model, covariances), lead, 2)[elements]
     flat = region_out.reshape(-1, regions)
-    flat[elements, chosen] = _pair_tightened(model, mu, S, pieces, chosen)
+    flat[elements, chosen] = _pair_tightened(model, S, _rows(z, lead, 1)[elements], _rows(v, lead, 1)[elements],
+                                             piece_out.reshape(-1, piece_out.shape[-1])[elements], chosen)
     return flat.reshape(region_out.shape)
 
 
@@ -167,16 +204,17 @@ def outside_pairwise(model: BeliefModel, means: np.ndarray, covariances: np.ndar
     and benchmarks."""
     means = np.asarray(means, dtype=float)
     covariances = np.asarray(covariances, dtype=float)
-    piece_in, piece_out = piece_bounds(model, violation_probabilities(model, means, covariances))
+    z = _margins(model, means, covariances)
+    v = ndtr(-z)
+    _, piece_out = piece_bounds(model, v)
     lead = piece_out.shape[:-1]
     regions = len(model.region_names)
-    mu, S = _position_part(model, means, covariances)
     size = int(np.prod(lead))
-    mu = _rows(mu, lead, 1).repeat(regions, axis=0)
-    S = _rows(S, lead, 2).repeat(regions, axis=0)
+    S = _rows(_position_covariance(model, covariances), lead, 2).repeat(regions, axis=0)
+    z, v = (_rows(x, lead, 1).repeat(regions, axis=0) for x in (z, v))
     pieces = piece_out.reshape(-1, piece_out.shape[-1]).repeat(regions, axis=0)
     chosen = np.tile(np.arange(regions), size)
-    region_out = _pair_tightened(model, mu, S, pieces, chosen).reshape(lead + (regions,))
+    region_out = _pair_tightened(model, S, z, v, pieces, chosen).reshape(lead + (regions,))
     return np.clip(region_out[..., model.proposition_region], 0.0, 1.0)
 
 
@@ -210,10 +248,12 @@ def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tu
     if not model.propositions:
         empty = np.zeros(means.shape[:-1] + (0,))
         return empty, empty.copy()
-    piece_in, piece_out = piece_bounds(model, violation_probabilities(model, means, covariances))
+    z = _margins(model, means, covariances)
+    v = _near_violations(model, z)
+    piece_in, piece_out = piece_bounds(model, v)
     region_in, region_out = region_bounds(model, piece_in, piece_out)
     if len(model.pair_rows):
-        region_out = _tighten_outside(model, means, covariances, piece_in, piece_out, region_out)
+        region_out = _tighten_outside(model, covariances, z, v, piece_in, piece_out, region_out)
     index = model.proposition_region
     return np.maximum(region_in[..., index], 0.0), np.maximum(region_out[..., index], 0.0)
 

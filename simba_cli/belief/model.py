@@ -21,7 +21,8 @@ class BeliefModel:
     Half-spaces are stacked row-wise; `*_piece_starts` hold the first row of each convex piece and
     `*_region_starts` (`noise_entry_starts`) the first piece of each region, in the form
     `numpy.ufunc.reduceat` takes; `piece_sum` / `region_sum` are the 0/1 membership matrices (a sum per
-    group is one product) and `piece_rows` / `region_pieces` the members of each group (`segment_max`).
+    group is one product) and `piece_rows` / `region_pieces` the members of each group (`segment_max`);
+    `region_row_piece` is the piece of each half-space.
     The covariance recursion works on the upper triangles of Sigma and Lambda (`upper`, row-major flat
     indices; `full_from_upper` expands them back) with the maps of `recursion_maps`.
     `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
@@ -29,10 +30,11 @@ class BeliefModel:
     position indices as a slice when they are contiguous (a view instead of a gather).
     `pair_rows` (pairs, 2) lists every pair i < j of half-spaces of one region piece (global rows),
     `pair_piece` its piece, `pair_opposite` whether a_i = -a_j (faces of a slab: V_i and V_j are then
-    disjoint for every covariance), grouped by region with `region_pair_starts` / `region_row_starts`
-    (R + 1 offsets), for the pairwise outside bound. `noise_quadratic` (n*n, M_noise) maps a flattened
-    full-state covariance to the variances of the noise regions' half-spaces; `noise_confidence` is the
-    belief-aware noise map's q (None: R at the nominal mean, eq. (5)).
+    disjoint for every covariance), and `region_pairs` (R, most pairs) the pairs of each region (entries
+    in use marked by `region_pair_mask`), for the pairwise outside bound; `pair_quadratic` (d*d, pairs)
+    gives their covariances a_i^T S a_j as one product, like `region_quadratic`. `noise_quadratic`
+    (n*n, M_noise) maps a flattened full-state covariance to the variances of the noise regions'
+    half-spaces; `noise_confidence` is the belief-aware noise map's q (None: R at the nominal mean, eq. (5)).
     """
 
     A: np.ndarray
@@ -66,13 +68,15 @@ class BeliefModel:
     pair_rows: np.ndarray
     pair_piece: np.ndarray
     pair_opposite: np.ndarray
-    region_pair_starts: np.ndarray
-    region_row_starts: np.ndarray
+    region_pairs: np.ndarray
+    region_pair_mask: np.ndarray
+    pair_quadratic: np.ndarray
     region_threshold_range: np.ndarray
     piece_sum: np.ndarray
     region_sum: np.ndarray
     piece_rows: np.ndarray
     region_pieces: np.ndarray
+    region_row_piece: np.ndarray
     noise_quadratic: np.ndarray
     noise_confidence: float | None = None
 
@@ -118,18 +122,20 @@ def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndar
 
 def _piece_pairs(piece_starts: np.ndarray, region_starts: np.ndarray, rows: int
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """All pairs i < j of rows within one piece: (pairs, 2) rows, (pairs,) piece, and per-region offsets
-    into the pairs and into the rows (R + 1 each)."""
+    """All pairs i < j of rows within one piece: (pairs, 2) rows, (pairs,) piece, and the pairs of each
+    region as an (R, most pairs) table of pair indices with a mask of the entries in use."""
     sizes = np.diff(np.append(piece_starts, rows)).astype(np.intp)
     pairs = [np.stack(np.triu_indices(size, k=1), axis=1) + first
              for first, size in zip(piece_starts, sizes, strict=True)]
     counts = sizes * (sizes - 1) // 2
     pair_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.intp)
-    row_offsets = np.append(piece_starts, rows).astype(np.intp)
-    region_ends = np.append(region_starts, len(piece_starts)).astype(np.intp)
+    bounds = pair_offsets[np.append(region_starts, len(piece_starts)).astype(np.intp)]
+    first, number = bounds[:-1], np.diff(bounds)
+    slots = np.arange(max(int(number.max(initial=0)), 1))
+    mask = slots[None, :] < number[:, None]
     return (np.concatenate(pairs).astype(np.intp) if pairs else np.zeros((0, 2), dtype=np.intp),
             np.repeat(np.arange(len(sizes), dtype=np.intp), counts),
-            pair_offsets[region_ends], row_offsets[region_ends])
+            np.where(mask, first[:, None] + slots[None, :], 0).astype(np.intp), mask)
 
 
 def recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
@@ -177,14 +183,15 @@ def _members(starts: np.ndarray, size: int) -> np.ndarray:
     return np.minimum(starts[None, :] + np.arange(depth)[:, None], ends[None, :] - 1).astype(np.intp)
 
 
-def segment_max(x: np.ndarray, members: np.ndarray) -> np.ndarray:
-    """max over each group of x's last axis, groups given as `_members` columns: (..., size) -> (..., groups).
+def segment_max(x: np.ndarray, members: np.ndarray, combine: np.ufunc = np.maximum) -> np.ndarray:
+    """max (or `combine`, e.g. np.minimum) over each group of x's last axis, groups given as `_members`
+    columns: (..., size) -> (..., groups).
 
     Repeated padding items do not change a maximum; for a few short groups this is several times faster
     than `np.maximum.reduceat` (which loops per row and group)."""
     out = x[..., members[0]]
     for row in members[1:]:
-        np.maximum(out, x[..., row], out=out)
+        combine(out, x[..., row], out=out)
     return out
 
 
@@ -233,7 +240,7 @@ def belief_model(problem: Problem) -> BeliefModel:
     n = A.shape[0]
     noise_state_A = np.zeros((len(noise_b), n))
     noise_state_A[:, list(system.position)] = noise_A
-    pair_rows, pair_piece, region_pair_starts, region_row_starts = _piece_pairs(
+    pair_rows, pair_piece, region_pairs, region_pair_mask = _piece_pairs(
         region_piece_starts, region_starts, len(region_b))
     return BeliefModel(
         A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
@@ -252,11 +259,14 @@ def belief_model(problem: Problem) -> BeliefModel:
         proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
                                     dtype=np.intp),
         pair_rows=pair_rows, pair_piece=pair_piece,
-        pair_opposite=_opposite(region_A, region_b, pair_rows), region_pair_starts=region_pair_starts,
-        region_row_starts=region_row_starts,
+        pair_opposite=_opposite(region_A, region_b, pair_rows), region_pairs=region_pairs,
+        region_pair_mask=region_pair_mask,
+        pair_quadratic=np.einsum("pi,pj->ijp", region_A[pair_rows[:, 0]], region_A[pair_rows[:, 1]]
+                                 ).reshape(dim * dim, -1),
         piece_sum=_membership(region_piece_starts, len(region_b)),
         region_sum=_membership(region_starts, len(region_piece_starts)),
         piece_rows=_members(region_piece_starts, len(region_b)),
+        region_row_piece=np.searchsorted(region_piece_starts, np.arange(len(region_b)), side="right") - 1,
         region_pieces=_members(region_starts, len(region_piece_starts)),
         region_threshold_range=_threshold_range(problem, names, region_names),
         noise_quadratic=np.einsum("mi,mj->ijm", noise_state_A, noise_state_A).reshape(n * n, -1),
