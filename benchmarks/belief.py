@@ -3,7 +3,8 @@ plus the chance-constraint bounds of every proposition, for the ways a planner c
 next to the same covariance recursion written with filterpy's KalmanFilter per step; the belief-aware noise
 map (confidence 0.9); and the label cost alone on the 32-control batch's beliefs: single half-space bounds
 (the bound before the pairwise one), `bounds` (pairs only where they can change a label) and pairs
-everywhere.
+everywhere. A second table repeats the filterpy loop and the batches on the drone problem (3D boxes, where
+the pairwise outside bound is active at many steps).
 
 Run:  OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py [--write benchmarks/results/belief.md]
 """
@@ -58,6 +59,38 @@ def rate(run, steps_per_call: int, min_time: float) -> tuple[float, float]:
     return best_wall, best_cpu
 
 
+def filterpy_loop(model, b0, control, steps: int):
+    """The covariance recursion of `steps` held-control steps written with filterpy's KalmanFilter."""
+    def run():
+        from filterpy.kalman import KalmanFilter
+
+        kf = KalmanFilter(dim_x=model.n, dim_z=model.p)
+        kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, b0.Sigma.copy()
+        Lam, F, x = b0.Lambda.copy(), model.closed_loop, b0.mean.copy()
+        z = np.zeros(model.p)
+        for _ in range(steps):
+            x = model.A @ x + model.B @ control
+            kf.predict()
+            prior = kf.P
+            kf.update(z, R=noise_at(model, x[model.position]))
+            Lam = F @ Lam @ F.T + kf.K @ model.C @ prior
+    return run
+
+
+def table(results: list[tuple[str, tuple[float, float]]]) -> list[str]:
+    """Markdown rows with the ratio to the first (filterpy) row's CPU rate."""
+    reference = results[0][1][1]
+    return ["| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU) |",
+            "|---|---:|---:|---:|",
+            *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {cpu / reference:.1f}x |" for name, (wall, cpu) in results)]
+
+
+def describe(name: str, model, steps: int) -> str:
+    return (f"{name} problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
+            f"{len(model.region_piece_starts)} convex pieces ({len(model.region_b)} half-spaces), {steps} steps "
+            "per control")
+
+
 def main(argv: list[str] | None = None) -> str:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20, help="steps per control (an extension's duration)")
@@ -82,20 +115,6 @@ def main(argv: list[str] | None = None) -> str:
     def single_call():
         propagate(model, b0, control, steps=steps)
 
-    def filterpy_loop():
-        from filterpy.kalman import KalmanFilter
-
-        kf = KalmanFilter(dim_x=model.n, dim_z=model.p)
-        kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, b0.Sigma.copy()
-        Lam, F, x = b0.Lambda.copy(), model.closed_loop, b0.mean.copy()
-        z = np.zeros(model.p)
-        for _ in range(steps):
-            x = model.A @ x + model.B @ control
-            kf.predict()
-            prior = kf.P
-            kf.update(z, R=noise_at(model, x[model.position]))
-            Lam = F @ Lam @ F.T + kf.K @ model.C @ prior
-
     confident = belief_model(dataclasses.replace(problem, noise=dataclasses.replace(problem.noise, confidence=0.9)))
     batch = propagate_batch(model, b0, controls[32])
     means, covariances = batch.means, batch.covariances
@@ -105,7 +124,8 @@ def main(argv: list[str] | None = None) -> str:
         holds(model, p_in, p_out)
 
     variants = [
-        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)", filterpy_loop, 1),
+        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)",
+         filterpy_loop(model, b0, control, steps), 1),
         ("per-step loop: `step` + `bounds` each step", per_step_loop, 1),
         ("`propagate`, one held control (batched over steps)", single_call, 1),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(model, b0, controls[32]), 32),
@@ -119,26 +139,37 @@ def main(argv: list[str] | None = None) -> str:
          lambda: outside_pairwise(model, means, covariances), 32),
     ]
     results = [(name, rate(run, steps * k, args.time)) for name, run, k in variants]
-    reference = results[0][1][1]
-    pieces = len(model.region_piece_starts)
-    lines = [
-        f"Underwater problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
-        f"{pieces} convex pieces ({len(model.region_b)} half-spaces), {steps} steps per control; "
-        f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}, "
-        f"OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, load average {os.getloadavg()[0]:.1f} on "
-        f"{os.cpu_count()} cores.",
-        "",
-        "| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU) |",
-        "|---|---:|---:|---:|",
-        *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {cpu / reference:.1f}x |" for name, (wall, cpu) in results),
+
+    drone = load_problem(ROOT / "problems" / "drone.yaml")
+    drone_model = belief_model(drone)
+    d0 = initial_belief(drone)
+    drone_control = rng.uniform(-1, 1, size=drone_model.m)
+    drone_controls = {k: rng.uniform(-1, 1, size=(k, 1, drone_model.m)).repeat(steps, axis=1) for k in (32, 256)}
+    drone_variants = [
+        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)",
+         filterpy_loop(drone_model, d0, drone_control, steps), 1),
+        ("`propagate_batch`, 32 controls", lambda: propagate_batch(drone_model, d0, drone_controls[32]), 32),
+        ("`propagate_batch`, 256 controls", lambda: propagate_batch(drone_model, d0, drone_controls[256]), 256),
     ]
-    table = "\n".join(lines)
-    print(table)
+    drone_results = [(name, rate(run, steps * k, args.time)) for name, run, k in drone_variants]
+    lines = [
+        f"{describe('Underwater', model, steps)}; {platform.python_implementation()} {platform.python_version()}, "
+        f"numpy {np.__version__}, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, load average "
+        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.",
+        "",
+        *table(results),
+        "",
+        f"{describe('Drone', drone_model, steps)}, random controls from the start belief.",
+        "",
+        *table(drone_results),
+    ]
+    text = "\n".join(lines)
+    print(text)
     if args.write:
         command = "OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py " + " ".join(sys.argv[1:])
         args.write.parent.mkdir(parents=True, exist_ok=True)
-        args.write.write_text(f"# Belief layer throughput\n\nCommand: `{command.strip()}`\n\n{table}\n")
-    return table
+        args.write.write_text(f"# Belief layer throughput\n\nCommand: `{command.strip()}`\n\n{text}\n")
+    return text
 
 
 if __name__ == "__main__":
