@@ -4,6 +4,7 @@ closed form, the discrete algebraic Riccati equation, and the batch/single/per-s
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,30 +20,18 @@ from simba_cli.belief import (
     nominal_rollout,
     propagate,
     propagate_batch,
-    recursion_maps,
     step,
 )
 from simba_cli.spec.loader import load_problem
+from simba_cli.spec.problem import NoiseMap
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
-    """A BeliefModel with a constant R and no regions, straight from matrices."""
-    none, empty = np.zeros(0, dtype=np.intp), np.zeros((1, 0), dtype=np.intp)
-    return BeliefModel(
-        A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, **recursion_maps(A, C, Q, A - B @ K),
-        position=np.array([0]), position_slice=slice(0, 1),
-        noise_A=np.zeros((0, 1)), noise_b=np.zeros(0), noise_piece_starts=none, noise_entry_starts=none,
-        noise_piece_rows=empty, noise_entry_pieces=empty, noise_R=R[None],
-        propositions=(), thresholds=np.zeros(0), region_names=(), region_A=np.zeros((0, 1)),
-        region_b=np.zeros(0), region_quadratic=np.zeros((1, 0)), region_piece_starts=none, region_starts=none,
-        proposition_region=none, pair_rows=np.zeros((0, 2), dtype=np.intp), pair_piece=none,
-        pair_opposite=np.zeros(0, dtype=bool), region_pairs=np.zeros((0, 1), dtype=np.intp),
-        region_pair_mask=np.zeros((0, 1), dtype=bool), pair_quadratic=np.zeros((1, 0)),
-        region_threshold_range=np.zeros((2, 0)), piece_sum=np.zeros((0, 0)), region_sum=np.zeros((0, 0)),
-        piece_rows=empty, region_pieces=empty, region_row_piece=none,
-        noise_quadratic=np.zeros((A.shape[0] ** 2, 0)))
+    """A BeliefModel with a constant R and no regions, straight from matrices (position: the first state)."""
+    system = SimpleNamespace(A=A, B=B, C=C, Q=Q, K=K, closed_loop=A - B @ K, position=(0,))
+    return belief_model(SimpleNamespace(system=system, noise=NoiseMap(R, ()), regions={}, propositions={}))
 
 
 def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:

@@ -14,7 +14,7 @@ from simba_cli.belief.chance import (
                                      symbols,
                                      violation_probabilities,
 )
-from simba_cli.belief.model import BeliefModel, belief_model, noise_at, noise_index, recursion_maps
+from simba_cli.belief.model import BeliefModel, belief_model, noise_at, noise_index
 from simba_cli.belief.propagation import (
                                      Belief,
                                      BeliefBatch,
@@ -30,4 +30,4 @@ from simba_cli.belief.propagation import (
 __all__ = ["Belief", "BeliefBatch", "BeliefModel", "BeliefPath", "belief_model", "bivariate_normal_cdf", "bounds",
            "covariance_recursion", "holds", "initial_belief", "label", "noise_at", "noise_for_belief", "noise_index",
            "nominal_rollout", "outside_pairwise", "piece_bounds", "probability_inside", "propagate",
-           "propagate_batch", "recursion_maps", "region_bounds", "step", "symbols", "violation_probabilities"]
+           "propagate_batch", "region_bounds", "step", "symbols", "violation_probabilities"]

@@ -16,7 +16,7 @@ from itertools import combinations
 import numpy as np
 from scipy.special import ndtr, owens_t
 
-from simba_cli.belief.model import BeliefModel, noise_at, segment_max
+from simba_cli.belief.model import BeliefModel, first_entry, noise_at, segment_max
 from simba_cli.spec.errors import SimbaError
 from simba_cli.spec.problem import Atom, Region
 
@@ -157,9 +157,8 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
 
 def _position_part(model: BeliefModel, means: np.ndarray, covariances: np.ndarray):
     """Position means (..., d) and covariances (..., d, d) of state means and covariances."""
-    if model.position_slice is not None:
-        return means[..., model.position_slice], _position_covariance(model, covariances)
-    return means[..., model.position], _position_covariance(model, covariances)
+    index = model.position if model.position_slice is None else model.position_slice
+    return means[..., index], _position_covariance(model, covariances)
 
 
 def _position_covariance(model: BeliefModel, covariances: np.ndarray) -> np.ndarray:
@@ -277,8 +276,7 @@ def noise_for_belief(model: BeliefModel, positions: np.ndarray, covariances: np.
     margin = model.noise_b - positions @ model.noise_A.T
     variance = np.reshape(covariances, covariances.shape[:-2] + (-1,)) @ model.noise_quadratic
     piece_in = 1.0 - np.add.reduceat(_tail(margin, variance), model.noise_piece_starts, axis=-1)
-    confident = np.maximum.reduceat(piece_in, model.noise_entry_starts, axis=-1) >= q
-    return model.noise_R[np.where(confident.any(axis=-1), confident.argmax(axis=-1), entries)]
+    return model.noise_R[first_entry(segment_max(piece_in, model.noise_entry_pieces) >= q)]
 
 
 def holds(model: BeliefModel, p_in: np.ndarray, p_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ class BeliefModel:
     group is one product) and `piece_rows` / `region_pieces` the members of each group (`segment_max`);
     `region_row_piece` is the piece of each half-space.
     The covariance recursion works on the upper triangles of Sigma and Lambda (`upper`, row-major flat
-    indices; `full_from_upper` expands them back) with the maps of `recursion_maps`.
+    indices; `full_from_upper` expands them back) with the maps of `_recursion_maps`.
     `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
     of all half-spaces are one product S.reshape(d*d) @ region_quadratic. `position_slice` is the
     position indices as a slice when they are contiguous (a view instead of a gather).
@@ -138,7 +138,7 @@ def _piece_pairs(piece_starts: np.ndarray, region_starts: np.ndarray, rows: int
             np.where(mask, first[:, None] + slots[None, :], 0).astype(np.intp), mask)
 
 
-def recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
+def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
     """The linear maps of one covariance step (eq. (6)-(8)) on upper triangles, as BeliefModel fields.
 
     A symmetric X is carried as u = X[upper] (row-major upper triangle, n(n+1)/2 entries); its row-major
@@ -245,7 +245,7 @@ def belief_model(problem: Problem) -> BeliefModel:
     return BeliefModel(
         A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
         K=np.asarray(system.K, dtype=float), closed_loop=F,
-        **recursion_maps(A, C, np.asarray(system.Q, dtype=float), F),
+        **_recursion_maps(A, C, np.asarray(system.Q, dtype=float), F),
         position=np.array(system.position, dtype=np.intp), position_slice=_as_slice(system.position),
         noise_A=noise_A, noise_b=noise_b, noise_piece_starts=noise_piece_starts,
         noise_entry_starts=noise_entry_starts, noise_R=noise_R,
@@ -282,8 +282,12 @@ def noise_index(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
     if entries == 0:
         return np.zeros(positions.shape[:-1], dtype=np.intp)
     in_piece = segment_max(positions @ model.noise_A.T - model.noise_b, model.noise_piece_rows) <= 0.0
-    in_entry = segment_max(in_piece, model.noise_entry_pieces)
-    return np.where(in_entry.any(axis=-1), in_entry.argmax(axis=-1), entries)
+    return first_entry(segment_max(in_piece, model.noise_entry_pieces))
+
+
+def first_entry(hits: np.ndarray) -> np.ndarray:
+    """The first listed noise entry whose hit (..., entries) is True, else the default (index `entries`)."""
+    return np.where(hits.any(axis=-1), hits.argmax(axis=-1), hits.shape[-1])
 
 
 def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:

@@ -139,7 +139,7 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
 
     Both covariances are carried as upper triangles, so they are symmetric by construction. One product
     per step gives Sigma^- and the array [[S, C Sigma^-], [Sigma^- C^T, X]] with the innovation covariance
-    S = C Sigma^- C^T + R (`recursion_maps`); its batched Cholesky factor [[L, 0], [W^T, .]] has
+    S = C Sigma^- C^T + R (`_recursion_maps`); its batched Cholesky factor [[L, 0], [W^T, .]] has
     W = L^-1 C Sigma^-, so the correction L C Sigma^- = Sigma^- C^T S^-1 C Sigma^- = W^T W is a Cholesky
     solve with S (never an inverse) and positive semi-definite by construction. X = 2 Sigma^- + I only
     keeps the array positive definite (its Schur complement is Sigma^- + Sigma^+ + I); numpy's batched
