@@ -1,36 +1,43 @@
 # Only python3 is assumed: every target creates .venv when missing and installs simba into it.
+# `make demo` installs the runtime dependencies only; `make test` adds the test extra, the oracles the
+# tests cross-check against (Spot, OMPL) and the Dask extra whose scale-out path the tests exercise.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+RUNTIME := $(VENV)/.installed-runtime
+TESTING := $(VENV)/.installed-test
 
-.PHONY: demo test test-all lint bench-smoke schema clean
+.PHONY: demo test test-all lint schema clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e ".[test]"
-	touch $(STAMP)
+$(RUNTIME): $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e .
+	touch $(RUNTIME)
 
-demo: $(STAMP)
+$(TESTING): $(RUNTIME) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[test,oracles,dask]"
+	touch $(TESTING)
+
+demo: $(RUNTIME)
 	$(BIN)/simba validate problems/*.yaml
 	$(BIN)/simba plan problems/underwater.yaml --formula phi2 --seed 0 -o out/plan.json --tree out/tree.json
 	$(BIN)/simba check problems/underwater.yaml out/plan.json
 	$(BIN)/simba plot problems/underwater.yaml out/plan.json --tree out/tree.json -o out/plan.png
 
-test: $(STAMP)
+test: $(TESTING)
 	$(BIN)/python -m pytest -q
 
-test-all: $(STAMP)
+test-all: $(TESTING)
 	$(BIN)/python -m pytest -q -m ""
 
-lint: $(STAMP)
+lint: $(TESTING)
 	$(BIN)/ruff check simba_cli tests benchmarks
 
-schema: $(STAMP)
+schema: $(RUNTIME)
 	$(BIN)/simba schema -o schemas/problem.schema.json
 
 clean:
-	rm -rf $(VENV) out build *.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) out build dist *.egg-info .pytest_cache .hypothesis

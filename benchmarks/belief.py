@@ -39,7 +39,7 @@ from simba_cli.belief import (  # noqa: E402
     step,
     violation_probabilities,
 )
-from simba_cli.spec.loader import load_problem  # noqa: E402
+from simba_cli.problem.loader import load_problem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

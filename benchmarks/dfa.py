@@ -17,9 +17,9 @@ import numpy as np
 
 from simba_cli.geometry import realizable_symbols
 from simba_cli.logic import build_dfa, parse
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import Proposition, Region
-from simba_cli.spec.shapes import box_polytope
+from simba_cli.problem.compiled import Proposition, Region
+from simba_cli.problem.loader import load_problem
+from simba_cli.problem.shapes import box_polytope
 
 ROOT = Path(__file__).resolve().parents[1]
 STRESS_AND = " & ".join(f"F p{i}" for i in range(1, 9)) + " & G !o"

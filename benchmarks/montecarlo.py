@@ -21,10 +21,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from simba_cli.io.plan import plan_document  # noqa: E402
+from simba_cli.check import FILTER_NOISE, monte_carlo  # noqa: E402
 from simba_cli.planning import plan  # noqa: E402
-from simba_cli.planning.check import FILTER_NOISE, monte_carlo  # noqa: E402
-from simba_cli.spec.loader import load_problem  # noqa: E402
+from simba_cli.problem.loader import load_problem  # noqa: E402
 
 
 def main() -> None:
@@ -39,14 +38,13 @@ def main() -> None:
     result = plan(problem, problem.formula("reach"), seed=args.seed, max_iterations=50)
     if not result.success:
         raise SystemExit(f"the planner found no corridor plan with seed {args.seed}: {result.reason}")
-    document = plan_document(result, problem)
     steps = len(document["steps"])
     rows = []
     for filter_noise in FILTER_NOISE:
         for runs in args.runs if filter_noise == "true" else [10_000]:
             times = []
             for repeat in range(args.repeats):
-                report = monte_carlo(problem, document, runs, np.random.default_rng(repeat), filter_noise)
+                report = monte_carlo(problem, result, runs, np.random.default_rng(repeat), filter_noise)
                 times.append(report.time_s)
             rows.append((filter_noise, runs, statistics.median(times), min(times), report))
             print(f"{filter_noise} N={runs}: {statistics.median(times):.3f} s", flush=True)

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from simba_cli.planning import PLANNERS, plan  # noqa: E402
-from simba_cli.spec.loader import load_problem  # noqa: E402
+from simba_cli.problem.loader import load_problem  # noqa: E402
 
 CASES = ["underwater:phi1", "underwater:phi2", "underwater:phi3", "underwater:phi4", "underwater:phi5",
          "drone:phi6"]

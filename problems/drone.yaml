@@ -1,6 +1,6 @@
-# Urban drone delivery (paper, section Evaluations; Fig. 3). Reconstruction from
-# shared/reference/scenarios.md: GPS only above the buildings (region c), but after picking up the package
-# in a the drone must stay out of c; so it climbs into c first to localize, then delivers from a to b.
+# Urban drone delivery (paper, section Evaluations; Fig. 3), reconstructed as docs/scenarios.md explains: GPS
+# only above the buildings (region c), but after picking up the package in a the drone must stay out of c; so
+# it climbs into c first to localize, then delivers from a to b.
 name: drone
 description: >-
   3D urban drone delivery: double integrator in 3D, GPS only above 10 m (c), an altimeter everywhere;

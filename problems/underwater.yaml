@@ -1,6 +1,6 @@
-# Underwater cave inspection (paper, section Evaluations; Fig. 2). Reconstruction from
-# shared/reference/scenarios.md: the robot gets a position fix only at the surface (region c), so it must
-# localize there before it can pass the gap in the cave ceiling and reach a with probability 0.95.
+# Underwater cave inspection (paper, section Evaluations; Fig. 2), reconstructed as docs/scenarios.md explains:
+# the robot gets a position fix only at the surface (region c), so it must localize there before it can pass
+# the gap in the cave ceiling and reach a with probability 0.95.
 name: underwater
 description: >-
   2D underwater cave inspection: double integrator, position fix only at the surface (c), obstacles o

@@ -13,7 +13,6 @@ import traceback
 from pathlib import Path
 from typing import Literal, Optional
 
-import click
 import numpy as np
 import typer
 from pydantic import ValidationError
@@ -25,17 +24,17 @@ from typer.core import TyperGroup
 from simba_cli import __version__
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
+from simba_cli.check import check_plan, monte_carlo
+from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError
 from simba_cli.io.files import atomic_write_text
-from simba_cli.io.plan import plan_text, read_plan
+from simba_cli.io.plan import load_plan, plan_text
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
-from simba_cli.planning.check import check_plan, monte_carlo
-from simba_cli.spec.errors import CheckError, FormulaError, SimbaError, SpecError
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.model import PlannerOptions
-from simba_cli.spec.schema import problem_json_schema_text
-from simba_cli.spec.summary import problem_summary
+from simba_cli.problem.loader import load_problem
+from simba_cli.problem.model import PlannerOptions
+from simba_cli.problem.schema import problem_json_schema_text
+from simba_cli.problem.summary import problem_summary
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 PlannerName = Literal[PLANNERS]
@@ -61,7 +60,7 @@ class _WorkflowOrder(TyperGroup):
 
     ORDER = ("validate", "info", "dfa", "plan", "check", "plot", "bench", "schema")
 
-    def list_commands(self, ctx: click.Context) -> list[str]:
+    def list_commands(self, ctx: typer.Context) -> list[str]:
         known = [name for name in self.ORDER if name in self.commands]
         return known + [name for name in self.commands if name not in known]
 
@@ -251,10 +250,9 @@ def check(
     Example: simba check problems/corridor.yaml out/plan.json --monte-carlo 10000
     """
     problem = load_problem(problem_file)
-    plan = read_plan(plan_file)
-    report = check_plan(problem, plan, file=str(plan_file))
-    mc = monte_carlo(problem, plan, runs, np.random.default_rng(seed), filter_noise,
-                     file=str(plan_file)) if runs else None
+    plan = load_plan(plan_file, problem)
+    report = check_plan(problem, plan)
+    mc = monte_carlo(problem, plan, runs, np.random.default_rng(seed), filter_noise) if runs else None
     if as_json:
         doc = {"check": report.to_dict()}
         if mc is not None:
@@ -322,14 +320,13 @@ def plot(
     from simba_cli.viz import plot_problem
 
     problem = load_problem(problem_file)
-    plan = read_plan(plan_file) if plan_file is not None else None
+    plan = load_plan(plan_file, problem) if plan_file is not None else None
     trees = _read_json(tree, "the tree file") if tree is not None else None
     paths = None
     if runs:
         if plan is None:
             raise SpecError("--monte-carlo needs a plan to execute", field="--monte-carlo")
-        paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs,
-                            file=str(plan_file)).paths
+        paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs).paths
     target = output if output is not None else Path("out") / f"{problem.name}.png"
     written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
     out.print(f"wrote {written}", highlight=False)
@@ -499,19 +496,19 @@ def plan_cmd(
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    """Console-script entry point: run the app and map errors to messages and exit codes."""
+    """Console-script entry point: run the app and map errors to messages and exit codes.
+
+    Typer runs in standalone mode, so its own usage errors (an unknown command or option, a bad value) are
+    printed by typer and exit 2 whatever its version; our typed errors come out of the command and are
+    turned into one message here."""
     _State.debug = False
     try:
-        code = app(args=argv, prog_name="simba", standalone_mode=False)
-    except click.exceptions.Abort:
-        err.print("interrupted")
-        return EXIT_INTERRUPTED
+        app(args=argv, prog_name="simba")
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         err.print("interrupted")
         return EXIT_INTERRUPTED
-    except click.ClickException as exc:
-        exc.show()
-        return EXIT_BAD_INPUT
     except (SpecError, FormulaError) as exc:
         _report(exc)
         return EXIT_BAD_INPUT
@@ -521,7 +518,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     except SimbaError as exc:
         _report(exc)
         return EXIT_BAD_INPUT
-    return code if isinstance(code, int) else EXIT_OK
+    return EXIT_OK
 
 
 def _report(exc: BaseException) -> None:

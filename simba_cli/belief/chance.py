@@ -17,8 +17,8 @@ import numpy as np
 from scipy.special import ndtr, owens_t
 
 from simba_cli.belief.model import BeliefModel, first_entry, noise_at, segment_max
-from simba_cli.spec.errors import SimbaError
-from simba_cli.spec.problem import Atom, Region
+from simba_cli.errors import SimbaError
+from simba_cli.problem.compiled import Atom, Region
 
 PAIR_ROUNDING = 1e-9
 """Subtracted from each pairwise union probability, so floating-point rounding cannot lift the bound

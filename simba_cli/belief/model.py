@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simba_cli.spec.problem import Atom, Problem, Region
+from simba_cli.problem.compiled import Atom, Problem, Region
 
 
 @dataclass(frozen=True, eq=False)

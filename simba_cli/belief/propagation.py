@@ -24,8 +24,8 @@ import numpy as np
 
 from simba_cli.belief.chance import bounds, holds, noise_for_belief, symbols
 from simba_cli.belief.model import BeliefModel, noise_index
-from simba_cli.spec.errors import PlanningError
-from simba_cli.spec.problem import Atom, Problem
+from simba_cli.errors import PlanningError
+from simba_cli.problem.compiled import Atom, Problem
 
 
 @dataclass(frozen=True, eq=False)

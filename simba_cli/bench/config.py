@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from simba_cli.errors import SpecError
 from simba_cli.planning.planner import PLANNERS
-from simba_cli.spec.errors import SpecError
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import Problem
+from simba_cli.problem.compiled import Problem
+from simba_cli.problem.loader import load_problem
 
 
 @dataclass(frozen=True)

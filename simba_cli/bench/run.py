@@ -27,9 +27,9 @@ from simba_cli.bench.stats import SummaryRow, summarize
 from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
 from simba_cli.bench.workers import run_dask, run_local
+from simba_cli.errors import SpecError
 from simba_cli.io.bench import TrialLog, TrialRecord, ompl_log_text, read_trials, write_trials
 from simba_cli.io.files import atomic_write_text
-from simba_cli.spec.errors import SpecError
 
 
 @dataclass(frozen=True)

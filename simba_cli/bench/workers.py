@@ -19,8 +19,8 @@ from multiprocessing.connection import wait
 
 from simba_cli.bench.config import TrialSpec
 from simba_cli.bench.trial import error_record, guarded
+from simba_cli.errors import PlanningError
 from simba_cli.io.bench import TrialRecord
-from simba_cli.spec.errors import PlanningError
 
 # A worker still running this long after its trial's time limit is hung: it is killed and recorded.
 HANG_FACTOR, HANG_GRACE_S = 2.0, 30.0

@@ -16,24 +16,16 @@ import numpy as np
 import shapely
 
 from simba_cli.geometry.polytopes import hull, linf_distance, polygon
-from simba_cli.spec.problem import Atom, Problem, System
+from simba_cli.problem.compiled import Atom, Problem, System
 
 FREE = "free"
 
 
 def step_bound(system: System) -> float | None:
-    """An upper bound on how far the nominal position moves in one step, |P((A - I) x + B u)|, over the state
-    and control bounds; None when a bound it needs is infinite."""
-    pos = list(system.position)
-    D = (system.A - np.eye(system.n))[pos]
-    Bp = system.B[pos]
-    xmax = np.abs(system.state_bounds).max(axis=1)
-    umax = np.abs(system.control_bounds).max(axis=1)
-    used_x, used_u = np.any(D != 0, axis=0), np.any(Bp != 0, axis=0)
-    if not (np.isfinite(xmax[used_x]).all() and np.isfinite(umax[used_u]).all()):
-        return None
-    per_axis = np.abs(D[:, used_x]) @ xmax[used_x] + np.abs(Bp[:, used_u]) @ umax[used_u]
-    return float(np.linalg.norm(per_axis))
+    """An upper bound on how far the nominal position moves in one step, the norm of `System.position_reach`;
+    None when a bound it needs is infinite."""
+    reach = system.position_reach
+    return float(np.linalg.norm(reach)) if np.isfinite(reach).all() else None
 
 
 def region_adjacency(problem: Problem, reach: float = 0.0) -> nx.Graph:

@@ -7,7 +7,7 @@ import shapely
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from simba_cli.spec.problem import Polytope, Region
+from simba_cli.problem.compiled import Polytope, Region
 
 INTERIOR_TOL = 1e-9
 

@@ -15,7 +15,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from simba_cli.geometry.polytopes import difference_has_interior, polygon
-from simba_cli.spec.problem import Atom, Problem, Region
+from simba_cli.problem.compiled import Atom, Problem, Region
 
 
 def _regions(problem: Problem, symbol: Iterable[Atom], inside: bool) -> list[Region]:

@@ -11,14 +11,41 @@ from __future__ import annotations
 import csv
 import io
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from simba_cli.errors import SpecError
 from simba_cli.io.files import atomic_write_text
-from simba_cli.spec.errors import SpecError
+from simba_cli.planning import PLANNERS
+from simba_cli.problem.compiled import Atom, Problem
 
 FORMAT_VERSION = 1
+
+
+def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:
+    """Run-length encoding of per-step controls (N x m) into [(u_check, steps)], the plan file's `controls`."""
+    segments: list[tuple[np.ndarray, int]] = []
+    for u in np.asarray(controls, dtype=float):
+        if segments and np.array_equal(segments[-1][0], u):
+            segments[-1] = (segments[-1][0], segments[-1][1] + 1)
+        else:
+            segments.append((np.array(u), 1))
+    return segments
+
+
+def expand_controls(segments, m: int) -> np.ndarray:
+    """Per-step controls (N x m) from segments [(u_check, steps)] or [{u_check, steps}] (the inverse of
+    `control_segments`); ValueError for a segment of fewer than one step."""
+    rows = []
+    for seg in segments:
+        u, steps = (seg["u_check"], seg["steps"]) if isinstance(seg, dict) else seg
+        u = np.asarray(u, dtype=float).reshape(m)
+        if int(steps) < 1:
+            raise ValueError(f"a control segment has {steps} steps; each segment needs at least one")
+        rows.append(np.broadcast_to(u, (int(steps), m)))
+    return np.concatenate(rows) if rows else np.zeros((0, m))
 
 
 def plan_document(result, problem) -> dict:
@@ -56,7 +83,8 @@ def plan_document(result, problem) -> dict:
         "guide_tree_size": int(result.guide_tree_size),
         "guide_found": bool(result.guide_found),
         "task_plan": [int(q) for q in result.task_plan],
-        "controls": [{"u_check": np.asarray(u).tolist(), "steps": int(s)} for u, s in result.controls],
+        "controls": [{"u_check": u.tolist(), "steps": int(s)}
+                     for u, s in (control_segments(v.controls) if v is not None else [])],
         "steps": steps,
     }
 
@@ -123,15 +151,8 @@ def _read_csv(text: str) -> dict:
             "symbol": row["symbol"].split(),
             "bounds": {p: {"inside": float(row[f"p_in_{p}"]), "outside": float(row[f"p_out_{p}"])} for p in props},
         })
-    controls = []
-    for st in steps:
-        u = st["nominal_control"]
-        if u is None:
-            continue
-        if controls and controls[-1]["u_check"] == u:
-            controls[-1]["steps"] += 1
-        else:
-            controls.append({"u_check": u, "steps": 1})
+    rows = [st["nominal_control"] for st in steps if st["nominal_control"] is not None]
+    controls = [{"u_check": u.tolist(), "steps": n} for u, n in control_segments(np.array(rows).reshape(len(rows), m))]
     return {"controls": controls, "steps": steps}
 
 
@@ -156,6 +177,102 @@ def read_plan(path: str | Path) -> dict:
         return _read_csv(text)
     except (KeyError, ValueError, IndexError) as err:
         raise SpecError(f"not a simba plan CSV: {err}", file=str(path)) from err
+
+
+@dataclass(frozen=True, eq=False)
+class StoredPlan:
+    """The arrays of a plan file, shape-checked against the problem.
+
+    Steps k = 0..N: `means`, `Sigma`, `Lambda` (N+1 rows), `step_controls` (N rows: each step's
+    `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
+    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments."""
+
+    formula: str
+    nominal_controls: np.ndarray
+    means: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+    step_controls: np.ndarray
+    symbols: tuple[frozenset[Atom], ...]
+    dfa_states: tuple[int | None, ...]
+    p_in: np.ndarray
+    p_out: np.ndarray
+    propositions: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.means)
+
+
+def _array(value, shape: tuple[int, ...], where: str, file: str | None) -> np.ndarray:
+    try:
+        out = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise SpecError(f"expected numbers, got {value!r}", file=file, field=where) from exc
+    if out.shape != shape:
+        raise SpecError(f"expected shape {list(shape)}, got {list(out.shape)}", file=file, field=where)
+    return out
+
+
+def load_plan(path: str | Path, problem: Problem) -> StoredPlan:
+    """Read the plan file at `path` and validate it against `problem` (`read_plan`, then `stored_plan`)."""
+    return stored_plan(problem, read_plan(path), file=str(path))
+
+
+def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> StoredPlan:
+    """Validate a plan dict (as `read_plan` returns it) against `problem` and turn it into arrays.
+
+    A plan made for another problem (its `problem_sha256` differs) or with fields of the wrong shape is
+    bad input: SpecError naming the field."""
+    if not isinstance(plan, dict):
+        raise SpecError("a plan must be a JSON object", file=file)
+    digest = plan.get("problem_sha256")
+    if digest is None:
+        raise SpecError("the plan has no problem_sha256 (a CSV plan holds only the steps: check the JSON plan)",
+                        file=file, field="problem_sha256")
+    if digest != problem.sha256:
+        raise SpecError(f"the plan was made for problem {plan.get('problem')!r} with sha256 {str(digest)[:12]}..., "
+                        f"not for {problem.path} ({problem.name!r}, sha256 {problem.sha256[:12]}...)",
+                        file=file, field="problem_sha256")
+    for key in ("formula", "controls", "steps"):
+        if key not in plan:
+            raise SpecError("missing field", file=file, field=key)
+    n, m = problem.system.n, problem.system.m
+    try:
+        controls = expand_controls(plan["controls"], m)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SpecError(f"expected a list of {{u_check, steps}} segments: {exc}", file=file, field="controls") from exc
+    steps = plan["steps"]
+    if not isinstance(steps, list) or not steps:
+        raise SpecError("expected a non-empty list of steps", file=file, field="steps")
+    names = tuple(problem.propositions)
+    means, Sigma, Lambda, step_controls, labels, states, p_in, p_out = [], [], [], [], [], [], [], []
+    for k, entry in enumerate(steps):
+        where = f"steps[{k}]"
+        if not isinstance(entry, dict):
+            raise SpecError("expected an object", file=file, field=where)
+        try:
+            if entry["k"] != k:
+                raise SpecError(f"expected k = {k}, got {entry['k']!r}", file=file, field=f"{where}.k")
+            means.append(_array(entry["nominal_state"], (n,), f"{where}.nominal_state", file))
+            Sigma.append(_array(entry["Sigma"], (n, n), f"{where}.Sigma", file))
+            Lambda.append(_array(entry["Lambda"], (n, n), f"{where}.Lambda", file))
+            if k < len(steps) - 1:
+                step_controls.append(_array(entry["nominal_control"], (m,), f"{where}.nominal_control", file))
+            labels.append(frozenset(Atom.parse(str(text)) for text in entry["symbol"]))
+            states.append(None if entry["dfa_state"] is None else int(entry["dfa_state"]))
+            stored = entry["bounds"]
+            p_in.append([float(stored[name]["inside"]) for name in names])
+            p_out.append([float(stored[name]["outside"]) for name in names])
+        except KeyError as exc:
+            raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
+        except (TypeError, ValueError) as exc:
+            raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
+    return StoredPlan(formula=str(plan["formula"]), nominal_controls=controls, means=np.array(means),
+                      Sigma=np.array(Sigma), Lambda=np.array(Lambda),
+                      step_controls=np.array(step_controls).reshape(-1, m),
+                      symbols=tuple(labels), dfa_states=tuple(states), p_in=np.array(p_in).reshape(-1, len(names)),
+                      p_out=np.array(p_out).reshape(-1, len(names)), propositions=names)
+
 
 
 def _matrix(description: str) -> dict:
@@ -200,7 +317,7 @@ def plan_schema() -> dict:
             "problem": {"type": "string", "description": "Name of the problem."},
             "problem_sha256": {"type": "string", "description": "SHA-256 of the problem file's bytes."},
             "formula": {"type": "string", "description": "The LTLf formula planned for."},
-            "planner": {"type": "string", "enum": ["sba-simba", "geo-simba", "simba-free", "abs-based"]},
+            "planner": {"type": "string", "enum": list(PLANNERS)},
             "seed": {"type": "integer", "description": "Seed of the planner's random generator."},
             "options": {"type": "object", "description": "The planner options used (PlannerOptions)."},
             "success": {"type": "boolean", "description": "True iff the plan satisfies the formula (checked)."},

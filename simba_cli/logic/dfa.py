@@ -19,7 +19,7 @@ import networkx as nx
 import numpy as np
 
 from simba_cli.logic.formula import Formula, atoms_of, parse, to_nnf
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,15 +51,24 @@ class Dfa:
     def _index(self) -> dict[Atom, int]:
         return {atom: i for i, atom in enumerate(self.atoms)}
 
+    @cached_property
+    def accepting_mask(self) -> np.ndarray:
+        """(states,) bool: whether each state accepts."""
+        mask = np.zeros(self.num_states, dtype=bool)
+        mask[list(self.accepting)] = True
+        return mask
+
     def bits(self, symbol: Iterable[Atom]) -> int:
         """The bitmask of a symbol; atoms outside `atoms` are ignored."""
-        index = self._index
-        out = 0
-        for atom in symbol:
-            i = index.get(atom)
-            if i is not None:
-                out |= 1 << i
-        return out
+        return _symbol_bits(self._index, symbol)
+
+    def letters(self, propositions: tuple[str, ...]) -> Letters:
+        """The map from per-proposition (inside, outside) truth arrays, in `propositions` order, to bitmasks."""
+        return Letters(self.atoms, propositions)
+
+    def successors(self, q: np.ndarray, bits: np.ndarray) -> np.ndarray:
+        """Vectorized `step_bits`: the successor of each state q (...) on each bitmask bits (...)."""
+        return self.table[q, bits]
 
     def symbol(self, bits: int) -> frozenset[Atom]:
         return frozenset(atom for i, atom in enumerate(self.atoms) if bits >> i & 1)
@@ -117,6 +126,32 @@ class Dfa:
     def with_removed(self, removed: Iterable[tuple[int, int]]) -> Dfa:
         """The same DFA with these (state, bits) transitions marked impossible for search."""
         return replace(self, removed=frozenset(removed))
+
+
+class Letters:
+    """Maps per-proposition truth arrays to bitmasks over a DFA's atoms: bit j is set iff atom j holds, i.e.
+    `inside[..., name]` for an atom `name` and `outside[..., name]` for `!name`."""
+
+    def __init__(self, atoms: tuple[Atom, ...], propositions: tuple[str, ...]):
+        index = {name: i for i, name in enumerate(propositions)}
+        self.columns = np.array([index[atom.name] for atom in atoms], dtype=np.intp)
+        self.inside = np.array([atom.inside for atom in atoms], dtype=bool)
+        self.weights = 1 << np.arange(len(atoms), dtype=np.int64)
+
+    def bits(self, inside: np.ndarray, outside: np.ndarray) -> np.ndarray:
+        """Bitmask of each row: (..., P) booleans -> (...) ints."""
+        held = np.where(self.inside, inside[..., self.columns], outside[..., self.columns])
+        return held.astype(np.int64) @ self.weights
+
+
+def _symbol_bits(index: dict[Atom, int], symbol: Iterable[Atom]) -> int:
+    """The bitmask of a set of atoms under an atom -> bit index; atoms outside the index are ignored."""
+    out = 0
+    for atom in symbol:
+        i = index.get(atom)
+        if i is not None:
+            out |= 1 << i
+    return out
 
 
 def consistent_symbols(atoms: tuple[Atom, ...]) -> tuple[int, ...]:
@@ -304,13 +339,7 @@ def _alphabet_bits(atoms: tuple[Atom, ...], alphabet) -> tuple[int, ...]:
     if alphabet is None:
         return consistent_symbols(atoms)
     index = {atom: i for i, atom in enumerate(atoms)}
-    out = set()
-    for symbol in alphabet:
-        bits = 0
-        for atom in symbol:
-            if atom in index:
-                bits |= 1 << index[atom]
-        out.add(bits)
+    out = {_symbol_bits(index, symbol) for symbol in alphabet}
     allowed = set(consistent_symbols(atoms))
     if not out:
         raise ValueError("the alphabet is empty")

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from simba_cli.logic.formula import Formula, parse, to_nnf
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 
 def satisfies(formula: Formula | str, trace: Sequence[frozenset[Atom]]) -> bool:

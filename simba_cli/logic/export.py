@@ -11,10 +11,10 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 
+from simba_cli.errors import FormulaError
 from simba_cli.logic.dfa import Dfa
 from simba_cli.logic.formula import Formula, parse
-from simba_cli.spec.errors import FormulaError
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 _EXACT_COVER_LIMIT = 14
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from simba_cli.spec.errors import FormulaError
-from simba_cli.spec.problem import Atom
+from simba_cli.errors import FormulaError
+from simba_cli.problem.compiled import Atom
 
 UNARY = ("not", "X", "N", "F", "G")
 TEMPORAL_BINARY = ("U", "R", "W", "M")

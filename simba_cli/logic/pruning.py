@@ -12,11 +12,11 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import asdict, dataclass
 
+from simba_cli.errors import FormulaError
 from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances
 from simba_cli.logic.dfa import Dfa, build_dfa
 from simba_cli.logic.formula import Formula, parse, proposition_positions, propositions_of
-from simba_cli.spec.errors import FormulaError
-from simba_cli.spec.problem import Problem
+from simba_cli.problem.compiled import Problem
 
 DISTANCE_SLACK = 1e-9
 

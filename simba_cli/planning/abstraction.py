@@ -38,7 +38,7 @@ class Abstraction:
         inside = np.stack([run.problem.regions[run.problem.propositions[p].region].contains(centres)
                            for p in props], axis=1) if props else np.zeros((len(grid), 0), bool)
         bits = run.letters.bits(inside, ~inside)
-        nq = len(run.table)
+        nq = run.dfa.num_states
         self.nq = nq
         strides = self.cells ** np.arange(d - 1, -1, -1)
         self.strides = strides
@@ -53,7 +53,7 @@ class Abstraction:
                 for q in range(nq):
                     if q == run.sink:
                         continue
-                    q_to = run.table[q, bits[c_to]]
+                    q_to = run.dfa.successors(q, bits[c_to])
                     good = (q_to >= 0) & (q_to != run.sink)
                     us.append(c_from[good] * nq + q)
                     vs.append(c_to[good] * nq + q_to[good])

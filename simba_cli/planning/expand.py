@@ -10,26 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from simba_cli.logic.dfa import Dfa
 from simba_cli.planning.tree import HybridTree
 
 
-class Letters:
-    """Maps per-proposition (inside, outside) booleans to the DFA's letter index (bit j = atom j holds)."""
-
-    def __init__(self, dfa, propositions: tuple[str, ...]):
-        index = {name: i for i, name in enumerate(propositions)}
-        self.columns = np.array([index[atom.name] for atom in dfa.atoms], dtype=np.intp)
-        self.inside = np.array([atom.inside for atom in dfa.atoms], dtype=bool)
-        self.weights = (1 << np.arange(len(dfa.atoms), dtype=np.int64))
-
-    def bits(self, inside: np.ndarray, outside: np.ndarray) -> np.ndarray:
-        """Letter index of each row: (..., P) booleans -> (...) ints."""
-        held = np.where(self.inside, inside[..., self.columns], outside[..., self.columns])
-        return held.astype(np.int64) @ self.weights
-
-
-def dfa_runs(table: np.ndarray, sink: int, accepting: np.ndarray, q_start: np.ndarray, bits: np.ndarray,
-             lengths: np.ndarray, successor: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarray,
+             successor: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Run the DFA from q_start (k,) over each row's letters (k, s) for lengths[r] steps.
 
     Returns the state after each step (k, s) and the valid length of each row: cut before the first step
@@ -37,6 +23,8 @@ def dfa_runs(table: np.ndarray, sink: int, accepting: np.ndarray, q_start: np.nd
     task plan per state, -1 if none), a step that neither stays nor advances along the plan; cut after the
     first accepting step (the search stops there)."""
     k, s = bits.shape
+    sink = -2 if dfa.sink is None else dfa.sink
+    accepting = dfa.accepting_mask
     qs = np.full((k, s), -1, dtype=np.intp)
     valid = np.zeros(k, dtype=np.intp)
     q = np.array(q_start, dtype=np.intp)
@@ -44,7 +32,7 @@ def dfa_runs(table: np.ndarray, sink: int, accepting: np.ndarray, q_start: np.nd
     for t in range(s):
         if not alive.any():
             break
-        nq = table[q, bits[:, t]]
+        nq = dfa.successors(q, bits[:, t])
         bad = (nq < 0) | (nq == sink)
         if successor is not None:
             bad |= (nq != q) & (nq != successor[q])

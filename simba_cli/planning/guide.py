@@ -11,27 +11,18 @@ import numpy as np
 
 from simba_cli.belief import bounds, covariance_recursion, holds
 from simba_cli.belief.model import BeliefModel
-from simba_cli.spec.errors import PlanningError
-from simba_cli.spec.problem import System
+from simba_cli.errors import PlanningError
+from simba_cli.problem.compiled import System
 
 
-def step_length(system: System) -> float:
-    """v_max dt: the largest per-step displacement of every position coordinate that the state and
-    control bounds allow, |((A - I) x + B u)_i| over the bound box (the minimum over coordinates, so the
-    kinematic step is isotropic)."""
-    A, B = np.asarray(system.A, float), np.asarray(system.B, float)
-    pos = list(system.position)
-    drift = A - np.eye(A.shape[0])
-    state_reach = np.max(np.abs(system.state_bounds), axis=1)
-    control_reach = np.max(np.abs(system.control_bounds), axis=1)
-    lengths = []
-    for i in pos:
-        cols = [j for j in range(A.shape[0]) if drift[i, j] != 0.0]
-        if any(not np.isfinite(state_reach[j]) for j in cols):
-            raise PlanningError("the guide's kinematic model needs finite state bounds on the coordinates that "
-                                f"move position {i} (set state_bounds in the problem file)")
-        lengths.append(float(np.abs(drift[i, cols]) @ state_reach[cols] + np.abs(B[i]) @ control_reach))
-    step = min(lengths)
+def guide_step(system: System) -> float:
+    """v_max dt, the kinematic step: the smallest per-axis one-step reach of the position
+    (`System.position_reach`), so that the step is isotropic."""
+    reach = system.position_reach
+    if not np.isfinite(reach).all():
+        raise PlanningError("the guide's kinematic model needs finite state bounds on the coordinates that "
+                            "move the position (set state_bounds in the problem file)")
+    step = float(reach.min())
     if step <= 0.0:
         raise PlanningError("the system cannot move its position: the guide's step length is zero")
     return step

@@ -20,18 +20,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import belief_model, initial_belief, label, propagate_batch
+from simba_cli.check.verify import Verification, verify_plan
+from simba_cli.errors import PlanningError
 from simba_cli.logic import problem_dfa
 from simba_cli.planning.abstraction import Abstraction
-from simba_cli.planning.expand import Letters, add_rollouts, dfa_runs
-from simba_cli.planning.guide import guide_path, guide_segments, kinematic_rollouts, step_length
+from simba_cli.planning.expand import add_rollouts, dfa_runs
+from simba_cli.planning.guide import guide_path, guide_segments, guide_step, kinematic_rollouts
 from simba_cli.planning.sampling import GuidedSampler, necessary_regions
 from simba_cli.planning.steer import steer
-from simba_cli.planning.task import dfa_task_graph, distance_to_accepting, state_weights, task_plan
+from simba_cli.planning.task import dfa_task_graph, state_weights, task_plan
 from simba_cli.planning.tree import HybridTree
-from simba_cli.planning.verify import Verification, verify_plan
-from simba_cli.spec.errors import PlanningError
-from simba_cli.spec.model import PlannerOptions
-from simba_cli.spec.problem import Problem
+from simba_cli.problem.compiled import Problem
+from simba_cli.problem.model import PlannerOptions
 
 PLANNERS = ("sba-simba", "geo-simba", "simba-free", "abs-based")
 
@@ -106,28 +106,12 @@ class PlanResult:
         """(p_in, p_out) per step and proposition (in `verification.propositions` order)."""
         return self.verification.p_in, self.verification.p_out
 
-    @property
-    def controls(self) -> list[tuple[np.ndarray, int]]:
-        """The plan's controls as segments (u_check, steps): runs of equal consecutive per-step controls."""
-        return control_segments(self.verification.controls) if self.verification is not None else []
-
     def export_trees(self) -> dict:
         """The search trees as plain data (for `--tree`): belief tree, guide tree and guide path."""
         out = {"planner": self.planner, "formula": self.formula, "seed": self.seed}
         for name, value in self.trees.items():
             out[name] = value.export() if hasattr(value, "export") else value
         return out
-
-
-def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:
-    """Run-length encoding of per-step controls (N x m) into [(u_check, steps)]."""
-    segments: list[tuple[np.ndarray, int]] = []
-    for u in controls:
-        if segments and np.array_equal(segments[-1][0], u):
-            segments[-1] = (segments[-1][0], segments[-1][1] + 1)
-        else:
-            segments.append((np.array(u), 1))
-    return segments
 
 
 class _Budget:
@@ -158,13 +142,11 @@ class _Run:
         self.system = system
         self.position = np.asarray(system.position, dtype=np.intp)
         self.workspace = np.asarray(problem.workspace, dtype=float)
-        self.letters = Letters(dfa, self.model.propositions)
-        self.table = np.asarray(dfa.table, dtype=np.intp)
+        self.letters = dfa.letters(self.model.propositions)
         self.sink = -2 if dfa.sink is None else int(dfa.sink)
-        self.accepting = np.zeros(len(self.table), dtype=bool)
-        self.accepting[list(dfa.accepting)] = True
+        self.accepting = dfa.accepting_mask
         self.graph = dfa_task_graph(dfa)
-        self.distance = distance_to_accepting(self.graph, dfa.accepting)
+        self.distance = {q: int(d) for q, d in enumerate(dfa.dist_to_accepting) if q in self.graph and d < np.inf}
         self.b0 = initial_belief(problem)
         self.q0 = dfa.step(dfa.initial, label(self.model, self.b0) & frozenset(dfa.atoms))
         self.tree = HybridTree(self.model.n, self.model.m, self.position)
@@ -179,7 +161,7 @@ class _Run:
         self.guide_found = False
         self.guide_points: np.ndarray | None = None
         self.segments: dict[int, np.ndarray] = {}
-        self.guide_step = step_length(system)
+        self.guide_step = guide_step(system)
         self.abstraction = Abstraction(self) if planner == "abs-based" else None
         if self.q0 is not None and self.q0 >= 0 and self.q0 != self.sink:
             self.tree.add(self.b0.mean, self.b0.Sigma, self.b0.Lambda, int(self.q0))
@@ -199,7 +181,7 @@ class _Run:
         return changed
 
     def successor(self) -> np.ndarray:
-        nxt = np.full(len(self.table), -1, dtype=np.intp)
+        nxt = np.full(self.dfa.num_states, -1, dtype=np.intp)
         for a, b in zip(self.plan, self.plan[1:], strict=False):
             nxt[a] = b
         return nxt
@@ -251,8 +233,8 @@ class _Run:
             starts = tree.mean[parents][:, self.position]
             means, S, L, inside, outside, positions, lengths = kinematic_rollouts(
                 self.model, starts, tree.Sigma[parents], tree.Lambda[parents], points, step, opts.guide_max_steps, sba)
-            q_runs, valid = dfa_runs(self.table, self.sink, self.accepting, tree.q[parents],
-                                     self.letters.bits(inside, outside), lengths, successor=nxt)
+            q_runs, valid = dfa_runs(self.dfa, tree.q[parents], self.letters.bits(inside, outside), lengths,
+                                     successor=nxt)
             for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, positions):
                 if self.accepting[tree.q[vid]]:
                     self.guide_points, states = guide_path(tree, vid)
@@ -287,8 +269,7 @@ class _Run:
                                       self.system.state_bounds)
             batch = propagate_batch(self.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents]),
                                     controls)
-            q_runs, valid = dfa_runs(self.table, self.sink, self.accepting, tree.q[parents],
-                                     self.letters.bits(batch.inside, batch.outside), lengths)
+            q_runs, valid = dfa_runs(self.dfa, tree.q[parents], self.letters.bits(batch.inside, batch.outside), lengths)
             added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, controls)
             if self.abstraction is not None:
                 self.abstraction.added(added)
@@ -380,7 +361,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
                         guide_found=run.guide_found if guided else bool(run.abstraction and run.abstraction.lead),
                         task_plan=list(run.plan), trees=trees)
     if run.solution is not None:
-        check = verify_plan(problem, dfa, run.b0, run.tree.branch_controls(run.solution))
+        check = verify_plan(problem, dfa, run.tree.branch_controls(run.solution), run.b0)
         result.verification = check
         if check.accepting:
             result.success, result.reason = True, "accepting"
@@ -388,7 +369,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
             result.stop = "check_failed"
             result.reason = f"internal error: the found plan fails the independent check: {check.reason}"
     elif run.tree.size:
-        result.verification = verify_plan(problem, dfa, run.b0, run.tree.branch_controls(run.best))
+        result.verification = verify_plan(problem, dfa, run.tree.branch_controls(run.best), run.b0)
         result.partial = True
     result.time_s = time.perf_counter() - start
     return result

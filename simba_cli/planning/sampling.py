@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simba_cli.spec.problem import Region
+from simba_cli.problem.compiled import Region
 
 REGION_TRIES = 8
 

@@ -1,4 +1,4 @@
-"""The steering law of a belief-tree extension (design notes): a saturated tracking law on the nominal model.
+"""The steering law of a belief-tree extension (docs/architecture.md): a saturated tracking law on the nominal model.
 
 A random constant control held for many steps mostly flies off on a double integrator. Instead the nominal
 control of each step tracks a reference that moves toward the sample: the reference state has the sample's

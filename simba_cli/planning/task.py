@@ -22,17 +22,10 @@ def dfa_task_graph(dfa) -> nx.DiGraph:
     return graph
 
 
-def distance_to_accepting(graph: nx.DiGraph, accepting) -> dict[int, int]:
-    """DistFromAcc(q): the unweighted shortest path length from q to an accepting state (0 on accepting)."""
-    reverse = graph.reverse(copy=False)
-    lengths = nx.multi_source_dijkstra_path_length(reverse, set(accepting) & set(graph), weight=None)
-    return {q: int(lengths[q]) for q in graph if q in lengths}
-
-
 def state_weights(states, coverage: Mapping[int, int], selections: Mapping[int, int],
                   distance: Mapping[int, int], epsilon: float = ACCEPTING_EPSILON) -> dict[int, float]:
-    """w(q) = (cov(q) + 1) / (DistFromAcc(q) (numsel(q) + 1)^2), equation (9); DistFromAcc of an
-    accepting state (0) is replaced by `epsilon`."""
+    """w(q) = (cov(q) + 1) / (DistFromAcc(q) (numsel(q) + 1)^2), equation (9), for the states with a
+    finite `distance` (`Dfa.dist_to_accepting`); DistFromAcc of an accepting state (0) is `epsilon`."""
     return {q: (coverage.get(q, 0) + 1.0)
             / (max(float(distance[q]), epsilon) * (selections.get(q, 0) + 1.0) ** 2)
             for q in states if q in distance}

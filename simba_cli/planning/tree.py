@@ -3,7 +3,7 @@
 Vertices live in one set of global buffers (mean, Sigma, Lambda, DFA state, parent, incoming controls);
 each DFA state keeps its own growing buffers of vertex ids, positions and covariance summaries so that
 the nearest-neighbour query of an expansion is a single vectorized scan with no array rebuilt per
-iteration (the design notes measured a 4x iteration rate from this).
+iteration (a 4x iteration rate, docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -19,6 +19,20 @@ def _grow(array: np.ndarray, size: int) -> np.ndarray:
     grown = np.empty((capacity,) + array.shape[1:], dtype=array.dtype)
     grown[: len(array)] = array
     return grown
+
+
+def belief_distance(positions: np.ndarray, trace: np.ndarray, trace_sqrt: np.ndarray, points: np.ndarray,
+                    variances: np.ndarray) -> np.ndarray:
+    """|mu - x| + W2(S, s I)^2 between vertices (positions (v, d), tr S and tr S^1/2 of their position
+    covariances S, (v,)) and samples (points (r, d), isotropic covariances s I, variances (r,)) -> (r, v).
+
+    The squared Bures-Wasserstein term tr(S + s I - 2 (s^1/2 S s^1/2)^1/2) reduces to
+    tr S + d s - 2 sqrt(s) tr S^1/2 for an isotropic sample covariance, precomputed per vertex."""
+    diff = positions[None, :, :] - points[:, None, :]
+    dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
+    s = variances[:, None]
+    dist += trace[None, :] + points.shape[1] * s - 2.0 * np.sqrt(s) * trace_sqrt[None, :]
+    return dist
 
 
 class _StateBucket:
@@ -95,40 +109,21 @@ class HybridTree:
     def coverage(self) -> dict[int, int]:
         return {q: b.size for q, b in self.buckets.items()}
 
-    def distances(self, q: int, point: np.ndarray, variance: float, mask: np.ndarray | None = None) -> np.ndarray:
-        """|mu - x| + tr(S + s I - 2 (s^1/2 S s^1/2)^1/2) for the vertices of state q, against a sample at
-        position `point` with isotropic covariance s I (the squared Bures-Wasserstein term of the
-        position covariances reduces to tr S + d s - 2 sqrt(s) tr S^1/2, precomputed per vertex)."""
-        b = self.buckets[int(q)]
-        k = b.size
-        diff = b.positions[:k] - point
-        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        dist += b.trace[:k] + len(point) * variance - 2.0 * np.sqrt(variance) * b.trace_sqrt[:k]
-        return dist
-
     def nearest_among(self, ids: np.ndarray, point: np.ndarray, variance: float) -> int:
-        """The vertex of `ids` closest to the sample, by the same distance as `distances`."""
-        diff = self.mean[ids][:, self.position] - point
-        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        dist += self.trace[ids] + len(point) * variance - 2.0 * np.sqrt(variance) * self.trace_sqrt[ids]
-        return int(ids[int(np.argmin(dist))])
-
-    def nearest(self, q: int, point: np.ndarray, variance: float) -> int:
-        """The id of the vertex of DFA state q closest to the sample (mean distance plus covariance term)."""
-        b = self.buckets[int(q)]
-        return int(b.ids[int(np.argmin(self.distances(q, point, variance)))])
+        """The vertex of `ids` closest to a sample at `point` with covariance `variance` I (`belief_distance`)."""
+        dist = belief_distance(self.mean[ids][:, self.position], self.trace[ids], self.trace_sqrt[ids],
+                               point[None], np.asarray([variance]))
+        return int(ids[int(np.argmin(dist[0]))])
 
     def nearest_batch(self, qs: np.ndarray, points: np.ndarray, variances: np.ndarray) -> np.ndarray:
-        """`nearest` for k samples at once (k,), (k, d), (k,) -> (k,) ids: one distance matrix per DFA state."""
+        """The vertex of DFA state qs[r] closest to sample r (`belief_distance`) for k samples at once:
+        (k,), (k, d), (k,) -> (k,) ids, one distance matrix per DFA state."""
         out = np.empty(len(qs), dtype=np.intp)
         for q in np.unique(qs):
             rows = np.flatnonzero(qs == q)
             b = self.buckets[int(q)]
             n = b.size
-            diff = b.positions[None, :n, :] - points[rows, None, :]
-            dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-            s = variances[rows, None]
-            dist += b.trace[None, :n] + points.shape[1] * s - 2.0 * np.sqrt(s) * b.trace_sqrt[None, :n]
+            dist = belief_distance(b.positions[:n], b.trace[:n], b.trace_sqrt[:n], points[rows], variances[rows])
             out[rows] = b.ids[np.argmin(dist, axis=1)]
         return out
 

@@ -1,4 +1,4 @@
-"""Pictures of a problem and a plan (issue 7): regions by role, the nominal path coloured by DFA state, the
+"""Pictures of a problem and a plan: regions by role, the nominal path coloured by DFA state, the
 belief's confidence ellipses, optional search trees and Monte Carlo paths. Headless: a bare matplotlib
 Figure rendered by the Agg (or SVG/PDF) canvas into bytes, then written atomically.
 """
@@ -16,10 +16,11 @@ from matplotlib.patches import Ellipse, Patch, Polygon, Rectangle
 from scipy.spatial import ConvexHull
 from scipy.stats import chi2
 
+from simba_cli.errors import FormulaError, SpecError
 from simba_cli.io.files import atomic_write_bytes
+from simba_cli.io.plan import StoredPlan
 from simba_cli.logic import parse, to_nnf
-from simba_cli.spec.errors import FormulaError, SpecError
-from simba_cli.spec.problem import Problem
+from simba_cli.problem.compiled import Problem
 
 FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 VIEWS = ("auto", "top", "side")
@@ -99,18 +100,7 @@ def _views(problem: Problem, view: str) -> list[tuple[str, tuple[int, int]]]:
     return [views["top"], views["side"]] if view == "auto" else [views[view]]
 
 
-def _plan_arrays(plan: dict) -> tuple[np.ndarray, np.ndarray, list]:
-    try:
-        steps = plan["steps"]
-        means = np.array([s["nominal_state"] for s in steps], dtype=float)
-        covs = np.array([np.add(s["Sigma"], s["Lambda"]) for s in steps], dtype=float)
-        states = [s["dfa_state"] for s in steps]
-    except (KeyError, TypeError, ValueError) as exc:
-        raise SpecError(f"the plan's steps are malformed: {exc}", field="steps") from exc
-    return means, covs, states
-
-
-def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str], plan: dict | None,
+def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str], plan: StoredPlan | None,
                tree: dict | None, monte_carlo_paths, level: float) -> None:
     i, j = axes
     ws = problem.workspace
@@ -158,7 +148,7 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
         paths = np.asarray(monte_carlo_paths, dtype=float)[..., [i, j]]
         ax.add_collection(LineCollection(paths, colors="#6a3d9a", linewidths=0.5, alpha=0.15, zorder=3))
     if plan is not None:
-        means, covs, states = _plan_arrays(plan)
+        means, covs, states = plan.means, plan.Sigma + plan.Lambda, plan.dfa_states
         xy = means[:, pos][:, [i, j]]
         cxy = covs[:, pos[:, None], pos][:, [i, j]][:, :, [i, j]]
         colors = [STATE_COLORS[(q if q is not None else -1) % len(STATE_COLORS)] for q in states]
@@ -175,7 +165,7 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
     ax.set_ylabel(AXIS_NAMES[j])
 
 
-def _legend(roles: dict[str, str], plan: dict | None, tree: dict | None, monte_carlo_paths,
+def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths,
             level: float) -> list:
     handles = [Patch(facecolor=ROLE_STYLE[r]["facecolor"], edgecolor=ROLE_STYLE[r]["edgecolor"],
                      alpha=ROLE_STYLE[r]["alpha"], label=ROLE_STYLE[r]["label"])
@@ -183,7 +173,7 @@ def _legend(roles: dict[str, str], plan: dict | None, tree: dict | None, monte_c
     handles.append(Line2D([], [], marker="o", color="black", linestyle="--",
                           label=f"start belief ({level:.0%} ellipse)"))
     if plan is not None:
-        states = sorted({q for q in _plan_arrays(plan)[2] if q is not None})
+        states = sorted({q for q in plan.dfa_states if q is not None})
         handles += [Line2D([], [], color=STATE_COLORS[q % len(STATE_COLORS)], linewidth=2.2,
                            label=f"nominal path, DFA state {q}") for q in states]
     if tree is not None:
@@ -198,12 +188,12 @@ def _legend(roles: dict[str, str], plan: dict | None, tree: dict | None, monte_c
     return handles
 
 
-def draw_problem(problem: Problem, plan: dict | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
+def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
                  view: str = "auto") -> Figure:
-    """The figure of `problem` (and `plan`, a plan dict as `io.plan.read_plan` gives it): one panel in 2D,
+    """The figure of `problem` (and `plan`, as `io.plan.load_plan` gives it): one panel in 2D,
     top and side views next to each other in 3D (or the one `view`). `monte_carlo_paths` (runs, steps, d)."""
     views = _views(problem, view)
-    formula = plan.get("formula") if plan is not None else None
+    formula = plan.formula if plan is not None else None
     if formula is None:
         try:
             formula = problem.formula()
@@ -230,7 +220,7 @@ def draw_problem(problem: Problem, plan: dict | None = None, *, tree: dict | Non
     return fig
 
 
-def plot_problem(problem: Problem, plan: dict | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
+def plot_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
                  view: str = "auto", path: str | Path) -> Path:
     """Write the figure of `draw_problem` to `path` (PNG, SVG or PDF by suffix) atomically."""
     path = Path(path)

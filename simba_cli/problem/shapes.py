@@ -12,8 +12,8 @@ import shapely
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from simba_cli.spec.model import ShapeSpec
-from simba_cli.spec.problem import Polytope
+from simba_cli.problem.compiled import Polytope
+from simba_cli.problem.model import ShapeSpec
 
 _TOL = 1e-9
 

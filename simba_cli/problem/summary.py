@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from simba_cli.spec.problem import Problem
-from simba_cli.spec.shapes import measure
+from simba_cli.problem.compiled import Problem
+from simba_cli.problem.shapes import measure
 
 
 def problem_summary(problem: Problem) -> dict:

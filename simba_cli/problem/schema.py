@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from simba_cli.spec.model import ProblemFile
+from simba_cli.problem.model import ProblemFile
 
 
 def problem_json_schema() -> dict:

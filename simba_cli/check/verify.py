@@ -1,6 +1,7 @@
-"""The independent check of a plan (Theorem 1): re-propagate, relabel, run the DFA, demand acceptance.
+"""The independent re-check of a plan (Theorem 1): re-propagate, relabel, run the DFA, demand acceptance.
 
-It shares nothing with the search but the belief and logic layers: the belief is propagated afresh from
+`simba plan` runs it before it returns a plan and `simba check` runs it on a stored one. It imports nothing
+of the search (only the problem, belief and logic layers): the belief is propagated afresh from
 the problem's initial belief and the plan's per-step controls, every label is recomputed, and the DFA is
 run with its own `step` on the atom sets; acceptance must be confirmed by the direct LTLf evaluation of the
 label trace (logic.evaluate, no automaton), so a translation or pruning bug cannot certify a plan alone.
@@ -13,10 +14,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, symbols
+from simba_cli.belief import initial_belief as problem_initial_belief
 from simba_cli.logic import problem_dfa
 from simba_cli.logic.evaluate import satisfies
-from simba_cli.spec.errors import CheckError
-from simba_cli.spec.problem import Atom, Problem
+from simba_cli.problem.compiled import Atom, Problem
 
 CONTROL_TOLERANCE = 1e-9
 
@@ -46,22 +47,10 @@ class Verification:
         return self.accepting
 
 
-def expand_controls(controls, m: int) -> np.ndarray:
-    """Per-step controls (N x m) from an array, from segments [(u_check, steps)] or [{u_check, steps}]."""
-    if isinstance(controls, np.ndarray):
-        return np.asarray(controls, dtype=float).reshape(-1, m)
-    rows = []
-    for seg in controls:
-        u, steps = (seg["u_check"], seg["steps"]) if isinstance(seg, dict) else seg
-        u = np.asarray(u, dtype=float).reshape(m)
-        if int(steps) < 1:
-            raise CheckError(f"a control segment has {steps} steps; each segment needs at least one")
-        rows.append(np.broadcast_to(u, (int(steps), m)))
-    return np.concatenate(rows) if rows else np.zeros((0, m))
-
-
-def verify_plan(problem: Problem, dfa_or_formula, initial_belief: Belief, controls) -> Verification:
-    """Re-check a plan from scratch: propagate `initial_belief` under `controls` (array or segments), check
+def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
+                initial_belief: Belief | None = None) -> Verification:
+    """Re-check a plan from scratch: propagate `initial_belief` (default: the problem's b0) under the per-step
+    nominal `controls` (N x m), check
     control and state bounds, relabel every belief, run the DFA on L(b_0) ... L(b_N) and evaluate the
     formula on that trace directly; accepting or not, with the first failing step and the reason."""
     if isinstance(dfa_or_formula, str):
@@ -72,8 +61,8 @@ def verify_plan(problem: Problem, dfa_or_formula, initial_belief: Belief, contro
         formula = dfa.formula
     model = belief_model(problem)
     system = problem.system
-    U = expand_controls(controls, model.m)
-    b0 = initial_belief
+    U = np.asarray(controls, dtype=float).reshape(-1, model.m)
+    b0 = problem_initial_belief(problem) if initial_belief is None else initial_belief
     if len(U):
         path = propagate(model, b0, U)
         means = np.concatenate([b0.mean[None], path.means])

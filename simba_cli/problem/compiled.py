@@ -10,8 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simba_cli.spec.errors import SpecError
-from simba_cli.spec.model import PlannerOptions
+from simba_cli.errors import SpecError
+from simba_cli.problem.model import PlannerOptions
+from simba_cli.system import spectral_radius
 
 
 @dataclass(frozen=True)
@@ -128,8 +129,22 @@ class System:
         return self.A - self.B @ self.K
 
     @property
+    def position_reach(self) -> np.ndarray:
+        """Per workspace axis, the largest one-step move of the nominal position that the state and control
+        bounds allow: |((A - I) x + B u)_i| over the bound box, i over `position` (inf where a coordinate
+        that moves it is unbounded)."""
+        pos = list(self.position)
+        drift = (self.A - np.eye(self.n))[pos]
+        reach_x = np.abs(self.state_bounds).max(axis=1)
+        reach_u = np.abs(self.control_bounds).max(axis=1)
+        with np.errstate(invalid="ignore"):
+            terms = np.hstack([np.abs(drift) * reach_x, np.abs(self.B[pos]) * reach_u])
+        terms[np.hstack([drift, self.B[pos]]) == 0.0] = 0.0
+        return terms.sum(axis=1)
+
+    @property
     def spectral_radius(self) -> float:
-        return float(np.max(np.abs(np.linalg.eigvals(self.closed_loop))))
+        return spectral_radius(self.closed_loop)
 
 
 @dataclass(frozen=True, eq=False)

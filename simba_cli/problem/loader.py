@@ -13,14 +13,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from simba_cli.spec.errors import SpecError
-from simba_cli.spec.model import ProblemFile
-from simba_cli.spec.problem import InitialBelief, NoiseMap, Problem, Proposition, Region, System
-from simba_cli.spec.shapes import ShapeProblem, compile_shape
+from simba_cli.errors import SpecError
+from simba_cli.problem.compiled import InitialBelief, NoiseMap, Problem, Proposition, Region, System
+from simba_cli.problem.model import ProblemFile
+from simba_cli.problem.shapes import ShapeProblem, compile_shape
+from simba_cli.system import discretize, lqr_gain, spectral_radius
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
 _FORMULA_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -224,7 +224,7 @@ class _Builder:
             if not lo <= hi:
                 self.fail(f"system.control_bounds[{i}]", f"low {lo:g} must not exceed high {hi:g}")
         K, source = self.gain(A, B, n, m)
-        radius = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+        radius = spectral_radius(A - B @ K)
         if radius >= 1.0:
             self.fail("controller", f"the closed loop A - BK is not stable: its spectral radius is "
                                     f"{radius:.4g} (must be < 1)")
@@ -327,26 +327,3 @@ def _unknown(kind: str, name: str, known) -> str:
 def build_problem(spec: ProblemFile, file: str = "<memory>", sha256: str = "") -> Problem:
     """Compile a validated file model into a `Problem` (cross-field checks, discretization, LQR)."""
     return _Builder(spec, file).build(sha256)
-
-
-def lqr_gain(A: np.ndarray, B: np.ndarray, Qw: np.ndarray, Rw: np.ndarray) -> np.ndarray:
-    """Discrete LQR gain K = (R + B'PB)^-1 B'PA with P from scipy.linalg.solve_discrete_are."""
-    P = scipy.linalg.solve_discrete_are(A, B, Qw, Rw)
-    return np.linalg.solve(Rw + B.T @ P @ B, B.T @ P @ A)
-
-
-def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray,
-                                                                               np.ndarray]:
-    """Zero-order-hold A, B (scipy.signal.cont2discrete) and Van Loan's integral for the process noise Q."""
-    # Imported here: scipy.signal takes 0.6 s to import and only continuous-time problems need it.
-    from scipy.signal import cont2discrete
-
-    n = A.shape[0]
-    Ad, Bd, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, B.shape[1]))), dt, method="zoh")
-    M = np.zeros((2 * n, 2 * n))
-    M[:n, :n] = -A
-    M[:n, n:] = Q
-    M[n:, n:] = A.T
-    F = scipy.linalg.expm(M * dt)
-    Qd = F[n:, n:].T @ F[:n, n:]
-    return Ad, Bd, 0.5 * (Qd + Qd.T)
