@@ -38,7 +38,7 @@ def main() -> None:
     result = plan(problem, problem.formula("reach"), seed=args.seed, max_iterations=50)
     if not result.success:
         raise SystemExit(f"the planner found no corridor plan with seed {args.seed}: {result.reason}")
-    steps = len(document["steps"])
+    steps = len(result.nominal_states)
     rows = []
     for filter_noise in FILTER_NOISE:
         for runs in args.runs if filter_noise == "true" else [10_000]:
@@ -52,7 +52,7 @@ def main() -> None:
     lines = [
         "# Monte Carlo execution of a plan (`simba check --monte-carlo N`)",
         "",
-        f"Plan: problems/corridor.yaml, formula `reach` ({document['formula']}), planner sba-simba seed "
+        f"Plan: problems/corridor.yaml, formula `reach` ({result.formula}), planner sba-simba seed "
         f"{args.seed}, {steps} steps, state dimension {problem.system.n}. Time of `monte_carlo` (true system, "
         "Kalman filter, controller of eq. (2), labels, DFA runs), median and best of "
         f"{args.repeats}; outcome of the last repeat.",
