@@ -149,9 +149,10 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
         props.add_row(p["name"], p["region"], f"{p['probability']:g}")
     out.print(props)
 
-    confidence = summary["noise"]["confidence"]
-    rule = (f"a region's R once the belief is in it with probability >= {confidence:g}" if confidence is not None
-            else "first match at the nominal mean wins")
+    noise_rule = summary["noise"]["rule"]
+    rule = (f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
+            "the rest charged to later labels" if noise_rule == "gated"
+            else "paper: the R of the first region containing the nominal mean")
     noise = Table("where", "R (diagonal)", title="Measurement noise R(x)", title_justify="left")
     for entry in summary["noise"]["regions"]:
         noise.add_row(f"in {entry['region']}", _fmt_vec(entry["R_diag"]))
@@ -216,7 +217,8 @@ def dfa(
         sys.stdout.write(dfa_to_text(automaton, report))
 
 
-FilterNoise = Literal["true", "estimate", "nominal"]
+FilterNoise = Literal["true", "plan", "estimate", "nominal"]
+NoiseRule = Literal["gated", "paper"]
 
 
 def _read_json(path: Path, what: str) -> dict:
@@ -238,8 +240,9 @@ def check(
     seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
     filter_noise: FilterNoise = typer.Option(
         "true", "--filter-noise",
-        help="R the simulated filter uses: at the true state (what a real sensor reports; default), at the "
-             "estimate (the paper's eq. (5)) or at the nominal state (what the planner assumes)."),
+        help="R the simulated filter uses: at the true state (what a real sensor reports; default); plan, the "
+             "execution model of the gated rule's guarantee (a fix better than planned is degraded to the plan's "
+             "R); at the estimate (the paper's eq. (5)); or nominal, the plan's R whatever was received."),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
 ) -> None:
     """Check a plan: re-propagate, relabel and run the DFA; optionally execute it by Monte Carlo.
@@ -275,9 +278,10 @@ def _print_check(report, mc) -> None:
         out.print(table)
     if mc is None:
         return
+    filter_text = {"true": "R at the true state", "plan": "the plan's R, better fixes degraded",
+                   "estimate": "R at the estimate", "nominal": "the plan's R"}[mc.filter_noise]
     table = Table("literal", "read", "step", "empirical", f"{mc.confidence:.0%} interval", "bound",
-                  "threshold", title=f"Monte Carlo: {mc.runs} runs, filter noise R at the {mc.filter_noise} "
-                                     f"{'state' if mc.filter_noise != 'estimate' else ''}".rstrip(),
+                  "threshold", title=f"Monte Carlo: {mc.runs} runs, filter noise {filter_text}",
                   title_justify="left")
     for c in mc.worst():
         mark = "bold red" if c.below_threshold and c.in_formula else ("yellow" if c.below_threshold else "")
@@ -446,6 +450,9 @@ def plan_cmd(
     write_partial: bool = typer.Option(False, "--write-partial",
                                        help="If no plan is found, write the best partial branch (marked as "
                                             "not satisfying)."),
+    noise_rule: Optional[NoiseRule] = typer.Option(
+        None, "--noise-rule", help="Belief model's noise rule (default: the problem's measurement_noise.rule): "
+                                   "gated, whose plans hold when the robot runs them, or paper (eq. (5))."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
 ) -> None:
     """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
@@ -455,7 +462,7 @@ def plan_cmd(
 
     Example: simba plan problems/underwater.yaml --formula phi2 -o out/plan.json
     """
-    problem = load_problem(problem_file)
+    problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
     text = ltlf if ltlf is not None else problem.formula(formula)
@@ -483,7 +490,8 @@ def plan_cmd(
     if not quiet:
         steps = len(result.nominal_states) if result.has_steps else 0
         head = "plan found" if result.success else f"no plan: {result.reason}"
-        say.print(f"{head}  ({planner}, seed {seed}, {result.time_s:.2f} s, {result.iterations} iterations, "
+        say.print(f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.time_s:.2f} s, "
+                  f"{result.iterations} iterations, "
                   f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
                   + (f", {steps - 1} steps" if result.success else "") + ")", highlight=False)
         if output is not None and not to_stdout and (result.success or (write_partial and result.has_steps)):

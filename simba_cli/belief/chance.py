@@ -16,7 +16,7 @@ from itertools import combinations
 import numpy as np
 from scipy.special import ndtr, owens_t
 
-from simba_cli.belief.model import BeliefModel, first_entry, noise_at, segment_max
+from simba_cli.belief.model import BeliefModel, segment_max
 from simba_cli.errors import SimbaError
 from simba_cli.problem.compiled import Atom, Region
 
@@ -177,13 +177,17 @@ def _rows(x: np.ndarray, lead: tuple, core: int) -> np.ndarray:
 
 
 def _tighten_outside(model: BeliefModel, covariances: np.ndarray, z: np.ndarray, v: np.ndarray,
-                     piece_in: np.ndarray, piece_out: np.ndarray, region_out: np.ndarray) -> np.ndarray:
+                     piece_in: np.ndarray, piece_out: np.ndarray, region_out: np.ndarray,
+                     risk: np.ndarray | None) -> np.ndarray:
     """region_out with the pairwise piece bounds (`_pair_tightened`) where they can change a label: some
-    proposition on the region has a threshold above the single bound but not above the union bound's
-    ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the smallest and largest threshold of
-    the region's propositions, so a superset when they differ). region_out may be updated in place."""
+    proposition on the region has a threshold (raised by the risk the label subtracts) above the single
+    bound but not above the union bound's ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the
+    smallest and largest threshold of the region's propositions, so a superset when they differ).
+    region_out may be updated in place."""
     ceiling = 1.0 - np.maximum(piece_in, 0.0) @ model.region_sum
     low, high = model.region_threshold_range
+    if risk is not None:
+        low, high = low + risk[..., None], high + risk[..., None]
     could = (region_out < high) & (ceiling >= low)
     if not could.any():
         return region_out
@@ -238,10 +242,14 @@ def region_bounds(model: BeliefModel, piece_in: np.ndarray, piece_out: np.ndarra
     return inside, outside
 
 
-def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray, risk: np.ndarray | None = None
+           ) -> tuple[np.ndarray, np.ndarray]:
     """Lower bounds (p_in, p_out) on P(x in region) and P(x not in region) for each proposition, in
     `model.propositions` order: means (..., n), covariances (..., n, n) of the state -> 2 x (..., P).
-    p_out uses the pairwise piece bound only where it can change the label (`_tighten_outside`)."""
+    p_out uses the pairwise piece bound only where it can change the label (`_tighten_outside`).
+
+    With `risk` (...), the chance that the executed closed loop has left the Gaussian model (the gated noise
+    rule's charges, see `noise.py`), each bound is for the executed loop: the model's bound minus the risk."""
     means = np.asarray(means, dtype=float)
     covariances = np.asarray(covariances, dtype=float)
     if not model.propositions:
@@ -251,32 +259,15 @@ def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> tu
     v = _near_violations(model, z)
     piece_in, piece_out = piece_bounds(model, v)
     region_in, region_out = region_bounds(model, piece_in, piece_out)
+    if risk is not None:
+        risk = np.broadcast_to(np.asarray(risk, dtype=float), region_in.shape[:-1])
     if len(model.pair_rows):
-        region_out = _tighten_outside(model, covariances, z, v, piece_in, piece_out, region_out)
+        region_out = _tighten_outside(model, covariances, z, v, piece_in, piece_out, region_out, risk)
     index = model.proposition_region
-    return np.maximum(region_in[..., index], 0.0), np.maximum(region_out[..., index], 0.0)
-
-
-def noise_for_belief(model: BeliefModel, positions: np.ndarray, covariances: np.ndarray) -> np.ndarray:
-    """R for beliefs with nominal positions (..., d) and predicted state covariances (..., n, n) -> (..., p, p).
-
-    Without `model.noise_confidence` this is R at the nominal position (`noise_at`, eq. (5)). With q it is
-    the R of the first listed noise region whose Boole lower bound on P(x in region) under
-    N(position, covariance) (as for the labels' inside bound) reaches q, else the default R: a region's
-    good measurements are only counted on when the state is in it with probability >= q."""
-    q = model.noise_confidence
-    if q is None:
-        return noise_at(model, positions)
-    positions = np.asarray(positions, dtype=float)
-    covariances = np.asarray(covariances, dtype=float)
-    lead = np.broadcast_shapes(positions.shape[:-1], covariances.shape[:-2])
-    entries = len(model.noise_entry_starts)
-    if entries == 0:
-        return np.broadcast_to(model.noise_R[0], lead + model.noise_R.shape[1:])
-    margin = model.noise_b - positions @ model.noise_A.T
-    variance = np.reshape(covariances, covariances.shape[:-2] + (-1,)) @ model.noise_quadratic
-    piece_in = 1.0 - np.add.reduceat(_tail(margin, variance), model.noise_piece_starts, axis=-1)
-    return model.noise_R[first_entry(segment_max(piece_in, model.noise_entry_pieces) >= q)]
+    p_in, p_out = region_in[..., index], region_out[..., index]
+    if risk is not None:
+        p_in, p_out = p_in - risk[..., None], p_out - risk[..., None]
+    return np.maximum(p_in, 0.0), np.maximum(p_out, 0.0)
 
 
 def holds(model: BeliefModel, p_in: np.ndarray, p_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -293,8 +284,8 @@ def symbols(model: BeliefModel, inside: np.ndarray, outside: np.ndarray) -> list
 
 def label(model: BeliefModel, belief) -> frozenset[Atom]:
     """L(b): the atoms `a` (P(x in region(a)) >= p_a) and `!a` (P(x not in region(a)) >= p_a) that hold
-    for `belief` (a Belief), by the conservative bounds of `bounds`."""
-    p_in, p_out = bounds(model, belief.mean, belief.covariance)
+    for `belief` (a Belief), by the conservative bounds of `bounds`, less the belief's risk."""
+    p_in, p_out = bounds(model, belief.mean, belief.covariance, belief.risk or None)
     inside, outside = holds(model, p_in, p_out)
     return symbols(model, inside, outside)[0]
 

@@ -78,7 +78,9 @@ class BeliefModel:
     region_pieces: np.ndarray
     region_row_piece: np.ndarray
     noise_quadratic: np.ndarray
-    noise_confidence: float | None = None
+    noise_unsafe_entries: np.ndarray
+    noise_rule: str = "gated"
+    noise_gate: float = 0.0025
 
     @property
     def n(self) -> int:
@@ -229,8 +231,10 @@ def belief_model(problem: Problem) -> BeliefModel:
     dim = len(system.position)
     noise_regions = [problem.regions[name] for name, _ in problem.noise.entries]
     noise_A, noise_b, noise_piece_starts, noise_entry_starts = _stack_regions(noise_regions, dim)
-    noise_R = np.stack([np.asarray(R, dtype=float) for _, R in problem.noise.entries]
-                       + [np.asarray(problem.noise.default, dtype=float)])
+    listed = [np.asarray(R, dtype=float) for _, R in problem.noise.entries] + [np.asarray(problem.noise.default,
+                                                                                                 dtype=float)]
+    top = max(float(np.linalg.eigvalsh(R)[-1]) for R in listed)
+    noise_R = np.stack(listed + [top * np.eye(len(listed[0]))])
     names = tuple(problem.propositions)
     region_names = tuple(dict.fromkeys(problem.propositions[name].region for name in names))
     region_A, region_b, region_piece_starts, region_starts = _stack_regions(
@@ -269,27 +273,31 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_row_piece=np.searchsorted(region_piece_starts, np.arange(len(region_b)), side="right") - 1,
         region_pieces=_members(region_starts, len(region_piece_starts)),
         region_threshold_range=_threshold_range(problem, names, region_names),
-        noise_quadratic=np.einsum("mi,mj->ijm", noise_state_A, noise_state_A).reshape(n * n, -1),
-        noise_confidence=problem.noise.confidence,
+        noise_quadratic=_upper_quadratic(noise_state_A, n),
+        noise_unsafe_entries=_unsafe_entries(noise_R[:-1]),
+        noise_rule=problem.noise.rule, noise_gate=problem.noise.gate,
     )
 
 
-def noise_index(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
-    """Which `noise_R` entry R(x) is for positions (..., d) -> (...) indices: the first listed noise region
-    containing the position (closed pieces: no a^T x - b > 0), else the default (the last entry)."""
-    positions = np.asarray(positions, dtype=float)
-    entries = len(model.noise_entry_starts)
-    if entries == 0:
-        return np.zeros(positions.shape[:-1], dtype=np.intp)
-    in_piece = segment_max(positions @ model.noise_A.T - model.noise_b, model.noise_piece_rows) <= 0.0
-    return first_entry(segment_max(in_piece, model.noise_entry_pieces))
+def _upper_quadratic(A: np.ndarray, n: int) -> np.ndarray:
+    """(n(n+1)/2, M): u(S) @ this = a_j^T S a_j for the rows a_j of A (M, n), u(S) the row-major upper
+    triangle of a symmetric S (off-diagonal entries count twice)."""
+    rows, cols = np.triu_indices(n)
+    return A.T[rows] * A.T[cols] * np.where(rows == cols, 1.0, 2.0)[:, None]
 
 
-def first_entry(hits: np.ndarray) -> np.ndarray:
-    """The first listed noise entry whose hit (..., entries) is True, else the default (index `entries`)."""
-    return np.where(hits.any(axis=-1), hits.argmax(axis=-1), hits.shape[-1])
+def loewner_leq(R: np.ndarray, S: np.ndarray) -> bool:
+    """R <= S in the Loewner order (S - R positive semi-definite), to a tolerance relative to their scale."""
+    scale = max(float(np.max(np.abs(R))), float(np.max(np.abs(S))), 1e-300)
+    return bool(np.linalg.eigvalsh(S - R)[0] >= -1e-12 * scale)
 
 
-def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
-    """R(x) for positions (..., d) -> (..., p, p) (paper eq. (1), v ~ N(0, R(x))), see `noise_index`."""
-    return model.noise_R[noise_index(model, positions)]
+def _unsafe_entries(R: np.ndarray) -> np.ndarray:
+    """(entries + 1, entries) bool for R = (listed..., default): row c marks the listed regions i whose R is not
+    <= candidate c's, among those that take precedence over c (i < c for a listed c; all for the default)."""
+    entries = len(R) - 1
+    out = np.zeros((entries + 1, entries), dtype=bool)
+    for c in range(entries + 1):
+        for i in range(min(c, entries)):
+            out[c, i] = not loewner_leq(R[i], R[c])
+    return out

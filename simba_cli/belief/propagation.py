@@ -5,13 +5,15 @@ error covariance and Lambda the covariance of the estimate x_hat around the nomi
 the nominal control u_check:
     x_check' = A x_check + B u_check
     Sigma^-  = A Sigma A^T + Q
-    L        = Sigma^- C^T (C Sigma^- C^T + R(x_check'))^-1
+    L        = Sigma^- C^T (C Sigma^- C^T + R)^-1
     Sigma^+  = Sigma^- - L C Sigma^-
     Lambda^+ = (A - B K) Lambda (A - B K)^T + L C Sigma^-
-The nominal means do not depend on the covariances, so they are rolled out first and R is looked up for
-all steps in one call; the covariance recursion then runs once per step for a whole batch (k, n, n).
-With the belief-aware noise map (`measurement_noise.confidence`), R depends on each step's predicted
-covariance and is chosen inside the recursion instead (`chance.noise_for_belief`).
+with R picked by the problem's noise rule (`noise.py`): R(x_check') under the paper's rule, looked up for all
+steps in one call since the nominal means do not depend on the covariances (they are rolled out first); the
+gated rule weighs each step's predicted covariance inside the recursion, and only at steps where the nominal
+is in a listed noise region. A belief also carries its risk: the chance, accumulated over its measurements,
+that the executed closed loop has left the model (0 under the paper's rule); each label subtracts the risk
+accumulated before it. The covariance recursion runs once per step for a whole batch (k, n, n).
 Everything is deterministic.
 """
 
@@ -22,19 +24,22 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from simba_cli.belief.chance import bounds, holds, noise_for_belief, symbols
-from simba_cli.belief.model import BeliefModel, noise_index
+from simba_cli.belief.chance import bounds, holds, symbols
+from simba_cli.belief.model import BeliefModel
+from simba_cli.belief.noise import gated_candidates, gated_choice, noise_index, noise_margins
 from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
 
 @dataclass(frozen=True, eq=False)
 class Belief:
-    """b = (x_check, Sigma, Lambda) with x ~ N(mean, Sigma + Lambda) (paper eq. (5))."""
+    """b = (x_check, Sigma, Lambda) with x ~ N(mean, Sigma + Lambda) (paper eq. (5)), and `risk`: an upper bound
+    on the chance that the executed closed loop has left this model by now (the gated noise rule's charges)."""
 
     mean: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
+    risk: float = 0.0
 
     @property
     def covariance(self) -> np.ndarray:
@@ -57,6 +62,7 @@ class _Steps:
     means: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
+    risk: np.ndarray
     p_in: np.ndarray
     p_out: np.ndarray
     inside: np.ndarray
@@ -74,12 +80,13 @@ class _Steps:
 class BeliefPath(_Steps):
     """The beliefs after each step of one control sequence, with the chance-constraint bounds per step.
 
-    means (s, n), Sigma and Lambda (s, n, n), p_in and p_out (s, P) lower bounds on P(inside) and
-    P(outside) per proposition, inside and outside (s, P) whether the bound reaches the threshold.
-    `controls` (s, m) are the nominal controls that produced them."""
+    means (s, n), Sigma and Lambda (s, n, n), risk (s,) after each step's measurement, p_in and p_out (s, P)
+    lower bounds on P(inside) and P(outside) per proposition for the executed closed loop (the model's bound
+    less the risk accumulated before the step), inside and outside (s, P) whether the bound reaches the
+    threshold. `controls` (s, m) are the nominal controls that produced them."""
 
     def belief(self, index: int) -> Belief:
-        return Belief(self.means[index], self.Sigma[index], self.Lambda[index])
+        return Belief(self.means[index], self.Sigma[index], self.Lambda[index], float(self.risk[index]))
 
     @property
     def final(self) -> Belief:
@@ -130,12 +137,12 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
 
 
 def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray | None = None,
-                         *, positions: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Sigma and Lambda after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n) and either R (k, steps, p, p)
-    the measurement noise of each step, or `positions` (k, steps, d) the nominal positions, from which R
-    is the problem's noise map (at the nominal position, or belief-aware with `model.noise_confidence`:
-    from N(position, Sigma^- + F Lambda F^T), the state's distribution before the step's measurement,
-    see `chance.noise_for_belief`) -> 2 x (k, steps, n, n).
+                         *, positions: np.ndarray | None = None, risk: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sigma, Lambda and the risk after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk (k,)
+    (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps, d)
+    the nominal positions, from which R is the problem's noise rule (`noise.py`) -> (k, steps, n, n) twice and
+    the risk (k, steps). Given R, or under the paper's rule, the risk stays at its start.
 
     Both covariances are carried as upper triangles, so they are symmetric by construction. One product
     per step gives Sigma^- and the array [[S, C Sigma^-], [Sigma^- C^T, X]] with the innovation covariance
@@ -147,21 +154,33 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     a loop of scipy's cho_solve. Sigma^+ = Sigma^- - W^T W and Lambda^+ = F Lambda F^T + W^T W, so
     Sigma^+ + Lambda^+ = Sigma^- + F Lambda F^T holds to rounding; with the optimal gain this equals
     Joseph's form (checked against filterpy's Joseph-form update to 1e-9). Both stay PSD over 10,000 steps
-    with R switching between 1e6 and 1e-2."""
+    with R switching between 1e6 and 1e-2.
+
+    The gated rule adds, at the steps where `gated_candidates` holds for some rows, one product for the
+    noise half-spaces' variances under Sigma^- + F Lambda F^T (the state's distribution at the measurement)
+    and `gated_choice` for those rows only; the default R is folded into the step's product for all rows
+    and the chosen R's difference from it added to the innovation block."""
     if (R is None) == (positions is None):
         raise PlanningError("covariance_recursion takes either R or positions")
     n, p = model.n, model.p
-    per_step = R is None and model.noise_confidence is not None
     k, steps = (R if R is not None else positions).shape[:2]
+    gated = R is None and model.noise_rule == "gated"
     upper, full = model.upper, model.full_from_upper
     u, size = len(upper), p + n
     state = np.zeros((steps + 1, k, u + 1 + p * p))
     state[0, :, :u] = np.reshape(Sigma, (k, n * n))[:, upper]
     state[..., u] = 1.0
+    charged = np.zeros((k, steps))
+    entries = len(model.noise_entry_starts)
     if R is not None:
         state[:steps, :, u + 1:] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
-    elif not per_step:
+    elif not gated:
         state[:steps, :, u + 1:] = model.noise_R.reshape(-1, p * p)[noise_index(model, positions).T]
+    else:
+        state[:steps, :, u + 1:] = model.noise_R[entries].reshape(-1)
+        margins = noise_margins(model, positions)
+        weigh = gated_candidates(model, margins)
+        shift = model.noise_R - model.noise_R[entries]
     Lambda = np.reshape(Lambda, (k, n * n))[:, upper]
     Lambda_out = np.empty((steps, k, u))
     predicted = np.empty((k, model.predict_map.shape[1]))
@@ -170,39 +189,54 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     for t in range(steps):
         np.matmul(state[t], model.predict_map, out=predicted)
         np.matmul(Lambda, model.spread_map, out=spread)
-        if per_step:
-            before = (predicted[:, :u] + spread)[:, full].reshape(k, n, n)
-            array[:, :p, :p] += noise_for_belief(model, positions[:, t], before)
+        if gated:
+            rows = np.flatnonzero(weigh[:, t])
+            if len(rows):
+                variances = (predicted[rows, :u] + spread[rows]) @ model.noise_quadratic
+                choice, charged[rows, t] = gated_choice(model, margins[rows, t], variances)
+                array[rows, :p, :p] += shift[choice]
         W_T = np.linalg.cholesky(array)[:, p:, :p]
         correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
         np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])
         Lambda = np.add(spread, correction, out=Lambda_out[t])
     shape = (k, steps, n, n)
+    start = np.zeros(k) if risk is None else np.broadcast_to(np.asarray(risk, dtype=float), (k,))
     return (state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
-            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape))
+            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape),
+            start[:, None] + np.cumsum(charged, axis=1))
 
 
 def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
     """One belief step under nominal control u_check (m,) (eq. (6)-(8))."""
     mean = nominal_rollout(model, belief.mean, np.asarray(control, dtype=float)[None, :])
-    Sigma, Lambda = covariance_recursion(model, belief.Sigma[None], belief.Lambda[None],
-                                         positions=mean[None, :, model.position])
-    return Belief(mean[0], Sigma[0, 0], Lambda[0, 0])
+    Sigma, Lambda, risk = covariance_recursion(model, belief.Sigma[None], belief.Lambda[None],
+                                               positions=mean[None, :, model.position], risk=belief.risk)
+    return Belief(mean[0], Sigma[0, 0], Lambda[0, 0], float(risk[0, 0]))
 
 
-def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A start belief (shared, or stacked with a leading k axis) as (k, n), (k, n, n), (k, n, n) arrays."""
+def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A start belief (shared, or stacked with a leading k axis) as (k, n), (k, n, n), (k, n, n), (k,) arrays;
+    a (means, Sigma, Lambda) tuple may add the risk as a fourth entry (default 0)."""
     n = model.n
+    parts = (belief.mean, belief.Sigma, belief.Lambda, belief.risk) if isinstance(belief, Belief) else tuple(belief)
+    if len(parts) == 3:
+        parts = parts + (0.0,)
     starts = []
-    for x, shape in zip((belief.mean, belief.Sigma, belief.Lambda) if isinstance(belief, Belief) else belief,
-                        ((n,), (n, n), (n, n)), strict=True):
+    for x, shape in zip(parts, ((n,), (n, n), (n, n), ()), strict=True):
         x = np.asarray(x, dtype=float)
         if x.shape == shape:
             x = np.repeat(x[None], k, axis=0)
         elif x.shape != (k, *shape):
             raise PlanningError(f"a start belief array must have shape {shape} or {(k, *shape)}, got {x.shape}")
         starts.append(x)
-    return starts[0], starts[1], starts[2]
+    return starts[0], starts[1], starts[2], starts[3]
+
+
+def risk_before(start: np.ndarray, risk: np.ndarray) -> np.ndarray:
+    """The risk each step's label must subtract: the risk accumulated before the step's own measurement
+    (which affects only later states), i.e. the start risk (k,) for the first step and risk[:, t-1] after."""
+    return np.concatenate([np.asarray(start, dtype=float).reshape(-1, 1), risk[:, :-1]], axis=1)
 
 
 def _valid_lengths(mask: np.ndarray) -> np.ndarray:
@@ -213,7 +247,8 @@ def _valid_lengths(mask: np.ndarray) -> np.ndarray:
 def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.ndarray, *,
                     valid: Callable[[BeliefBatch], np.ndarray] | None = None) -> BeliefBatch:
     """Propagate k control sequences (k, steps, m) from one start belief (or k stacked starts given as a
-    Belief with a leading k axis or a (means, Sigma, Lambda) tuple), with the bounds and labels per step.
+    Belief with a leading k axis or a (means, Sigma, Lambda[, risk]) tuple), with the bounds and labels per
+    step.
 
     `valid(batch) -> (k, steps) bool` is an optional predicate; `lengths` counts each row's leading
     valid steps. Cost per step: one batched recursion over all k; bounds for all steps in one call."""
@@ -221,15 +256,18 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     if controls.ndim != 3 or controls.shape[-1] != model.m:
         raise PlanningError(f"controls must have shape (k, steps, {model.m}), got {controls.shape}")
     k, steps = controls.shape[:2]
-    mean0, Sigma0, Lambda0 = _start_arrays(model, belief, k)
+    mean0, Sigma0, Lambda0, risk0 = _start_arrays(model, belief, k)
     means = nominal_rollout(model, mean0, controls)
-    Sigma, Lambda = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position])
-    p_in, p_out = bounds(model, means, Sigma + Lambda)
+    Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position],
+                                               risk=risk0)
+    p_in, p_out = bounds(model, means, Sigma + Lambda, risk_before(risk0, risk) if model.noise_rule == "gated"
+                         else None)
     inside, outside = holds(model, p_in, p_out)
-    batch = BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside, np.full(k, steps))
+    fields = (controls, means, Sigma, Lambda, risk, p_in, p_out, inside, outside)
+    batch = BeliefBatch(*fields, np.full(k, steps))
     if valid is None:
         return batch
-    return BeliefBatch(controls, means, Sigma, Lambda, p_in, p_out, inside, outside, _valid_lengths(valid(batch)))
+    return BeliefBatch(*fields, _valid_lengths(valid(batch)))
 
 
 def propagate(model: BeliefModel, belief: Belief, controls: np.ndarray, steps: int | None = None, *,

@@ -100,7 +100,7 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
     re-propagates the belief from the problem's initial belief and the plan's controls, relabels and runs
     the DFA; this adds the comparison of every stored belief (relative `tolerance`), control, symbol, DFA
     state and bound with the recomputed ones."""
-    result = verify_plan(problem, stored.formula, stored.nominal_controls)
+    result = verify_plan(problem.with_noise_rule(stored.noise_rule), stored.formula, stored.nominal_controls)
     differences: list[Difference] = []
 
     def note(k: int | None, name: str, stored_value, recomputed_value, message: str) -> None:
@@ -142,6 +142,10 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
          None if k is None else result.dfa_states[k],
          f"stored DFA state {stored.dfa_states[k]} but the run is in state {result.dfa_states[k]}"
          if k is not None else "")
+    risk_errors = np.abs(stored.risk[:shared] - result.risk[:shared])
+    k = _first_mismatch(risk_errors, tolerance)
+    note(k, "risk", None if k is None else float(stored.risk[k]), None if k is None else float(result.risk[k]),
+         "the stored risk differs from the recomputed one" if k is not None else "")
     bound_errors = np.maximum(np.max(np.abs(stored.p_in[:shared] - result.p_in[:shared]), axis=1, initial=0.0),
                               np.max(np.abs(stored.p_out[:shared] - result.p_out[:shared]), axis=1, initial=0.0))
     k = _first_mismatch(bound_errors, tolerance)

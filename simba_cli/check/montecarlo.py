@@ -8,17 +8,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at, noise_for_belief
+from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at, noise_index
+from simba_cli.belief.model import loewner_leq
+from simba_cli.belief.noise import scheduled_noise
 from simba_cli.check.intervals import clopper_pearson
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import SpecError
 from simba_cli.logic import build_dfa
 from simba_cli.problem.compiled import Problem
 
-FILTER_NOISE = ("true", "estimate", "nominal")
+FILTER_NOISE = ("true", "plan", "estimate", "nominal")
 CHUNK = 8192  # runs simulated together: big enough to vectorize, small enough to stay in cache
 
 
+@dataclass(frozen=True)
 class LiteralCheck:
     """One claimed literal at one step: the fraction of runs whose true state satisfies it, its confidence
     interval, the plan's lower bound and the proposition's threshold. `in_formula` tells whether the atom
@@ -136,42 +139,67 @@ def _psd_root(S: np.ndarray) -> np.ndarray:
 
 
 def planned_noise(model: BeliefModel, verification) -> np.ndarray:
-    """The R the planner assumed at steps 1..N (N, p, p): its noise rule (`noise_for_belief`) at the nominal
-    position and the belief's predicted covariance A Sigma A^T + Q + (A-BK) Lambda (A-BK)^T."""
-    Sigma, Lambda = verification.Sigma[:-1], verification.Lambda[:-1]
-    A, F = model.A, model.closed_loop
-    prior = A @ Sigma @ A.T + model.Q + F @ Lambda @ F.T
-    return noise_for_belief(model, verification.means[1:, list(model.position)], prior)
+    """The `noise_R` index the belief model assumed at steps 1..N (N,): its noise rule's choice."""
+    return scheduled_noise(model, verification.means, verification.Sigma, verification.Lambda)
+
+
+def _degradation(model: BeliefModel) -> tuple[np.ndarray, np.ndarray]:
+    """For every pair of `noise_R` entries (i, s): whether R_i <= R_s (Loewner), and a root of R_s - R_i there
+    (the noise that turns a measurement of quality R_i into one of quality R_s)."""
+    R = model.noise_R
+    size, p = len(R), model.p
+    below = np.zeros((size, size), dtype=bool)
+    roots = np.zeros((size, size, p, p))
+    for i in range(size):
+        for s in range(size):
+            if loewner_leq(R[i], R[s]):
+                below[i, s] = True
+                roots[i, s] = _psd_root(R[s] - R[i])
+    return below, roots
 
 
 def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.ndarray, runs: int,
              rng: np.random.Generator, filter_noise: str, visit=None, planned: np.ndarray | None = None) -> None:
     """Execute nominal controls (N, m) with nominal states (N+1, n) `runs` times at once: the true system
     x' = A x + B u + w (eq. (1)), measurements z = C x + v with v ~ N(0, R(x)) at the true state, a Kalman
-    filter using R at the true state, at its predicted estimate (eq. (5)) or what the planner assumed
-    (`planned`, N x p x p; default R at the nominal state), and u = u_check - K (x_hat - x_check) (eq. (2)).
-    Calls visit(k, x, x_hat) at every step k = 0..N."""
+    filter, and u = u_check - K (x_hat - x_check) (eq. (2)). Calls visit(k, x, x_hat) at every step k = 0..N.
+
+    The filter's R (`filter_noise`): "true", the R of the measurement received (R at the true state); "plan",
+    the execution model of the gated rule's guarantee: a measurement at least as good as the R the plan
+    scheduled (`planned`, the `noise_R` index per step) is degraded to it by added noise and filtered with
+    it, a worse one is filtered with its own R; "estimate", R at the predicted estimate (eq. (5));
+    "nominal", the scheduled R whatever was received (default: R at the nominal state)."""
     n, pos = model.n, model.position
     A, At, Bt, C, Ct, Kt = model.A, model.A.T, model.B.T, model.C, model.C.T, model.K.T
     x_hat = nominal[0] + rng.standard_normal((runs, n)) @ _psd_root(b0.Lambda).T
     x = x_hat + rng.standard_normal((runs, n)) @ _psd_root(b0.Sigma).T
     P = np.asarray(b0.Sigma, dtype=float)[None]
     Q_root = _psd_root(model.Q)
+    R_root = np.linalg.cholesky(model.noise_R)
+    if filter_noise == "plan":
+        below, extra = _degradation(model)
     eye = np.eye(n)
     visit(0, x, x_hat)
     for t, u_check in enumerate(controls):
         u = u_check - (x_hat - nominal[t]) @ Kt
         drive = u @ Bt
         x = x @ At + drive + rng.standard_normal((runs, n)) @ Q_root.T
-        R_true = noise_at(model, x[:, pos])
-        z = x @ Ct + np.einsum("ipq,iq->ip", np.linalg.cholesky(R_true), rng.standard_normal((runs, model.p)))
+        received = noise_index(model, x[:, pos])
+        R_true = model.noise_R[received]
+        z = x @ Ct + np.einsum("ipq,iq->ip", R_root[received], rng.standard_normal((runs, model.p)))
         prediction = x_hat @ At + drive
+        scheduled = noise_index(model, nominal[t + 1, pos]) if planned is None else planned[t]
         if filter_noise == "true":
             R = R_true
+        elif filter_noise == "plan":
+            degrade = below[received, scheduled]
+            z[degrade] += np.einsum("ipq,iq->ip", extra[received[degrade], scheduled],
+                                    rng.standard_normal((int(degrade.sum()), model.p)))
+            R = np.where(degrade[:, None, None], model.noise_R[scheduled], R_true)
         elif filter_noise == "estimate":
             R = noise_at(model, prediction[:, pos])
         else:
-            R = (noise_at(model, nominal[t + 1, pos]) if planned is None else planned[t])[None]
+            R = model.noise_R[scheduled][None]
         prior = A @ P @ At + model.Q
         CP = C @ prior
         gain_t = np.linalg.solve(CP @ Ct + R, CP)
@@ -199,20 +227,24 @@ def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator, fil
     are kept for plotting.
 
     `plan` is a PlanResult, a stored plan (`io.plan.load_plan`) or a (formula, controls) pair: what is
-    executed is its formula and per-step nominal controls; the claims are the re-checked labels."""
+    executed is its formula and per-step nominal controls; the claims are the labels re-checked under the
+    plan's noise rule (a pair: the problem's)."""
     if filter_noise not in FILTER_NOISE:
         raise SpecError(f"unknown filter noise {filter_noise!r}: use one of {', '.join(FILTER_NOISE)}",
                         field="filter_noise")
     if runs < 1:
         raise SpecError(f"the number of runs must be positive, got {runs}", field="runs")
     start = time.perf_counter()
-    formula, controls = plan if isinstance(plan, tuple) else (plan.formula, plan.nominal_controls)
+    if isinstance(plan, tuple):
+        formula, controls = plan
+    else:
+        formula, controls, problem = plan.formula, plan.nominal_controls, problem.with_noise_rule(plan.noise_rule)
     model = belief_model(problem)
     b0 = initial_belief(problem)
     verification = verify_plan(problem, formula, controls, b0)
     nominal = verification.means
     steps = len(nominal)
-    planned = planned_noise(model, verification) if filter_noise == "nominal" and len(nominal) > 1 else None
+    planned = planned_noise(model, verification) if len(nominal) > 1 else None
     dfa = build_dfa(formula)
     letters = dfa.letters(model.propositions)
     pos = model.position

@@ -26,8 +26,9 @@ CONTROL_TOLERANCE = 1e-9
 class Verification:
     """Outcome of `verify_plan`: `accepting` is True iff the plan satisfies the formula.
 
-    Per step k = 0..N (the initial belief is step 0): nominal means, Sigma, Lambda, DFA state after
-    reading the label, the label itself, and the bounds (p_in, p_out) per proposition; `controls` (N x m)."""
+    Per step k = 0..N (the initial belief is step 0): nominal means, Sigma, Lambda, the risk after the step's
+    measurement, DFA state after reading the label, the label itself, and the bounds (p_in, p_out) per
+    proposition for the executed closed loop; `controls` (N x m); `noise_rule` the rule the beliefs follow."""
 
     accepting: bool
     reason: str
@@ -36,11 +37,13 @@ class Verification:
     means: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
+    risk: np.ndarray
     dfa_states: list[int]
     symbols: list[frozenset[Atom]]
     p_in: np.ndarray
     p_out: np.ndarray
     propositions: tuple[str, ...] = field(default=())
+    noise_rule: str = "gated"
 
     @property
     def ok(self) -> bool:
@@ -50,9 +53,9 @@ class Verification:
 def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
                 initial_belief: Belief | None = None) -> Verification:
     """Re-check a plan from scratch: propagate `initial_belief` (default: the problem's b0) under the per-step
-    nominal `controls` (N x m), check
-    control and state bounds, relabel every belief, run the DFA on L(b_0) ... L(b_N) and evaluate the
-    formula on that trace directly; accepting or not, with the first failing step and the reason."""
+    nominal `controls` (N x m) by the problem's noise rule, check control and state bounds, relabel every
+    belief (less its risk), run the DFA on L(b_0) ... L(b_N) and evaluate the formula on that trace directly;
+    accepting or not, with the first failing step and the reason."""
     if isinstance(dfa_or_formula, str):
         formula = dfa_or_formula
         dfa = problem_dfa(problem, formula)[0]
@@ -68,13 +71,15 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         means = np.concatenate([b0.mean[None], path.means])
         Sigma = np.concatenate([b0.Sigma[None], path.Sigma])
         Lambda = np.concatenate([b0.Lambda[None], path.Lambda])
+        risk = np.concatenate([[b0.risk], path.risk])
     else:
-        means, Sigma, Lambda = b0.mean[None], b0.Sigma[None], b0.Lambda[None]
-    p_in, p_out = bounds(model, means, Sigma + Lambda)
+        means, Sigma, Lambda, risk = b0.mean[None], b0.Sigma[None], b0.Lambda[None], np.array([b0.risk])
+    before = np.concatenate([[b0.risk], risk[:-1]]) if model.noise_rule == "gated" else None
+    p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)
-    result = dict(controls=U, means=means, Sigma=Sigma, Lambda=Lambda, symbols=labels, p_in=p_in, p_out=p_out,
-                  propositions=model.propositions)
+    result = dict(controls=U, means=means, Sigma=Sigma, Lambda=Lambda, risk=risk, symbols=labels, p_in=p_in,
+                  p_out=p_out, propositions=model.propositions, noise_rule=model.noise_rule)
 
     low, high = system.control_bounds[:, 0], system.control_bounds[:, 1]
     outside_u = np.flatnonzero(np.any((U < low - CONTROL_TOLERANCE) | (U > high + CONTROL_TOLERANCE), axis=1))

@@ -1,9 +1,11 @@
-"""Plan files: JSON (the public interface users' scripts read) and CSV (one row a step), written atomically.
+"""Plan files: JSON (the public interface users' scripts read, and what `simba check` and `simba plot` read
+back) and CSV (one row a step, an export for spreadsheets and data frames), written atomically.
 
-Field names are stable: problem, problem_sha256, formula, planner, seed, options, success, time_s,
-iterations, belief_tree_size, guide_tree_size, guide_found, controls [{u_check, steps}], and steps
-[{k, nominal_state, nominal_control, Sigma, Lambda, dfa_state, symbol, bounds}]; `plan_schema` documents
-them (schemas/plan.schema.json is its output).
+Field names are stable: problem, problem_sha256, formula, planner, seed, noise_rule, gate, options, success,
+time_s, iterations, belief_tree_size, guide_tree_size, guide_found, controls [{u_check, steps}], and steps
+[{k, nominal_state, nominal_control, Sigma, Lambda, risk, dfa_state, symbol, bounds}]; `plan_schema`
+documents them (schemas/plan.schema.json is its output). Format 1 (before noise rules) is read as the
+paper's rule with zero risk.
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ import numpy as np
 from simba_cli.errors import SpecError
 from simba_cli.io.files import atomic_write_text
 from simba_cli.planning import PLANNERS
-from simba_cli.problem.compiled import Atom, Problem
+from simba_cli.problem.compiled import NOISE_RULES, Atom, Problem
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 
 def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:
@@ -61,6 +63,7 @@ def plan_document(result, problem) -> dict:
                 "nominal_control": v.controls[k].tolist() if k < N else None,
                 "Sigma": v.Sigma[k].tolist(),
                 "Lambda": v.Lambda[k].tolist(),
+                "risk": float(v.risk[k]),
                 "dfa_state": int(v.dfa_states[k]) if k < len(v.dfa_states) else None,
                 "symbol": sorted(str(a) for a in v.symbols[k]),
                 "bounds": {name: {"inside": float(v.p_in[k, j]), "outside": float(v.p_out[k, j])}
@@ -73,6 +76,8 @@ def plan_document(result, problem) -> dict:
         "formula": result.formula,
         "planner": result.planner,
         "seed": result.seed,
+        "noise_rule": problem.noise.rule,
+        "gate": problem.noise.gate,
         "options": result.options.model_dump(mode="json"),
         "success": bool(result.success),
         "partial": bool(result.partial),
@@ -94,7 +99,7 @@ def csv_columns(n: int, m: int, propositions) -> list[str]:
     cols = ["k"] + [f"x{i}" for i in range(n)] + [f"u{i}" for i in range(m)]
     cols += [f"sigma_{i}{j}" for i in range(n) for j in range(n)]
     cols += [f"lambda_{i}{j}" for i in range(n) for j in range(n)]
-    cols += ["q", "symbol"] + [f"p_in_{p}" for p in propositions] + [f"p_out_{p}" for p in propositions]
+    cols += ["risk", "q", "symbol"] + [f"p_in_{p}" for p in propositions] + [f"p_out_{p}" for p in propositions]
     return cols
 
 
@@ -111,7 +116,7 @@ def plan_csv(result, problem) -> str:
         u = st["nominal_control"] if st["nominal_control"] is not None else [""] * m
         writer.writerow([st["k"], *map(repr, st["nominal_state"]), *(repr(x) if x != "" else "" for x in u),
                          *(repr(x) for row in st["Sigma"] for x in row),
-                         *(repr(x) for row in st["Lambda"] for x in row),
+                         *(repr(x) for row in st["Lambda"] for x in row), repr(st["risk"]),
                          "" if st["dfa_state"] is None else st["dfa_state"], " ".join(st["symbol"]),
                          *(repr(st["bounds"][p]["inside"]) for p in props),
                          *(repr(st["bounds"][p]["outside"]) for p in props)])
@@ -132,33 +137,9 @@ def write_plan(result, problem, path: str | Path, fmt: str = "json") -> Path:
     return atomic_write_text(path, plan_text(result, problem, fmt))
 
 
-def _read_csv(text: str) -> dict:
-    rows = list(csv.DictReader(io.StringIO(text)))
-    header = rows[0].keys() if rows else []
-    n = sum(1 for c in header if c.startswith("x") and c[1:].isdigit())
-    m = sum(1 for c in header if c.startswith("u") and c[1:].isdigit())
-    props = [c[5:] for c in header if c.startswith("p_in_")]
-    steps = []
-    for row in rows:
-        u = [row[f"u{i}"] for i in range(m)]
-        steps.append({
-            "k": int(row["k"]),
-            "nominal_state": [float(row[f"x{i}"]) for i in range(n)],
-            "nominal_control": None if u[0] == "" else [float(x) for x in u],
-            "Sigma": [[float(row[f"sigma_{i}{j}"]) for j in range(n)] for i in range(n)],
-            "Lambda": [[float(row[f"lambda_{i}{j}"]) for j in range(n)] for i in range(n)],
-            "dfa_state": None if row["q"] == "" else int(row["q"]),
-            "symbol": row["symbol"].split(),
-            "bounds": {p: {"inside": float(row[f"p_in_{p}"]), "outside": float(row[f"p_out_{p}"])} for p in props},
-        })
-    rows = [st["nominal_control"] for st in steps if st["nominal_control"] is not None]
-    controls = [{"u_check": u.tolist(), "steps": n} for u, n in control_segments(np.array(rows).reshape(len(rows), m))]
-    return {"controls": controls, "steps": steps}
-
-
 def read_plan(path: str | Path) -> dict:
-    """Read a plan file (JSON, or the CSV steps table) into the dict of `plan_document`'s fields
-    (a CSV gives only `steps` and the `controls` segments rebuilt from them)."""
+    """Read a JSON plan file into the dict of `plan_document`'s fields. A CSV plan is an export without the
+    problem's hash and the formula, so it cannot be checked: bad input, naming the JSON plan instead."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -173,25 +154,26 @@ def read_plan(path: str | Path) -> dict:
         if missing:
             raise SpecError(f"not a simba plan: missing {', '.join(missing)}", file=str(path))
         return doc
-    try:
-        return _read_csv(text)
-    except (KeyError, ValueError, IndexError) as err:
-        raise SpecError(f"not a simba plan CSV: {err}", file=str(path)) from err
+    raise SpecError("not a JSON plan; a CSV plan (--format csv) is an export of the steps without the problem's "
+                    "hash and the formula, so check or plot the JSON plan (simba plan -o PLAN.json)", file=str(path))
 
 
 @dataclass(frozen=True, eq=False)
 class StoredPlan:
     """The arrays of a plan file, shape-checked against the problem.
 
-    Steps k = 0..N: `means`, `Sigma`, `Lambda` (N+1 rows), `step_controls` (N rows: each step's
+    Steps k = 0..N: `means`, `Sigma`, `Lambda`, `risk` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
-    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments."""
+    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments and
+    `noise_rule` the rule the plan's beliefs follow."""
 
     formula: str
+    noise_rule: str
     nominal_controls: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
+    risk: np.ndarray
     step_controls: np.ndarray
     symbols: tuple[frozenset[Atom], ...]
     dfa_states: tuple[int | None, ...]
@@ -245,7 +227,11 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
     if not isinstance(steps, list) or not steps:
         raise SpecError("expected a non-empty list of steps", file=file, field="steps")
     names = tuple(problem.propositions)
-    means, Sigma, Lambda, step_controls, labels, states, p_in, p_out = [], [], [], [], [], [], [], []
+    version = plan.get("format_version", 1)
+    rule = plan.get("noise_rule", "paper" if version == 1 else None)
+    if rule not in NOISE_RULES:
+        raise SpecError(f"expected one of {', '.join(NOISE_RULES)}, got {rule!r}", file=file, field="noise_rule")
+    means, Sigma, Lambda, risk, step_controls, labels, states, p_in, p_out = [], [], [], [], [], [], [], [], []
     for k, entry in enumerate(steps):
         where = f"steps[{k}]"
         if not isinstance(entry, dict):
@@ -256,6 +242,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             means.append(_array(entry["nominal_state"], (n,), f"{where}.nominal_state", file))
             Sigma.append(_array(entry["Sigma"], (n, n), f"{where}.Sigma", file))
             Lambda.append(_array(entry["Lambda"], (n, n), f"{where}.Lambda", file))
+            risk.append(float(entry["risk"]) if version > 1 else 0.0)
             if k < len(steps) - 1:
                 step_controls.append(_array(entry["nominal_control"], (m,), f"{where}.nominal_control", file))
             labels.append(frozenset(Atom.parse(str(text)) for text in entry["symbol"]))
@@ -267,8 +254,8 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
         except (TypeError, ValueError) as exc:
             raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
-    return StoredPlan(formula=str(plan["formula"]), nominal_controls=controls, means=np.array(means),
-                      Sigma=np.array(Sigma), Lambda=np.array(Lambda),
+    return StoredPlan(formula=str(plan["formula"]), noise_rule=rule, nominal_controls=controls, means=np.array(means),
+                      Sigma=np.array(Sigma), Lambda=np.array(Lambda), risk=np.array(risk),
                       step_controls=np.array(step_controls).reshape(-1, m),
                       symbols=tuple(labels), dfa_states=tuple(states), p_in=np.array(p_in).reshape(-1, len(names)),
                       p_out=np.array(p_out).reshape(-1, len(names)), propositions=names)
@@ -285,7 +272,8 @@ def plan_schema() -> dict:
     step = {
         "type": "object",
         "description": "The belief after step k (k = 0 is the initial belief).",
-        "required": ["k", "nominal_state", "nominal_control", "Sigma", "Lambda", "dfa_state", "symbol", "bounds"],
+        "required": ["k", "nominal_state", "nominal_control", "Sigma", "Lambda", "risk", "dfa_state", "symbol",
+                     "bounds"],
         "properties": {
             "k": {"type": "integer", "minimum": 0, "description": "Time step."},
             "nominal_state": {**vector, "description": "Nominal mean x_check_k (n)."},
@@ -293,11 +281,15 @@ def plan_schema() -> dict:
                                 "anyOf": [vector, {"type": "null"}]},
             "Sigma": _matrix("Estimation-error covariance Sigma_k (n x n)."),
             "Lambda": _matrix("Covariance Lambda_k of the state estimate around the nominal (n x n)."),
+            "risk": {"type": "number", "minimum": 0, "description": "Upper bound on the chance that the executed "
+                     "closed loop has left the belief model by this step's measurement (gated noise rule); the "
+                     "next step's bounds subtract it. 0 under the paper's rule."},
             "dfa_state": {"description": "DFA state after reading this step's symbol (null past a failure).",
                           "anyOf": [{"type": "integer"}, {"type": "null"}]},
             "symbol": {"type": "array", "items": {"type": "string"},
                        "description": "Atoms that hold: `a` (inside with its probability) or `!a` (outside)."},
-            "bounds": {"type": "object", "description": "Per proposition: lower bounds on P(inside), P(outside).",
+            "bounds": {"type": "object", "description": "Per proposition: lower bounds on P(inside), P(outside) "
+                                                        "for the executed closed loop (docs/noise-rules.md).",
                        "additionalProperties": {
                            "type": "object", "required": ["inside", "outside"],
                            "properties": {"inside": {"type": "number", "minimum": 0, "maximum": 1},
@@ -310,7 +302,8 @@ def plan_schema() -> dict:
         "title": "simba plan",
         "description": "A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan`.",
         "type": "object",
-        "required": ["problem", "problem_sha256", "formula", "planner", "seed", "options", "success", "time_s",
+        "required": ["problem", "problem_sha256", "formula", "planner", "seed", "noise_rule", "gate", "options",
+                     "success", "time_s",
                      "iterations", "belief_tree_size", "guide_tree_size", "guide_found", "controls", "steps"],
         "properties": {
             "format_version": {"type": "integer", "const": FORMAT_VERSION, "description": "Plan format version."},
@@ -319,6 +312,9 @@ def plan_schema() -> dict:
             "formula": {"type": "string", "description": "The LTLf formula planned for."},
             "planner": {"type": "string", "enum": list(PLANNERS)},
             "seed": {"type": "integer", "description": "Seed of the planner's random generator."},
+            "noise_rule": {"type": "string", "enum": list(NOISE_RULES),
+                           "description": "How the belief model picks R: gated (default) or paper (eq. (5))."},
+            "gate": {"type": "number", "description": "The gated rule's per-step level (unused by paper)."},
             "options": {"type": "object", "description": "The planner options used (PlannerOptions)."},
             "success": {"type": "boolean", "description": "True iff the plan satisfies the formula (checked)."},
             "partial": {"type": "boolean", "description": "True for a best partial branch that does not satisfy."},

@@ -45,7 +45,7 @@ def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarra
 
 
 def add_rollouts(tree: HybridTree, parents: np.ndarray, qs: np.ndarray, valid: np.ndarray, means: np.ndarray,
-                 Sigma: np.ndarray, Lambda: np.ndarray, edges: np.ndarray) -> list[int]:
+                 Sigma: np.ndarray, Lambda: np.ndarray, risk: np.ndarray, edges: np.ndarray) -> list[int]:
     """Add each row's valid prefix as a chain of vertices (a vertex where q changes, and at the end).
 
     `edges` (k, s, .) is the per-step payload stored on the incoming edges. Returns the new vertex ids."""
@@ -62,7 +62,8 @@ def add_rollouts(tree: HybridTree, parents: np.ndarray, qs: np.ndarray, valid: n
             ends.append(length - 1)
         start = 0
         for t in ends:
-            parent = tree.add(means[r, t], Sigma[r, t], Lambda[r, t], int(row_q[t]), parent, edges[r, start:t + 1])
+            parent = tree.add(means[r, t], Sigma[r, t], Lambda[r, t], int(row_q[t]), parent, edges[r, start:t + 1],
+                              float(risk[r, t]))
             added.append(parent)
             start = t + 1
     return added

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simba_cli.belief import bounds, covariance_recursion, holds
+from simba_cli.belief import bounds, covariance_recursion, holds, risk_before
 from simba_cli.belief.model import BeliefModel
 from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import System
@@ -29,12 +29,13 @@ def guide_step(system: System) -> float:
 
 
 def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray,
-                       targets: np.ndarray, step: float, max_steps: int, sba: bool):
+                       risk: np.ndarray, targets: np.ndarray, step: float, max_steps: int, sba: bool):
     """Straight kinematic moves of length `step` from positions `starts` (k, d) toward `targets` (k, d).
 
     Returns full-state means (k, s, n) (positions set, other coordinates 0), Sigma and Lambda (k, s, n, n)
-    (SBA: eq. (6)-(8) with R at each point; Geo: zeros), the inside/outside booleans (k, s, P), the
-    positions (k, s, d) and the number of steps of each row (up to the target)."""
+    and the risk (k, s) from the start risk (k,) (SBA: eq. (6)-(8) under the problem's noise rule at each
+    point; Geo: zeros, no risk), the inside/outside booleans (k, s, P), the positions (k, s, d) and the number
+    of steps of each row (up to the target)."""
     k, d = starts.shape
     offset = targets - starts
     dist = np.sqrt(np.einsum("ij,ij->i", offset, offset))
@@ -46,13 +47,16 @@ def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray
     means = np.zeros((k, s, model.n))
     means[..., model.position] = positions
     if sba:
-        S, L = covariance_recursion(model, Sigma, Lambda, positions=positions)
+        start = risk
+        S, L, risk = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
+        charged = risk_before(start, risk) if model.noise_rule == "gated" else None
     else:
         S = np.zeros((k, s, model.n, model.n))
         L = S
-    p_in, p_out = bounds(model, means, S + L)
+        risk, charged = np.zeros((k, s)), None
+    p_in, p_out = bounds(model, means, S + L, charged)
     inside, outside = holds(model, p_in, p_out)
-    return means, S, L, inside, outside, positions, lengths
+    return means, S, L, risk, inside, outside, positions, lengths
 
 
 def guide_path(tree, vid: int) -> tuple[np.ndarray, np.ndarray]:

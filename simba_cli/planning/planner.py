@@ -62,6 +62,7 @@ class PlanResult:
     planner: str
     formula: str
     seed: int
+    noise_rule: str
     options: PlannerOptions
     time_s: float
     iterations: int
@@ -231,11 +232,12 @@ class _Run:
             variances = self.sampler.variances(k)
             parents = tree.nearest_batch(qs, points, variances)
             starts = tree.mean[parents][:, self.position]
-            means, S, L, inside, outside, positions, lengths = kinematic_rollouts(
-                self.model, starts, tree.Sigma[parents], tree.Lambda[parents], points, step, opts.guide_max_steps, sba)
+            means, S, L, risk, inside, outside, positions, lengths = kinematic_rollouts(
+                self.model, starts, tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents], points, step,
+                opts.guide_max_steps, sba)
             q_runs, valid = dfa_runs(self.dfa, tree.q[parents], self.letters.bits(inside, outside), lengths,
                                      successor=nxt)
-            for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, positions):
+            for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, risk, positions):
                 if self.accepting[tree.q[vid]]:
                     self.guide_points, states = guide_path(tree, vid)
                     self.segments = {q: self.guide_points[idx] for q, idx in guide_segments(states, self.plan).items()}
@@ -267,10 +269,11 @@ class _Run:
             controls, lengths = steer(self.model.A, self.model.B, self.model.K, self.position, tree.mean[parents],
                                       points, horizon, opts.steer_lookahead, self.system.control_bounds,
                                       self.system.state_bounds)
-            batch = propagate_batch(self.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents]),
-                                    controls)
+            batch = propagate_batch(self.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents],
+                                                 tree.risk[parents]), controls)
             q_runs, valid = dfa_runs(self.dfa, tree.q[parents], self.letters.bits(batch.inside, batch.outside), lengths)
-            added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, controls)
+            added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk,
+                                 controls)
             if self.abstraction is not None:
                 self.abstraction.added(added)
             for vid in added:
@@ -356,7 +359,8 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         if run.guide_points is not None:
             trees["guide_path"] = run.guide_points.tolist()
     result = PlanResult(success=False, reason=reason, stop=stop, planner=planner, formula=formula_text, seed=seed,
-                        options=options, time_s=0.0, iterations=iteration, belief_tree_size=run.tree.size,
+                        noise_rule=problem.noise.rule, options=options, time_s=0.0, iterations=iteration,
+                        belief_tree_size=run.tree.size,
                         guide_tree_size=run.guide_tree.size if run.guide_tree is not None else 0,
                         guide_found=run.guide_found if guided else bool(run.abstraction and run.abstraction.lead),
                         task_plan=list(run.plan), trees=trees)

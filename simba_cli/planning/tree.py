@@ -57,7 +57,7 @@ class _StateBucket:
 
 
 class HybridTree:
-    """A tree of vertices v = (x_check, Sigma, Lambda, q, parent, edge), indexed per DFA state.
+    """A tree of vertices v = (x_check, Sigma, Lambda, risk, q, parent, edge), indexed per DFA state.
 
     `controls[v]` holds the per-step payload (steps x m) of the edge from the parent to v: the nominal
     controls in the belief tree, the kinematic positions in the guide tree; the root has none.
@@ -70,6 +70,7 @@ class HybridTree:
         self.mean = np.empty((capacity, n))
         self.Sigma = np.empty((capacity, n, n))
         self.Lambda = np.empty((capacity, n, n))
+        self.risk = np.empty(capacity)
         self.q = np.empty(capacity, dtype=np.intp)
         self.parent = np.empty(capacity, dtype=np.intp)
         self.steps = np.empty(capacity, dtype=np.intp)
@@ -78,11 +79,14 @@ class HybridTree:
         self.controls: list[np.ndarray] = []
         self.buckets: dict[int, _StateBucket] = {}
 
-    def add(self, mean, Sigma, Lambda, q: int, parent: int = -1, controls: np.ndarray | None = None) -> int:
-        """Append a vertex and return its id."""
+    def add(self, mean, Sigma, Lambda, q: int, parent: int = -1, controls: np.ndarray | None = None,
+            risk: float = 0.0) -> int:
+        """Append a vertex (its belief, DFA state, parent, incoming edge and risk) and return its id."""
         vid = self.size
         k = vid + 1
         self.mean, self.Sigma, self.Lambda = _grow(self.mean, k), _grow(self.Sigma, k), _grow(self.Lambda, k)
+        self.risk = _grow(self.risk, k)
+        self.risk[vid] = risk
         self.q, self.parent, self.steps = _grow(self.q, k), _grow(self.parent, k), _grow(self.steps, k)
         self.trace, self.trace_sqrt = _grow(self.trace, k), _grow(self.trace_sqrt, k)
         self.mean[vid], self.Sigma[vid], self.Lambda[vid] = mean, Sigma, Lambda
@@ -150,5 +154,5 @@ class HybridTree:
         pos = self.position
         S = self.Sigma[:k][:, pos[:, None], pos] + self.Lambda[:k][:, pos[:, None], pos]
         return {"size": k, "mean": self.mean[:k].tolist(), "position_covariance": S.tolist(),
-                "dfa_state": self.q[:k].tolist(), "parent": self.parent[:k].tolist(),
+                "risk": self.risk[:k].tolist(), "dfa_state": self.q[:k].tolist(), "parent": self.parent[:k].tolist(),
                 "steps": self.steps[:k].tolist()}

@@ -6,7 +6,7 @@ layer reads only these, never the raw file model.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -83,15 +83,22 @@ class Proposition:
     probability: float
 
 
+NOISE_RULES = ("gated", "paper")
+GATE_SHARE = 20
+"""The default gate is the tightest threshold's slack (1 - p) divided by this: an entry into and an exit
+from a good-measurement region cost at most a gate each, so ten of them fit in the slack."""
+
+
 @dataclass(frozen=True, eq=False)
 class NoiseMap:
-    """R(x): the R of the first listed region containing the position of x, else `default`. With
-    `confidence` q, a region counts as containing the state when it does with probability >= q under the
-    belief's predicted state distribution (None: the nominal mean's position decides)."""
+    """R(x): the R of the first listed region containing the position of x, else `default`, and the `rule` by
+    which the planner's belief model picks R: "paper" (R at the nominal mean, eq. (5)) or "gated" (a region's
+    R only while the belief is in it with probability >= 1 - `gate`, the rest charged to later labels)."""
 
     default: np.ndarray
     entries: tuple[tuple[str, np.ndarray], ...]
-    confidence: float | None = None
+    rule: str = "gated"
+    gate: float = 0.0025
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,6 +185,15 @@ class Problem:
     @property
     def dim(self) -> int:
         return self.workspace.shape[0]
+
+    def with_noise_rule(self, rule: str | None) -> Problem:
+        """The same problem with its noise rule replaced (None: unchanged), e.g. from `--noise-rule`."""
+        if rule is None or rule == self.noise.rule:
+            return self
+        if rule not in NOISE_RULES:
+            raise SpecError(f"unknown noise rule {rule!r}: use one of {', '.join(NOISE_RULES)}",
+                            field="--noise-rule")
+        return replace(self, noise=replace(self.noise, rule=rule))
 
     def formula(self, name: str | None = None) -> str:
         """The LTLf text of formula `name` (default: `default_formula`, else the only one)."""

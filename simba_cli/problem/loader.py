@@ -17,7 +17,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from simba_cli.errors import SpecError
-from simba_cli.problem.compiled import InitialBelief, NoiseMap, Problem, Proposition, Region, System
+from simba_cli.problem.compiled import GATE_SHARE, InitialBelief, NoiseMap, Problem, Proposition, Region, System
 from simba_cli.problem.model import ProblemFile
 from simba_cli.problem.shapes import ShapeProblem, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
@@ -293,7 +293,14 @@ class _Builder:
                 self.fail(f"measurement_noise.regions[{i}].region", _unknown("region", entry.region, regions))
             R = self.covariance(f"measurement_noise.regions[{i}].R", entry.R, p, "p x p", definite=True)
             entries.append((entry.region, R))
-        return NoiseMap(default=default, entries=tuple(entries), confidence=mn.confidence)
+        return NoiseMap(default=default, entries=tuple(entries), rule=mn.rule, gate=self.gate(mn.gate))
+
+    def gate(self, given: float | None) -> float:
+        """The gated rule's per-step mismatch level: as given, else the tightest threshold's slack / GATE_SHARE."""
+        if given is not None:
+            return float(given)
+        tightest = max((p.probability for p in self.spec.propositions.values()), default=0.95)
+        return (1.0 - tightest) / GATE_SHARE
 
     def initial(self, n: int) -> InitialBelief:
         ib = self.spec.initial_belief

@@ -6,7 +6,7 @@ at once (matrix sizes against n, m, p, stability, region geometry) and compiles 
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
@@ -133,10 +133,26 @@ class MeasurementNoise(_Strict):
 
     default: Matrix = Field(description="R outside every listed region (p x p, symmetric positive definite).")
     regions: list[NoiseEntry] = Field(default_factory=list, description="Ordered list of {region, R}.")
-    confidence: float | None = Field(
-        default=None, gt=0.5, lt=1.0,
-        description="Belief-aware noise map: use a region's R only while the belief's predicted state is in the "
-                    "region with at least this probability (conservative bound); null: R at the nominal mean.")
+    rule: Literal["gated", "paper"] = Field(
+        default="gated",
+        description="How the planner's belief model picks R at each step. gated (default): a region's R only "
+                    "while the belief's predicted state is in the region with probability at least 1 - gate; the "
+                    "leftover chance that it is not is charged to every later label, so the labels hold when "
+                    "the robot runs the plan (docs/noise-rules.md). paper: R at the nominal mean (the paper's "
+                    "eq. (5)), which is optimistic where a path grazes a region's border.")
+    gate: float | None = Field(
+        default=None, gt=0, lt=0.5,
+        description="gated rule: the largest chance, per step, that the state is outside the region whose R the "
+                    "model uses. Default: (1 - the largest proposition threshold) / 20, so that ten entries into "
+                    "and exits from good-measurement regions cost at most the tightest threshold's slack.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _replaced(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "confidence" in data:
+            raise ValueError("'confidence' was replaced by the gated noise rule (rule: gated, the default, with an "
+                             "optional gate); remove the key")
+        return data
 
 
 class HalfspacesSpec(_Strict):

@@ -30,7 +30,8 @@ def problem_summary(problem: Problem) -> dict:
         "default_formula": problem.default_formula,
         "controller": {"source": s.gain_source, "K": np.round(s.K, 4).tolist(),
                        "closed_loop_spectral_radius": s.spectral_radius},
-        "noise": {"default": np.diag(problem.noise.default).tolist(), "confidence": problem.noise.confidence,
+        "noise": {"default": np.diag(problem.noise.default).tolist(), "rule": problem.noise.rule,
+                  "gate": problem.noise.gate,
                   "regions": [{"region": name, "R_diag": np.diag(R).tolist()}
                               for name, R in problem.noise.entries]},
         "initial_belief": {"mean": problem.initial.mean.tolist(),
