@@ -6,7 +6,8 @@ description: >-
   2D underwater cave inspection: double integrator, position fix only at the surface (c), obstacles o
   (the cave ceiling with a gap at x in [80, 95] and a rock); tasks phi1..phi5 of the paper's Table I.
 workspace:
-  bounds: [[0, 100], [-60, 100]]
+  # y below -60 (down to -80) is the surface layer of the authors' half-plane c (y < -40); see docs/scenarios.md
+  bounds: [[0, 100], [-80, 100]]
 system:
   # state [px, py, vx, vy], control [ax, ay]; double integrator with dt = 0.5 s
   A: [[1, 0, 0.5, 0], [0, 1, 0, 0.5], [0, 0, 1, 0], [0, 0, 0, 1]]
@@ -27,7 +28,7 @@ measurement_noise:
 regions:
   a: {box: [[0, 20], [80, 100]]}
   b: {box: [[80, 100], [80, 100]]}
-  c: {box: [[0, 100], [-60, -40]]}
+  c: {box: [[0, 100], [-80, -40]]}
   o:
     union:
       - {box: [[0, 80], [50, 70]]}     # cave ceiling, left of the gap

@@ -31,6 +31,7 @@ from simba_cli.io.plan import load_plan, plan_text
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
+from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.loader import load_problem
 from simba_cli.problem.model import PlannerOptions
 from simba_cli.problem.schema import problem_json_schema_text
@@ -58,7 +59,7 @@ class _State:
 class _WorkflowOrder(TyperGroup):
     """Lists the commands in the order a user meets them, not the order they are defined."""
 
-    ORDER = ("validate", "info", "dfa", "plan", "check", "plot", "bench", "schema")
+    ORDER = ("validate", "info", "dfa", "plan", "steer", "check", "plot", "bench", "schema")
 
     def list_commands(self, ctx: typer.Context) -> list[str]:
         known = [name for name in self.ORDER if name in self.commands]
@@ -500,6 +501,59 @@ def plan_cmd(
     if not result.success:
         if quiet:
             err.print(f"no plan: {result.reason}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
+
+
+def _waypoint(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise SpecError(f"a waypoint is comma-separated coordinates such as 12.5,40, got {text!r}",
+                        field="--via") from None
+
+
+@app.command("steer")
+def steer_cmd(
+    problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
+    via: list[str] = typer.Option(..., "--via", metavar="X,Y[,Z]",
+                                  help="A waypoint in workspace coordinates; repeat it, in order.", show_default=False),
+    formula: Optional[str] = typer.Option(None, "--formula", "-f", help="Name of a formula of the problem."),
+    ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output",
+                                          help="Write the plan here, also when it fails (then marked partial)."),
+    hold: int = typer.Option(0, "--hold", min=0, help="Extra steps toward the last waypoint at the end."),
+    tolerance: Optional[float] = typer.Option(None, "--tolerance", min=0.0,
+                                              help="Distance at which a waypoint counts as reached (default: two "
+                                                   "steps of the position's one-step reach)."),
+    noise_rule: Optional[NoiseRule] = typer.Option(None, "--noise-rule",
+                                                   help="Belief model's noise rule (default: the problem's)."),
+) -> None:
+    """Steer through waypoints with the planner's steering law and verify the plan exactly as `simba plan` does.
+
+    Is the problem feasible at all, and where does it break? Exit 0 when the plan satisfies the formula, 1 with
+    the first failing step and the literal it needed, 2 on bad input.
+
+    Example: simba steer problems/underwater.yaml -f phi1 --via 60,-30 --via 60,-60 --via 87.5,40 --via 10,90
+    """
+    problem = load_problem(problem_file).with_noise_rule(noise_rule)
+    if formula is not None and ltlf is not None:
+        raise SpecError("give --formula or --ltlf, not both", field="--formula")
+    text = ltlf if ltlf is not None else problem.formula(formula)
+    result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
+    if output is not None:
+        atomic_write_text(output, plan_text(result, problem, "json"))
+    steps = len(result.nominal_controls)
+    if result.success:
+        out.print(f"[green]plan holds[/green]: {steps} steps through {len(via)} waypoints, the DFA accepts in state "
+                  f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
+                  highlight=False)
+    else:
+        out.print(f"[bold red]plan fails[/bold red] ({steps} steps through {len(via)} waypoints): {result.reason}",
+                  highlight=False)
+    if output is not None:
+        out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
+                  highlight=False)
+    if not result.success:
         raise typer.Exit(EXIT_FAILED)
 
 

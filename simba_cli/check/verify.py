@@ -44,6 +44,7 @@ class Verification:
     p_out: np.ndarray
     propositions: tuple[str, ...] = field(default=())
     noise_rule: str = "gated"
+    blocking: tuple[Atom, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -94,21 +95,52 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         if k in outside_x:
             return Verification(False, f"the nominal state of step {k} leaves the state bounds", k,
                                 dfa_states=states, **result)
-        q = dfa.step_bits(q, dfa.bits(symbol & alphabet))
+        bits = dfa.bits(symbol & alphabet)
+        previous, q = q, dfa.step_bits(q, bits)
+        shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
         if q < 0:
-            shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
             return Verification(False, f"step {k}: the label {shown} is not in the DFA's alphabet", k,
                                 dfa_states=states, **result)
         if q == dfa.sink:
-            shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
-            return Verification(False, f"step {k}: the label {shown} sends the DFA to its rejecting sink",
-                                k, dfa_states=states, **result)
+            needed = _needed(dfa, previous, bits, lambda r: r >= 0 and r != dfa.sink)
+            return Verification(False, f"step {k}: the label {shown} sends the DFA to its rejecting sink"
+                                + _explain(needed, model, p_in[k], p_out[k]), k, dfa_states=states,
+                                blocking=needed, **result)
         states.append(int(q))
     if q not in dfa.accepting:
-        return Verification(False, f"the run ends in DFA state {q}, which is not accepting", len(labels) - 1,
-                            dfa_states=states, **result)
+        k = len(labels) - 1
+        needed = _needed(dfa, states[-2] if len(states) > 1 else dfa.initial, dfa.bits(labels[k] & alphabet),
+                         lambda r: r in dfa.accepting)
+        return Verification(False, f"the run ends in DFA state {q}, which is not accepting"
+                            + _explain(needed, model, p_in[k], p_out[k]), k, dfa_states=states, blocking=needed,
+                            **result)
     if not satisfies(formula, labels):
         return Verification(False, "internal error: the DFA accepts the label trace but the direct LTLf "
                                    "evaluation of the formula rejects it", len(labels) - 1,
                             dfa_states=states, **result)
     return Verification(True, "accepting", None, dfa_states=states, **result)
+
+
+def _needed(dfa, q: int, bits: int, good) -> tuple[Atom, ...]:
+    """The atoms missing from letter `bits` each of which alone would have made the step from q good."""
+    out = []
+    for j, atom in enumerate(dfa.atoms):
+        if not bits >> j & 1:
+            nxt = int(dfa.table[q, bits | 1 << j])
+            if good(nxt):
+                out.append(atom)
+    return tuple(out)
+
+
+def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray) -> str:
+    """'; it needed !o (P(outside o) >= 0.95, bound 0.912)' for the blocking literals of a failed step."""
+    if not needed:
+        return ""
+    index = {name: i for i, name in enumerate(model.propositions)}
+    parts = []
+    for atom in needed:
+        i = index[atom.name]
+        bound = p_in[i] if atom.inside else p_out[i]
+        where = "inside" if atom.inside else "outside"
+        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {bound:.4g})")
+    return "; it needed " + " or ".join(parts)

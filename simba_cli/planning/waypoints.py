@@ -1,0 +1,92 @@
+"""Plans through waypoints (`simba steer`): the nominal path that the planner's steering law gives when it is
+aimed at each waypoint in turn, tracked with the problem's feedback gain, then verified exactly as `plan`
+verifies. A user asks "is my problem feasible at all, and where does it break?"; tests use such plans as
+witnesses that a problem has a solution.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from simba_cli.belief import initial_belief
+from simba_cli.check.verify import verify_plan
+from simba_cli.errors import PlanningError, SpecError
+from simba_cli.logic import problem_dfa
+from simba_cli.planning.planner import PlanResult
+from simba_cli.planning.steer import steer
+from simba_cli.problem.compiled import Problem
+
+LEG_LIMIT = 100_000
+"""Steps after which a leg that has not reached its waypoint is given up (the steering law stalled)."""
+
+
+def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = None,
+                      lookahead: float | None = None, hold: int = 0) -> np.ndarray:
+    """Per-step nominal controls (N, m) that steer the nominal state from the initial mean to each waypoint
+    (workspace coordinates, (W, d)) in turn, a leg ending at the first step within `tolerance` of its
+    waypoint, then `hold` more steps toward the last one. Defaults: tolerance two steps of the guide's
+    kinematic reach, lookahead the problem's planner.steer_lookahead."""
+    system = problem.system
+    points = np.asarray(waypoints, dtype=float)
+    if points.ndim != 2 or points.shape[1] != problem.dim or not len(points):
+        raise SpecError(f"expected waypoints with {problem.dim} coordinates each, got {points.tolist()}",
+                        field="--via")
+    if not np.isfinite(points).all():
+        raise SpecError("waypoint coordinates must be finite numbers", field="--via")
+    low, high = problem.workspace[:, 0], problem.workspace[:, 1]
+    outside = np.flatnonzero(np.any((points < low) | (points > high), axis=1))
+    if len(outside):
+        raise SpecError(f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
+                        f"{problem.workspace.tolist()}", field="--via")
+    reach = float(system.position_reach.min())
+    tol = 2.0 * reach if tolerance is None else float(tolerance)
+    ahead = problem.planner.steer_lookahead if lookahead is None else float(lookahead)
+    pos = np.asarray(system.position, dtype=np.intp)
+    x = np.asarray(problem.initial.mean, dtype=float)[None]
+    chunk = max(16, int(np.ceil(4.0 * ahead / max(reach, 1e-12))))
+    parts = []
+    for w, target in enumerate(points):
+        done = 0
+        while np.linalg.norm(x[0, pos] - target) > tol:
+            if done >= LEG_LIMIT:
+                raise PlanningError(f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
+                                    f"{LEG_LIMIT} steps (it stalls at {np.round(x[0, pos], 3).tolist()})")
+            controls, _ = steer(system.A, system.B, system.K, pos, x, target[None], chunk, ahead,
+                                system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
+            path = _rollout(system, x[0], controls[0])
+            near = np.flatnonzero(np.linalg.norm(path[:, pos] - target, axis=1) <= tol)
+            length = int(near[0]) + 1 if len(near) else chunk
+            parts.append(controls[0, :length])
+            x = path[length - 1][None]
+            done += length
+    if hold > 0:
+        controls, _ = steer(system.A, system.B, system.K, pos, x, points[-1][None], hold, ahead,
+                            system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
+        parts.append(controls[0])
+    return np.concatenate(parts) if parts else np.zeros((0, system.m))
+
+
+def _rollout(system, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
+    """Nominal states after each control (steps, n)."""
+    out = np.empty((len(controls), system.n))
+    x = x0
+    for t, u in enumerate(controls):
+        x = system.A @ x + system.B @ u
+        out[t] = x
+    return out
+
+
+def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: float | None = None,
+               lookahead: float | None = None, hold: int = 0) -> PlanResult:
+    """A plan through `waypoints` (see `waypoint_controls`), verified like `plan`'s: success iff the
+    re-check accepts; otherwise `verification` says at which step and why it fails."""
+    start = time.perf_counter()
+    dfa, _ = problem_dfa(problem, formula_text)
+    controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
+    check = verify_plan(problem, dfa, controls, initial_belief(problem))
+    return PlanResult(success=check.accepting, reason=check.reason, stop="steered", planner="steer",
+                      formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
+                      time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
+                      guide_found=False, task_plan=[], partial=not check.accepting, verification=check)
