@@ -19,6 +19,7 @@ FILTER_NOISE = ("true", "estimate", "nominal")
 CHUNK = 8192  # runs simulated together: big enough to vectorize, small enough to stay in cache
 
 
+@dataclass(frozen=True)
 class LiteralCheck:
     """One claimed literal at one step: the fraction of runs whose true state satisfies it, its confidence
     interval, the plan's lower bound and the proposition's threshold. `in_formula` tells whether the atom
