@@ -3,19 +3,15 @@ above the true probability, exact for one half-space, and close to the product f
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
+from helpers import box, mc_upper, model_for, polygon, random_spd, scenes
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-from scipy.spatial import ConvexHull
 from scipy.special import ndtr
-from scipy.stats import beta, norm
+from scipy.stats import norm
 
 from simba_cli.belief import (
     Belief,
-    belief_model,
     bounds,
     label,
     piece_bounds,
@@ -26,33 +22,7 @@ from simba_cli.belief import (
 )
 from simba_cli.belief.chance import FAR
 from simba_cli.belief.model import _members, segment_max
-from simba_cli.spec.problem import Atom, NoiseMap, Polytope, Proposition, Region
-
-
-def box(lo, hi) -> Polytope:
-    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
-    d = len(lo)
-    A = np.vstack([np.eye(d), -np.eye(d)])
-    corners = np.array(np.meshgrid(*zip(lo, hi, strict=True))).reshape(d, -1).T
-    return Polytope(A, np.concatenate([hi, -lo]), corners)
-
-
-def polygon(points: np.ndarray) -> Polytope:
-    """The convex hull of points as a piece; scipy's hull equations have unit outward normals."""
-    hull = ConvexHull(points)
-    return Polytope(hull.equations[:, :-1], -hull.equations[:, -1], points[hull.vertices])
-
-
-def model_for(regions: dict[str, tuple[Polytope, ...]], n: int, position: tuple[int, ...], probability=0.95):
-    """A belief model over `regions` for an n-state system whose workspace coordinates are `position`."""
-    eye = np.eye(n)
-    system = SimpleNamespace(A=eye, B=eye[:, :1], C=eye, Q=eye, K=np.zeros((1, n)), closed_loop=eye,
-                             position=position)
-    problem = SimpleNamespace(
-        system=system, noise=NoiseMap(eye, ()),
-        regions={name: Region(name, pieces) for name, pieces in regions.items()},
-        propositions={name: Proposition(name, name, probability) for name in regions})
-    return belief_model(problem)
+from simba_cli.problem.compiled import Atom, Polytope, Region
 
 
 def embed(model, mu: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -62,11 +32,6 @@ def embed(model, mu: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     mean[pos] = mu
     cov[np.ix_(pos, pos)] = S
     return mean, cov
-
-
-def random_spd(rng: np.random.Generator, d: int, scale: float) -> np.ndarray:
-    M = rng.normal(size=(d, d))
-    return scale * (M @ M.T / d + 0.05 * np.eye(d))
 
 
 def test_single_halfspace_is_exact_phi():
@@ -110,34 +75,6 @@ def test_axis_aligned_box_against_product_formula():
                    for a in range(2 * d) for b in range(a + 1, 2 * d))
         if p_out[0] != pytest.approx(tails.max(), rel=1e-12):
             assert tails.sum() >= 0.95 and p_out[0] == pytest.approx(pair - 1e-9, abs=1e-12)
-
-
-def mc_upper(hits: np.ndarray, samples: int, alpha: float = 1e-7) -> np.ndarray:
-    """One-sided Clopper-Pearson upper confidence limit of a binomial proportion (about 5 standard errors
-    for mid-range p; exact for counts near 0, where mean + 3 SE undercovers)."""
-    return np.where(hits >= samples, 1.0, beta.ppf(1 - alpha, hits + 1, samples - hits))
-
-
-@st.composite
-def scenes(draw):
-    """A region (1-3 pieces: boxes or random convex polygons, 2D or 3D boxes) and 8 Gaussians near its pieces."""
-    seed = draw(st.integers(0, 2**32 - 1))
-    d = draw(st.sampled_from([2, 2, 3]))
-    kinds = draw(st.lists(st.sampled_from(["box", "polygon"] if d == 2 else ["box"]), min_size=1, max_size=3))
-    rng = np.random.default_rng(seed)
-    pieces = []
-    for kind in kinds:
-        center = rng.uniform(-5, 5, size=d)
-        if kind == "box":
-            half = rng.uniform(0.2, 4, size=d)
-            pieces.append(box(center - half, center + half))
-        else:
-            pieces.append(polygon(center + rng.normal(size=(int(rng.integers(3, 9)), 2)) * rng.uniform(0.5, 4)))
-    scale = draw(st.sampled_from([0.01, 0.3, 3.0, 30.0]))
-    anchors = np.array([piece.vertices.mean(axis=0) for piece in pieces])[rng.integers(0, len(pieces), size=8)]
-    mus = anchors + rng.normal(size=(8, d)) * rng.uniform(0.5, 6, size=(8, 1))
-    Ss = np.stack([random_spd(rng, d, scale * rng.uniform(0.2, 2)) for _ in range(8)])
-    return seed, pieces, mus, Ss
 
 
 def check_conservative(scene, samples: int = 10_000):

@@ -6,12 +6,11 @@ underwater surface path (later, and for q = 0.95 no, localization)."""
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import SURFACE, steer_through
 from scipy.stats import norm
-from test_belief_scenarios import SURFACE, follow
 
 from simba_cli.belief import (
     Belief,
@@ -24,20 +23,13 @@ from simba_cli.belief import (
     propagate,
     propagate_batch,
 )
+from simba_cli.errors import SpecError
 from simba_cli.planning.guide import kinematic_rollouts
-from simba_cli.spec import SpecError
-from simba_cli.spec.loader import load_problem
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+from simba_cli.problem.loader import load_problem
 
 
 def with_confidence(problem, q):
     return dataclasses.replace(problem, noise=dataclasses.replace(problem.noise, confidence=q))
-
-
-@pytest.fixture(scope="module")
-def underwater():
-    return load_problem(PROBLEMS / "underwater.yaml")
 
 
 def inside_lower_bound(region, mu, S) -> float:
@@ -71,7 +63,7 @@ def test_null_confidence_is_the_nominal_mean_rule(underwater):
     model = belief_model(underwater)
     assert model.noise_confidence is None
     b0 = initial_belief(underwater)
-    controls = follow(model, b0.mean, SURFACE)[None]
+    controls = steer_through(model, b0.mean, SURFACE)[None]
     means = nominal_rollout(model, b0.mean[None], controls)
     positions = means[..., model.position]
     by_positions = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], positions=positions)
@@ -89,7 +81,7 @@ def test_recursion_with_confidence_matches_a_per_step_oracle(underwater):
     problem = with_confidence(underwater, q)
     model = belief_model(problem)
     b0 = initial_belief(problem)
-    controls = follow(model, b0.mean, SURFACE)[:140]
+    controls = steer_through(model, b0.mean, SURFACE)[:140]
     path = propagate(model, b0, controls)
     A, C, Q, F = model.A, model.C, model.Q, model.closed_loop
     pos = list(problem.system.position)
@@ -116,7 +108,7 @@ def test_batch_rows_choose_their_own_noise(underwater):
     equals its own single propagation."""
     model = belief_model(with_confidence(underwater, 0.9))
     b0 = initial_belief(underwater)
-    controls = follow(model, b0.mean, SURFACE)[:110]
+    controls = steer_through(model, b0.mean, SURFACE)[:110]
     k = 3
     means = np.broadcast_to(b0.mean, (k, model.n))
     Sigma = np.stack([b0.Sigma * s for s in (0.04, 1.0, 4.0)])
@@ -137,7 +129,7 @@ def test_surface_path_localizes_later_and_not_at_all_for_q_095(underwater):
     for q in (None, 0.75, 0.9, 0.95):
         model = belief_model(with_confidence(underwater, q))
         b0 = initial_belief(underwater)
-        path = propagate(model, b0, follow(model, b0.mean, SURFACE))
+        path = propagate(model, b0, steer_through(model, b0.mean, SURFACE))
         sd = np.sqrt(path.covariances[:, 1, 1])
         first_fix[q] = int(np.argmax(sd < 2.0)) if np.any(sd < 2.0) else None
         o = model.propositions.index("o")
@@ -157,8 +149,8 @@ def test_guide_rollouts_use_the_belief_aware_map(underwater):
     assert S[0, -1, 1, 1] < 1.0 < S[1, -1, 1, 1]
 
 
-def test_problem_file_confidence(tmp_path):
-    text = (PROBLEMS / "underwater.yaml").read_text()
+def test_problem_file_confidence(tmp_path, problems_dir, underwater):
+    text = (problems_dir / "underwater.yaml").read_text()
     key = "  default: {diag: [1.0e+6, 1.0e+6, 0.01, 0.01]}\n"
     assert key in text
     for q, ok in ((0.9, True), (0.5, False), (1.0, False), ("high", False)):
@@ -171,4 +163,4 @@ def test_problem_file_confidence(tmp_path):
             with pytest.raises(SpecError) as info:
                 load_problem(path)
             assert "confidence" in str(info.value)
-    assert load_problem(PROBLEMS / "underwater.yaml").noise.confidence is None
+    assert underwater.noise.confidence is None

@@ -4,14 +4,12 @@ everywhere, conservativeness against Monte Carlo, and the drone start that singl
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from helpers import box, mc_upper, model_for, polygon, scenes
 from hypothesis import HealthCheck, given, settings
 from scipy.special import ndtr
 from scipy.stats import multivariate_normal
-from test_belief_labels import box, mc_upper, model_for, polygon, scenes
 
 from simba_cli.belief import (
     Belief,
@@ -28,10 +26,7 @@ from simba_cli.belief import (
     violation_probabilities,
 )
 from simba_cli.belief.chance import PAIR_ROUNDING
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import Atom, Region
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+from simba_cli.problem.compiled import Atom, Region
 
 
 def scipy_phi2(h: float, k: float, rho: float) -> float:
@@ -140,10 +135,10 @@ def test_pairwise_bound_never_exceeds_monte_carlo(scene):
     check_pairs_conservative(scene)
 
 
-def test_drone_start_is_outside_the_buildings():
+def test_drone_start_is_outside_the_buildings(drone):
     """problems/drone.yaml's start (mean (50, 50, 5), Sigma0 diag(25, 25, 1)) has two building corners 2
     sigma away: single half-spaces give 1 - 2 Phi(-2) = 0.954 < 0.99, pairs 1 - 2 Phi(-2)^2 = 0.999."""
-    problem = load_problem(PROBLEMS / "drone.yaml")
+    problem = drone
     model = belief_model(problem)
     b0 = initial_belief(problem)
     assert Atom("o", False) in label(model, b0)

@@ -3,7 +3,6 @@ closed form, the discrete algebraic Riccati equation, and the batch/single/per-s
 
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -22,10 +21,7 @@ from simba_cli.belief import (
     propagate_batch,
     step,
 )
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import NoiseMap
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+from simba_cli.problem.compiled import NoiseMap, Polytope, Region
 
 
 def linear_model(A, B, C, Q, K, R) -> BeliefModel:
@@ -48,11 +44,6 @@ def random_system(rng: np.random.Generator, n: int, m: int, p: int) -> BeliefMod
     P = scipy.linalg.solve_discrete_are(A, B, np.eye(n), np.eye(m))
     K = np.linalg.solve(B.T @ P @ B + np.eye(m), B.T @ P @ A)
     return linear_model(A, B, C, random_spd(rng, n, 0.1), K, random_spd(rng, p, 0.5))
-
-
-@pytest.fixture(scope="module")
-def underwater():
-    return load_problem(PROBLEMS / "underwater.yaml")
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -231,9 +222,8 @@ def test_validity_predicate_truncates_at_first_invalid_step(underwater):
     assert len(propagate(model, b0, up, steps=30, valid=lambda p: mask)) == 4
 
 
-def test_noise_map_first_listed_region_wins():
+def test_noise_map_first_listed_region_wins(underwater):
     """R(x) is the R of the first listed noise region containing x, else the default, for any batch shape."""
-    from simba_cli.spec.problem import NoiseMap, Polytope, Region
 
     def box(lo, hi):
         A = np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]])
@@ -242,7 +232,7 @@ def test_noise_map_first_listed_region_wins():
     class _P:  # the subset of Problem that belief_model reads
         pass
 
-    problem = load_problem(PROBLEMS / "underwater.yaml")
+    problem = underwater
     fake = _P()
     fake.system, fake.propositions = problem.system, problem.propositions
     fake.regions = dict(problem.regions, near=Region("near", (box((0, 0), (10, 10)),)),

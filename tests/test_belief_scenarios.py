@@ -3,33 +3,12 @@ the shipped problems (the qualitative facts of shared/reference/scenarios.md).""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from helpers import CORRIDOR_WAYPOINTS, DIRECT, SURFACE, steer_through
 
 from simba_cli.belief import BeliefModel, belief_model, initial_belief, noise_at, propagate
-from simba_cli.spec.loader import load_problem
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
-DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]
-SURFACE = [(60, -30), (60, -52), (87.5, 40), (87.5, 80), (10, 90)]
-CORRIDOR = [(5, 5), (8, 10), (12, 10), (17, 10)]
-
-
-def follow(model: BeliefModel, x0: np.ndarray, waypoints, speed: float = 1.5, tol: float = 0.5,
-           dt: float = 0.5) -> np.ndarray:
-    """Nominal accelerations (steps, 2) that fly a double integrator through `waypoints` at `speed`."""
-    x = np.array(x0, dtype=float)
-    controls = []
-    for target in np.asarray(waypoints, dtype=float):
-        while (dist := np.linalg.norm(target - x[:2])) >= tol:
-            wanted = (target - x[:2]) / dist * min(speed, dist)
-            u = np.clip((wanted - x[2:]) / dt, -1.0, 1.0)
-            controls.append(u)
-            x = model.A @ x + model.B @ u
-    return np.array(controls)
+from simba_cli.problem.compiled import Atom
 
 
 def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray,
@@ -69,15 +48,14 @@ def assert_covariance_close(samples: np.ndarray, expected: np.ndarray, rel: floa
     assert np.all(np.abs(empirical - expected) <= rel * scale), (empirical, expected)
 
 
-@pytest.mark.parametrize(("problem_file", "waypoints"),
-                         [("underwater.yaml", SURFACE), ("corridor.yaml", CORRIDOR)])
-def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(problem_file, waypoints):
+@pytest.mark.parametrize(("name", "waypoints"), [("underwater", SURFACE), ("corridor", CORRIDOR_WAYPOINTS)])
+def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(request, name, waypoints):
     """Over 20,000 simulated runs, cov(x_k - x_check_k) = Sigma_k + Lambda_k, cov(x_hat_k - x_check_k)
     = Lambda_k and cov(x_k - x_hat_k) = Sigma_k within 5 % (sampling error about 1 %)."""
-    problem = load_problem(PROBLEMS / problem_file)
+    problem = request.getfixturevalue(name)
     model = belief_model(problem)
     b0 = initial_belief(problem)
-    controls = follow(model, b0.mean, waypoints)
+    controls = steer_through(model, b0.mean, waypoints)
     path = propagate(model, b0, controls)
     true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 20_000, np.random.default_rng(11))
     in_good = np.flatnonzero(np.any(noise_at(model, path.means[:, model.position]) != model.noise_R[-1],
@@ -91,11 +69,11 @@ def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(problem_file, waypoin
 
 
 @pytest.fixture(scope="module")
-def underwater():
-    problem = load_problem(PROBLEMS / "underwater.yaml")
-    model = belief_model(problem)
-    b0 = initial_belief(problem)
-    return model, {name: propagate(model, b0, follow(model, b0.mean, wps))
+def underwater_paths(underwater):
+    """The belief model and the propagated direct and surface paths of the underwater problem."""
+    model = belief_model(underwater)
+    b0 = initial_belief(underwater)
+    return model, {name: propagate(model, b0, steer_through(model, b0.mean, wps))
                    for name, wps in (("direct", DIRECT), ("surface", SURFACE))}
 
 
@@ -103,8 +81,8 @@ def position_variance(path) -> np.ndarray:
     return np.trace(path.covariances[:, :2, :2], axis1=1, axis2=2)
 
 
-def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(underwater):
-    model, paths = underwater
+def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(underwater_paths):
+    model, paths = underwater_paths
     c = model.propositions.index("c")
     direct, surface = paths["direct"], paths["surface"]
     assert not direct.inside[:, c].any()
@@ -116,10 +94,10 @@ def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(under
     assert np.all(np.diff(variance[:first]) > 0) and np.all(np.diff(variance[last + 1:]) > 0)
 
 
-def test_direct_path_fails_the_gap_surface_path_passes(underwater):
+def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
     """scenarios.md: straight up through the gap, the position std is about 5.2 there (P(clear) about
     0.85 < 0.95) and P(in a) about 0.88 at a; after a surface visit both are above 0.999."""
-    model, paths = underwater
+    model, paths = underwater_paths
     a, o = model.propositions.index("a"), model.propositions.index("o")
     direct, surface = paths["direct"], paths["surface"]
     in_gap = (direct.means[:, 1] > 50) & (direct.means[:, 1] < 70)
@@ -132,18 +110,16 @@ def test_direct_path_fails_the_gap_surface_path_passes(underwater):
     assert surface.p_out[in_gap, o].min() > 0.999
     assert surface.outside[:, o].all()
     assert surface.p_in[-1, a] > 0.999
-    from simba_cli.spec.problem import Atom
     assert {Atom("a"), Atom("o", False)} <= surface.labels(model)[-1]
     assert Atom("o", False) not in set.intersection(*map(set, direct.labels(model)))
 
 
 @pytest.mark.slow
-def test_closed_loop_monte_carlo_direct_path_100k_runs():
+def test_closed_loop_monte_carlo_direct_path_100k_runs(underwater):
     """The heavier variant: 100,000 runs on the underwater direct path (never localized), within 3 %."""
-    problem = load_problem(PROBLEMS / "underwater.yaml")
-    model = belief_model(problem)
-    b0 = initial_belief(problem)
-    controls = follow(model, b0.mean, DIRECT)
+    model = belief_model(underwater)
+    b0 = initial_belief(underwater)
+    controls = steer_through(model, b0.mean, DIRECT)
     path = propagate(model, b0, controls)
     true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 100_000, np.random.default_rng(12))
     for t in range(9, len(controls), 30):

@@ -1,9 +1,10 @@
 """`simba bench`: seeds, statistics, files, worker isolation, interrupt and resume, Dask, OMPL log, and the
 real planner on the corridor with --jobs 1 and 2.
 
-The machinery tests use `fake_trial` (below): a stand-in trial that derives its whole record from the seed
-(time included), so two benches over the same trials must give identical files and tables. It lives in this
-module so worker processes can import it; it is never part of the product.
+The machinery tests use `fake_trial` (bench_trials.py): a stand-in trial that derives its whole record from
+the seed (time included), so two benches over the same trials must give identical files and tables. The
+stand-ins live in their own small module, which imports only the bench layer, so the worker processes that
+unpickle them import nothing else of the tests; they are never part of the product.
 """
 
 from __future__ import annotations
@@ -21,11 +22,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bench_trials import crashing_trial, fake_trial, hanging_trial
+from helpers import PROBLEMS, ROOT
 
 from simba_cli.bench import BenchConfig, render_table, run_bench, summary_markdown, trial_seed, workers
-from simba_cli.bench.config import TrialSpec, name_key, prepare
+from simba_cli.bench.config import name_key, prepare
 from simba_cli.bench.stats import summarize
 from simba_cli.bench.table import best_cells
+from simba_cli.errors import SpecError
 from simba_cli.io.bench import (
     TRIAL_COLUMNS,
     TrialLog,
@@ -35,45 +39,9 @@ from simba_cli.io.bench import (
     read_trials,
     trial_line,
 )
-from simba_cli.spec.errors import SpecError
 
-ROOT = Path(__file__).resolve().parents[1]
-CORRIDOR = str(ROOT / "problems" / "corridor.yaml")
-UNDERWATER = str(ROOT / "problems" / "underwater.yaml")
-
-
-# ---------------------------------------------------------------- test-only trial functions (run in workers)
-
-def fake_trial(spec: TrialSpec) -> TrialRecord:
-    """A record drawn from the trial's seed alone: deterministic, instantaneous."""
-    rng = np.random.default_rng(spec.seed)
-    success = bool(rng.random() < 0.6)
-    limit = spec.time_limit or 10.0
-    time_s = round(float(rng.uniform(0.1, limit)), 6) if success else limit
-    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, success, time_s,
-                       int(rng.integers(1, 100)), int(rng.integers(1, 5000)), int(rng.integers(0, 300)),
-                       int(rng.integers(10, 200)) if success else None, "")
-
-
-def slow_trial(spec: TrialSpec) -> TrialRecord:
-    time.sleep(0.25)
-    return fake_trial(spec)
-
-
-def crashing_trial(spec: TrialSpec) -> TrialRecord:
-    """Trial 0 raises, 1 exits, 2 is killed by SIGKILL (as the OOM killer does); the others are fine."""
-    if spec.trial == 0:
-        raise ValueError("boom\nsecond line")
-    if spec.trial == 1:
-        os._exit(3)
-    if spec.trial == 2:
-        os.kill(os.getpid(), signal.SIGKILL)
-    return fake_trial(spec)
-
-
-def hanging_trial(spec: TrialSpec) -> TrialRecord:
-    time.sleep(60)
-    return fake_trial(spec)
+CORRIDOR = str(PROBLEMS / "corridor.yaml")
+UNDERWATER = str(PROBLEMS / "underwater.yaml")
 
 
 def _config(out, **kw) -> BenchConfig:
@@ -297,7 +265,7 @@ def test_bad_selections_are_spec_errors(tmp_path):
 _INTERRUPTED = textwrap.dedent("""
     import sys
     from simba_cli.bench import BenchConfig, run_bench
-    from test_bench import slow_trial
+    from bench_trials import slow_trial
     config = BenchConfig(problems=(sys.argv[1],), planners=("sba-simba", "simba-free"), trials=4,
                          time_limit=5.0, seed=7, jobs=2, out=sys.argv[2], resume=sys.argv[3] == "resume")
     try:

@@ -6,13 +6,13 @@ import json
 from pathlib import Path
 
 import pytest
+from helpers import PROBLEMS
 
 from simba_cli import __version__
 from simba_cli.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
-CORRIDOR = str(ROOT / "problems" / "corridor.yaml")
-UNDERWATER = str(ROOT / "problems" / "underwater.yaml")
+CORRIDOR = str(PROBLEMS / "corridor.yaml")
+UNDERWATER = str(PROBLEMS / "underwater.yaml")
 
 
 def _plan(tmp_path: Path, name: str, *args: str) -> tuple[int, Path]:
@@ -91,6 +91,55 @@ def test_tree_export(tmp_path):
     assert code == 0 and "belief_tree" in doc
 
 
+@pytest.mark.parametrize("args", [
+    ["no-such-command"],
+    ["plan"],                                                   # missing PROBLEM_FILE
+    ["plan", CORRIDOR, "--no-such-flag"],
+    ["plan", CORRIDOR, "--planner", "rrt"],                     # not one of PLANNERS
+    ["check", CORRIDOR, "plan.json", "--filter-noise", "psychic"],
+    ["plan", CORRIDOR, "--max-iterations", "zero"],
+])
+def test_usage_errors_exit_2(args, capsys):
+    """typer's own usage errors (unknown command or option, missing argument, bad value) come back from
+    main as exit code 2, with typer's message on stderr and no traceback."""
+    code = main(args)
+    assert isinstance(code, int) and code == 2
+    err = capsys.readouterr().err
+    assert "Usage" in err and "Traceback" not in err
+
+
+def test_main_returns_exit_codes_and_help_exits_0(capsys):
+    assert main(["--help"]) == 0
+    assert "plan" in capsys.readouterr().out
+    assert main(["validate", CORRIDOR]) == 0
+    assert main(["validate", str(PROBLEMS / "no_such_problem.yaml")]) == 2
+    capsys.readouterr()
+
+
+def test_interrupt_exits_130(monkeypatch, capsys):
+    import simba_cli.cli as cli
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "run_plan", interrupted)
+    assert main(["plan", CORRIDOR, "--max-iterations", "1", "--quiet"]) == 130
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_cli_module_does_not_import_click():
+    import ast
+
+    import simba_cli.cli as cli
+
+    tree = ast.parse(Path(cli.__file__).read_text())
+    imported = {alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import)
+                for alias in node.names}
+    imported |= {node.module.split(".")[0] for node in ast.walk(tree)
+                 if isinstance(node, ast.ImportFrom) and node.module}
+    assert "click" not in imported and "typer" in imported
+
+
 def test_dfa_json_shape(capsys):
     assert main(["dfa", "G !o & F (a & F c)", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -132,9 +181,9 @@ def test_atomic_write_uses_the_umask(tmp_path):
 def test_check_passes_an_untouched_plan_and_fails_a_tampered_one(tmp_path, capsys):
     code, out = _plan(tmp_path, "plan.json", "--seed", "2")
     assert code == 0
-    assert main(["check", CORRIDOR, str(out), "--monte-carlo", "500", "--json"]) == 0
+    assert main(["check", CORRIDOR, str(out), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["check"]["ok"] and doc["monte_carlo"]["runs"] == 500
+    assert doc["check"]["ok"] and "monte_carlo" not in doc
     plan = json.loads(out.read_text())
     plan["controls"][0]["u_check"] = [-1.0, -1.0]
     tampered = tmp_path / "tampered.json"
@@ -143,18 +192,46 @@ def test_check_passes_an_untouched_plan_and_fails_a_tampered_one(tmp_path, capsy
     assert "does not hold" in capsys.readouterr().out
 
 
+def test_check_with_monte_carlo(tmp_path, capsys):
+    code, out = _plan(tmp_path, "plan.json", "--seed", "2")
+    assert code == 0
+    assert main(["check", CORRIDOR, str(out), "--monte-carlo", "500", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["check"]["ok"] and doc["monte_carlo"]["runs"] == 500 and doc["monte_carlo"]["ok"]
+    assert main(["check", CORRIDOR, str(out), "--monte-carlo", "200"]) == 0
+    assert "Monte Carlo: 200 runs" in capsys.readouterr().out
+
+
 def test_check_refuses_a_plan_for_another_problem(tmp_path, capsys):
     _, out = _plan(tmp_path, "plan.json")
     assert main(["check", UNDERWATER, str(out)]) == 2
     assert "problem_sha256" in capsys.readouterr().err
 
 
-def test_plot_writes_png(tmp_path):
+def test_plot_writes_png_of_a_problem(tmp_path, capsys):
+    png = tmp_path / "bare.png"
+    assert main(["plot", CORRIDOR, "-o", str(png)]) == 0
+    assert png.stat().st_size > 10_000 and f"wrote {png}" in capsys.readouterr().out
+    assert main(["plot", CORRIDOR, "-o", str(tmp_path / "x.bmp")]) == 2
+    _, out = _plan(tmp_path, "plan.json")
+    assert main(["plot", CORRIDOR, "-o", str(tmp_path / "mc.png"), "--monte-carlo", "20"]) == 2
+    assert "needs a plan" in capsys.readouterr().err
+    assert main(["plot", UNDERWATER, str(out), "-o", str(tmp_path / "other.png")]) == 2
+    assert "problem_sha256" in capsys.readouterr().err
+
+
+def test_plot_writes_png_of_a_plan(tmp_path):
+    _, out = _plan(tmp_path, "plan.json")
+    png = tmp_path / "plan.png"
+    assert main(["plot", CORRIDOR, str(out), "-o", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+
+
+def test_plot_writes_png_with_monte_carlo_paths(tmp_path):
     _, out = _plan(tmp_path, "plan.json")
     png = tmp_path / "plan.png"
     assert main(["plot", CORRIDOR, str(out), "-o", str(png), "--monte-carlo", "20"]) == 0
     assert png.stat().st_size > 10_000
-    assert main(["plot", CORRIDOR, "-o", str(tmp_path / "x.bmp")]) == 2
 
 
 def test_bench_writes_its_table(tmp_path, capsys):

@@ -6,13 +6,13 @@ import itertools
 
 import numpy as np
 import pytest
+from helpers import formulas
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from ltlf_reference import all_traces, satisfies
 
 from simba_cli.logic import Dfa, atoms_of, build_dfa, parse, to_nnf
 from simba_cli.logic.formula import Formula
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 PAPER = {
     "phi1": "G !o & F a",
@@ -72,18 +72,6 @@ def check_against_reference(f: Formula, props: tuple[str, ...], max_len: int, be
         got = run_all(dfa, traces if belief else to_dfa[traces])
         bad = np.flatnonzero(expected != got)
         assert bad.size == 0, f"{f}: disagreement on trace {traces[bad[0]].tolist()} (length {n})"
-
-
-def formulas(props: tuple[str, ...]):
-    leaves = st.sampled_from([Formula("ap", name=p) for p in props] + [Formula("true"), Formula("false")])
-    unary = ("not", "X", "N", "F", "G")
-    binary = ("and", "or", "xor", "implies", "equiv", "U", "R", "W", "M")
-
-    def extend(children):
-        return st.one_of(st.builds(lambda op, c: Formula(op, (c,)), st.sampled_from(unary), children),
-                         st.builds(lambda op, a, b: Formula(op, (a, b)), st.sampled_from(binary), children, children))
-
-    return st.recursive(leaves, extend, max_leaves=6)
 
 
 FAST = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])

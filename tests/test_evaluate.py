@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import formulas
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from ltlf_reference import satisfies as reference
-from test_dfa import formulas
 
 from simba_cli.logic import build_dfa, to_nnf
 from simba_cli.logic.evaluate import satisfies
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 PROPS = ("p", "q")
 ATOMS = [Atom(p, inside) for p in PROPS for inside in (True, False)]
@@ -54,21 +54,20 @@ def test_empty_trace_is_refused():
         satisfies("true", [])
 
 
-def test_verify_plan_needs_the_direct_evaluation_to_agree():
+def test_verify_plan_needs_the_direct_evaluation_to_agree(corridor):
     """A DFA that accepts what the formula rejects (here: its formula text swapped) cannot certify a plan."""
     import dataclasses
-    from pathlib import Path
 
     from simba_cli.belief import initial_belief
+    from simba_cli.check import verify_plan
     from simba_cli.logic import problem_dfa
-    from simba_cli.planning import plan, verify_plan
-    from simba_cli.spec import load_problem
+    from simba_cli.planning import plan
 
-    problem = load_problem(Path(__file__).resolve().parents[1] / "problems" / "corridor.yaml")
+    problem = corridor
     result = plan(problem, problem.formula(), seed=1, max_iterations=20)
     dfa, _ = problem_dfa(problem, problem.formula())
     b0 = initial_belief(problem)
-    assert verify_plan(problem, dfa, b0, result.nominal_controls).accepting
+    assert verify_plan(problem, dfa, result.nominal_controls, b0).accepting
     broken = dataclasses.replace(dfa, formula="G !wall & F goal & F beacon & G !beacon")
-    check = verify_plan(problem, broken, b0, result.nominal_controls)
+    check = verify_plan(problem, broken, result.nominal_controls, b0)
     assert not check.accepting and "direct LTLf evaluation" in check.reason

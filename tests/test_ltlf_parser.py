@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from ltlf_reference import all_traces, satisfies
 
+from simba_cli.errors import FormulaError
 from simba_cli.logic import atoms_of, parse, propositions_of, to_nnf, to_text
 from simba_cli.logic.formula import FALSE, TRUE, Formula, ap, neg
-from simba_cli.spec.errors import FormulaError
-from simba_cli.spec.problem import Atom
+from simba_cli.problem.compiled import Atom
 
 a, b, c, d = ap("a"), ap("b"), ap("c"), ap("d")
 

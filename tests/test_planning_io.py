@@ -2,23 +2,20 @@
 
 import csv
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import ROOT
 
-from simba_cli.belief import initial_belief
-from simba_cli.io.plan import plan_schema, plan_schema_text, read_plan, write_plan
-from simba_cli.planning import plan, verify_plan
-from simba_cli.spec.loader import load_problem
-
-ROOT = Path(__file__).resolve().parent.parent
+from simba_cli.check import verify_plan
+from simba_cli.errors import SpecError
+from simba_cli.io.plan import expand_controls, load_plan, plan_schema, plan_schema_text, read_plan, write_plan
+from simba_cli.planning import plan
 
 
 @pytest.fixture(scope="module")
-def solved():
-    problem = load_problem(ROOT / "problems" / "corridor.yaml")
-    return problem, plan(problem, problem.formula("reach"), seed=2, max_iterations=10)
+def solved(corridor):
+    return corridor, plan(corridor, corridor.formula("reach"), seed=2, max_iterations=10)
 
 
 def test_committed_schema_does_not_drift():
@@ -39,7 +36,14 @@ def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):
     assert sum(seg["steps"] for seg in doc["controls"]) == len(doc["steps"]) - 1
     assert set(doc["steps"][0]["bounds"]) == set(problem.propositions)
     # the file alone is enough to re-check the plan
-    assert verify_plan(problem, doc["formula"], initial_belief(problem), doc["controls"]).accepting
+    controls = expand_controls(doc["controls"], problem.system.m)
+    np.testing.assert_array_equal(controls, result.nominal_controls)
+    assert verify_plan(problem, doc["formula"], controls).accepting
+    stored = load_plan(path, problem)
+    np.testing.assert_array_equal(stored.nominal_controls, result.nominal_controls)
+    np.testing.assert_array_equal(stored.means, result.nominal_states)
+    np.testing.assert_array_equal(stored.Sigma, result.Sigma)
+    assert list(stored.dfa_states) == result.dfa_states and list(stored.symbols) == list(result.symbols)
     assert not list(path.parent.glob(".*.tmp"))
 
 
@@ -57,3 +61,23 @@ def test_csv_plan_flattens_the_same_steps(solved, tmp_path):
     assert back["controls"] == js["controls"]
     np.testing.assert_array_equal(np.array(back["steps"][5]["Sigma"]), np.array(js["steps"][5]["Sigma"]))
     assert back["steps"][4]["symbol"] == js["steps"][4]["symbol"]
+
+
+def test_csv_plan_cannot_be_checked_without_its_problem_digest(solved, tmp_path):
+    """A CSV holds the steps only: reading it works, validating it against a problem asks for the JSON."""
+    problem, result = solved
+    path = write_plan(result, problem, tmp_path / "plan.csv", fmt="csv")
+    assert "problem_sha256" not in read_plan(path)
+    with pytest.raises(SpecError, match="problem_sha256") as info:
+        load_plan(path, problem)
+    assert info.value.file == str(path)
+
+
+@pytest.mark.parametrize("text, message", [("{not json", "not valid JSON"), ('{"problem": "x"}', "missing")])
+def test_read_plan_refuses_what_is_not_a_plan(tmp_path, text, message):
+    path = tmp_path / "plan.json"
+    path.write_text(text)
+    with pytest.raises(SpecError, match=message):
+        read_plan(path)
+    with pytest.raises(SpecError, match="cannot read plan"):
+        read_plan(tmp_path / "missing.json")

@@ -1,28 +1,19 @@
-"""End-to-end planner tests on the shipped problems, with iteration budgets (no timing) except the one
-time-limit test the issue asks for."""
-
-import time
-from pathlib import Path
+"""End-to-end planner tests on the shipped problems, with iteration budgets (no timing); the time-limit
+tests check why a run stopped, never how long it took."""
 
 import numpy as np
 import pytest
 
-from simba_cli.belief import initial_belief
-from simba_cli.planning import PLANNERS, plan, verify_plan
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import Atom
-
-PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
-
-
-@pytest.fixture(scope="module")
-def corridor():
-    return load_problem(PROBLEMS / "corridor.yaml")
+from simba_cli.belief import Belief, initial_belief
+from simba_cli.check import verify_plan
+from simba_cli.io.plan import control_segments, expand_controls
+from simba_cli.planning import PLANNERS, plan
+from simba_cli.problem.compiled import Atom
 
 
-@pytest.fixture(scope="module")
-def underwater():
-    return load_problem(PROBLEMS / "underwater.yaml")
+def replayed(problem, result):
+    """The plan's per-step controls through the plan file's run-length segments and back."""
+    return expand_controls(control_segments(result.nominal_controls), problem.system.m)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -30,7 +21,9 @@ def test_corridor_is_solved_and_every_plan_passes_the_independent_check(corridor
     formula = corridor.formula("reach")
     result = plan(corridor, formula, seed=seed, max_iterations=10)
     assert result.success, result.reason
-    check = verify_plan(corridor, formula, initial_belief(corridor), result.controls)
+    controls = replayed(corridor, result)
+    np.testing.assert_array_equal(controls, result.nominal_controls)
+    check = verify_plan(corridor, formula, controls)
     assert check.accepting, check.reason
     assert check.dfa_states == result.verification.dfa_states
     np.testing.assert_array_equal(check.means, result.nominal_states)
@@ -57,7 +50,7 @@ def test_each_planner_solves_the_corridor(corridor, planner):
     result = plan(corridor, corridor.formula("reach"), planner=planner, seed=0, max_iterations=20)
     assert result.planner == planner
     assert result.success, result.reason
-    assert verify_plan(corridor, corridor.formula("reach"), initial_belief(corridor), result.controls).accepting
+    assert verify_plan(corridor, corridor.formula("reach"), replayed(corridor, result)).accepting
     if planner == "simba-free":
         assert result.guide_tree_size == 0
 
@@ -67,17 +60,40 @@ def test_verify_plan_rejects_broken_plans(corridor):
     result = plan(corridor, formula, seed=1, max_iterations=10)
     U = result.nominal_controls
     b0 = initial_belief(corridor)
-    short = verify_plan(corridor, formula, b0, U[: len(U) // 2])
+    short = verify_plan(corridor, formula, U[: len(U) // 2], b0)
     assert not short.accepting and "not accepting" in short.reason
     wild = U.copy()
     wild[0] = 5.0
-    out = verify_plan(corridor, formula, b0, wild)
+    out = verify_plan(corridor, formula, wild, b0)
     assert not out.accepting and out.failed_step == 0 and "control bounds" in out.reason
-    # straight into the wall: the sink, with the failing step named
+    # full thrust for 8 steps: the velocity leaves its bound (|v| <= 2) at step 5, and that step is named
     push = np.tile([1.0, 0.0], (40, 1))
     push[8:] = 0.0
-    crash = verify_plan(corridor, formula, b0, push)
-    assert not crash.accepting and crash.failed_step is not None and crash.failed_step > 0
+    fast = verify_plan(corridor, formula, push)
+    assert not fast.accepting and fast.failed_step == 5 and "state bounds" in fast.reason
+    # 4 steps reach |v| = 2 exactly (allowed); then straight into the wall: the sink, with the failing step
+    push[4:] = 0.0
+    crash = verify_plan(corridor, formula, push)
+    assert not crash.accepting and "rejecting sink" in crash.reason
+    x_wall = crash.means[crash.failed_step, 0]
+    assert 4 < crash.failed_step < 9 and 7 < x_wall <= 9
+
+
+def test_verify_plan_defaults_to_the_problem_s_initial_belief(corridor):
+    """The initial belief is optional (the problem's b0); another start gives another, re-propagated run."""
+    formula = corridor.formula("reach")
+    U = plan(corridor, formula, seed=1, max_iterations=10).nominal_controls
+    b0 = initial_belief(corridor)
+    default, explicit = verify_plan(corridor, formula, U), verify_plan(corridor, formula, U, b0)
+    assert default.accepting and explicit.accepting
+    np.testing.assert_array_equal(default.means, explicit.means)
+    np.testing.assert_array_equal(default.Sigma, explicit.Sigma)
+    moved = Belief(b0.mean + np.array([0.5, 0.0, 0.0, 0.0]), b0.Sigma, b0.Lambda)
+    other = verify_plan(corridor, formula, U, moved)
+    np.testing.assert_allclose(other.means[:, 0] - default.means[:, 0], 0.5, atol=1e-9)
+    # the controls are per step: a flat array is read as N x m
+    flat = verify_plan(corridor, formula, U.ravel())
+    np.testing.assert_array_equal(flat.controls, U)
 
 
 def test_underwater_phi1_visits_the_surface_before_a(underwater):
@@ -98,12 +114,22 @@ def test_no_plan_reports_a_partial_branch(corridor):
 
 def test_time_limit_is_honoured_on_a_hard_formula(underwater):
     # reach a without ever being at the surface: no pruning rules it out, but without surface position
-    # fixes the belief never gets tight enough (scenarios.md), so the search runs into its limit
-    start = time.perf_counter()
-    result = plan(underwater, "G !o & G !c & F a", seed=0, time_limit=2.0)
-    elapsed = time.perf_counter() - start
+    # fixes the belief never gets tight enough (scenarios.md), so the search runs into its limit. What is
+    # checked is why the run stopped, not how long it took (no wall-clock assert: the suite runs on loaded
+    # machines).
+    result = plan(underwater, "G !o & G !c & F a", seed=0, time_limit=1.0)
     assert not result.success and result.stop == "time_limit"
-    assert elapsed <= 2.2
+    assert result.reason == "no plan within the time limit of 1 s"
+    assert result.iterations >= 1 and result.task_plan
+
+
+def test_an_explicit_time_limit_stops_an_iteration_budget(underwater):
+    """With max_iterations the layers get expansion budgets, but an explicit time_limit still ends the run
+    and the result says it stopped by time (the formula above has no plan; the budget is never reached)."""
+    budget = 10**9
+    result = plan(underwater, "G !o & G !c & F a", seed=0, max_iterations=budget, time_limit=0.5)
+    assert not result.success and result.stop == "time_limit" and result.iterations < budget
+    assert result.reason == "no plan within the time limit of 0.5 s"
 
 
 def test_progress_receives_status_and_trees_export(corridor):

@@ -1,15 +1,21 @@
-"""Unit tests of the planner's pieces against hand-computed oracles: eq. (9), the task plan, segments,
-the tree's distance, the DFA runs and the control segments."""
+"""Unit tests of the planner's pieces against hand-computed oracles: DistFromAcc and eq. (9), the task plan,
+segments, the belief distance of the trees, the DFA runs and the plan file's control segments."""
+
+import math
 
 import networkx as nx
 import numpy as np
 import pytest
 from scipy.linalg import sqrtm
 
-from simba_cli.planning import control_segments, distance_to_accepting, state_weights, task_plan
+from simba_cli.io.plan import control_segments, expand_controls
+from simba_cli.logic import Dfa, build_dfa
+from simba_cli.planning import state_weights, task_plan
 from simba_cli.planning.expand import dfa_runs
 from simba_cli.planning.guide import guide_segments
-from simba_cli.planning.tree import HybridTree
+from simba_cli.planning.task import dfa_task_graph
+from simba_cli.planning.tree import HybridTree, belief_distance
+from simba_cli.problem.compiled import Atom
 
 
 def diamond() -> nx.DiGraph:
@@ -19,8 +25,44 @@ def diamond() -> nx.DiGraph:
     return g
 
 
-def test_distance_to_accepting_is_unweighted_hops():
-    assert distance_to_accepting(diamond(), {3}) == {0: 2, 1: 1, 2: 1, 3: 0}
+def diamond_dfa() -> Dfa:
+    """The diamond as a complete DFA over two atoms (letters 0-3): the dead end 4 is its rejecting sink."""
+    table = np.array([[0, 1, 2, 4],    # 0: stay, to 1, to 2, to the dead end
+                      [1, 3, 1, 1],    # 1: letter 1 accepts
+                      [2, 2, 3, 2],    # 2: letter 2 accepts
+                      [3, 3, 3, 3],
+                      [4, 4, 4, 4]])
+    return Dfa(atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({3}), sink=4,
+               alphabet=(0, 1, 2, 3))
+
+
+def finite(dfa: Dfa) -> dict[int, int]:
+    """DistFromAcc as the mapping state_weights takes: the states with a finite distance."""
+    return {q: int(d) for q, d in enumerate(dfa.dist_to_accepting) if math.isfinite(d)}
+
+
+def test_dist_to_accepting_is_unweighted_hops():
+    dfa = diamond_dfa()
+    assert dfa.dist_to_accepting == (2, 1, 1, 0, math.inf)
+    assert finite(dfa) == {0: 2, 1: 1, 2: 1, 3: 0}
+    # the task graph is the diamond without the sink
+    g = dfa_task_graph(dfa)
+    assert set(g.nodes) == {0, 1, 2, 3} and set(g.edges) == set(diamond().subgraph([0, 1, 2, 3]).edges)
+    # transitions pruning removed leave the distances: 1 can no longer accept, 0 still goes through 2
+    pruned = dfa.with_removed({(1, 1)})
+    assert pruned.dist_to_accepting == (2, math.inf, 1, 0, math.inf)
+    assert dfa.dist_to_accepting == (2, 1, 1, 0, math.inf)        # cached per DFA, not shared
+
+
+def test_dist_to_accepting_of_a_formula():
+    dfa = build_dfa("G !o & F (a & F c)")
+    dist = dfa.dist_to_accepting
+    after_a = dfa.step(dfa.initial, {Atom("a"), Atom("o", False)})
+    # a and c in one label accept at once, so the start is one hop away, as is the state after a alone
+    assert dfa.step(dfa.initial, {Atom("a"), Atom("c"), Atom("o", False)}) in dfa.accepting
+    assert dist[dfa.initial] == 1 and dist[after_a] == 1 and dist[dfa.sink] == math.inf
+    assert all(dist[q] == 0 for q in dfa.accepting)
+    assert sorted(dist) == [0, 1, 1, math.inf]
 
 
 def test_state_weights_follow_equation_9():
@@ -29,11 +71,13 @@ def test_state_weights_follow_equation_9():
     assert w[0] == pytest.approx((5 + 1) / (2 * (2 + 1) ** 2))
     assert w[1] == pytest.approx((0 + 1) / (1 * (7 + 1) ** 2))
     assert w[3] == pytest.approx(1 / 1e-3)
+    # states without a finite distance get no weight
+    assert set(state_weights([0, 1, 2, 3, 4], {}, {}, dist)) == {0, 1, 3}
 
 
 def test_task_plan_takes_the_cheapest_weighted_path():
     g = diamond()
-    dist = distance_to_accepting(g, {3})
+    dist = finite(diamond_dfa())
     # state 1 much selected without coverage -> low weight -> expensive; the plan goes through 2
     w = state_weights(g.nodes, {0: 1, 1: 0, 2: 0}, {1: 50}, dist)
     assert task_plan(g, 0, {3}, w) == [0, 2, 3]
@@ -48,10 +92,11 @@ def test_task_plan_takes_the_cheapest_weighted_path():
 
 def test_task_plan_trivial_and_unreachable():
     g = diamond()
-    dist = distance_to_accepting(g, {3})
+    dist = finite(diamond_dfa())
     w = state_weights(g.nodes, {}, {}, dist)
     assert task_plan(g, 3, {3}, w) == [3]
     assert task_plan(g, 4, {3}, w) is None
+    assert task_plan(dfa_task_graph(diamond_dfa()), 4, {3}, w) is None     # the sink is not in the graph
 
 
 def test_guide_segments_hold_the_state_and_the_point_that_advances():
@@ -62,7 +107,35 @@ def test_guide_segments_hold_the_state_and_the_point_that_advances():
     assert seg[3].tolist() == [5, 6]
 
 
-def test_tree_distance_matches_bures_wasserstein_oracle():
+def bures_wasserstein(mu: np.ndarray, S: np.ndarray, point: np.ndarray, s: float) -> float:
+    """|mu - x| + W2(N(mu, S), N(x, s I))^2's covariance term tr(S1 + S2 - 2 (S2^1/2 S1 S2^1/2)^1/2), by sqrtm."""
+    S2 = s * np.eye(len(point))
+    root = sqrtm(S2)
+    bures = np.trace(S + S2 - 2 * np.real(sqrtm(root @ S @ root)))
+    return float(np.linalg.norm(mu - point) + bures)
+
+
+def test_belief_distance_matches_bures_wasserstein_oracle():
+    rng = np.random.default_rng(1)
+    d, v, r = 2, 7, 5
+    positions = rng.normal(size=(v, d)) * 5
+    covs = []
+    for _ in range(v):
+        M = rng.normal(size=(d, d))
+        covs.append(M @ M.T + 0.01 * np.eye(d))
+    trace = np.array([np.trace(S) for S in covs])
+    trace_sqrt = np.array([np.trace(np.real(sqrtm(S))) for S in covs])
+    points = rng.normal(size=(r, d)) * 5
+    variances = np.array([0.01, 0.3, 1.0, 2.5, 0.3])
+    got = belief_distance(positions, trace, trace_sqrt, points, variances)
+    assert got.shape == (r, v)
+    for i in range(r):
+        for j in range(v):
+            assert got[i, j] == pytest.approx(bures_wasserstein(positions[j], covs[j], points[i], variances[i]),
+                                              rel=1e-9)
+
+
+def test_tree_nearest_uses_the_bures_wasserstein_distance():
     rng = np.random.default_rng(1)
     tree = HybridTree(4, 2, [0, 1])
     for q in (0, 0, 0, 1):
@@ -70,15 +143,17 @@ def test_tree_distance_matches_bures_wasserstein_oracle():
         S = M @ M.T
         tree.add(rng.normal(size=4) * 5, S, 0.1 * np.eye(4), q)
     point, s = np.array([1.0, -2.0]), 0.3
-    got = tree.distances(0, point, s)
-    for i, vid in enumerate(tree.state_ids(0)):
-        S1 = (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2]
-        S2 = s * np.eye(2)
-        root = sqrtm(S2)
-        bures = np.trace(S1 + S2 - 2 * np.real(sqrtm(root @ S1 @ root)))
-        want = np.linalg.norm(tree.mean[vid, :2] - point) + bures
-        assert got[i] == pytest.approx(want, rel=1e-9)
-    assert tree.nearest(0, point, s) == int(tree.state_ids(0)[np.argmin(got)])
+    ids = tree.state_ids(0)
+    want = [bures_wasserstein(tree.mean[vid, :2], (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2], point, s)
+            for vid in ids]
+    # the per-vertex terms the tree keeps are tr S and tr S^1/2 of the position block of Sigma + Lambda
+    for vid in range(tree.size):
+        S = (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2]
+        assert tree.trace[vid] == pytest.approx(np.trace(S), rel=1e-12)
+        assert tree.trace_sqrt[vid] == pytest.approx(np.trace(np.real(sqrtm(S))), rel=1e-9)
+    best = int(ids[int(np.argmin(want))])
+    assert tree.nearest_among(ids, point, s) == best
+    assert tree.nearest_batch(np.array([0]), point[None], np.array([s])).tolist() == [best]
     assert tree.count(0) == 3 and tree.count(1) == 1 and tree.count(7) == 0
 
 
@@ -94,23 +169,75 @@ def test_tree_buffers_grow_and_branches_concatenate_controls():
     assert tree.steps[parent] == 100
 
 
-def test_dfa_runs_cut_at_sink_and_after_accepting():
-    # states: 0 start, 1 accepting, 2 sink; letter 1 advances, letter 2 kills, letter 0 stays
+def three_state_dfa() -> Dfa:
+    """0 start, 1 accepting, 2 sink; letter 1 advances, letter 2 kills, letter 0 stays, letter 3 is outside
+    the alphabet."""
     table = np.array([[0, 1, 2, -1], [1, 1, 2, -1], [2, 2, 2, -1]])
-    accepting = np.array([False, True, False])
+    return Dfa(atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({1}), sink=2,
+               alphabet=(0, 1, 2))
+
+
+def test_dfa_runs_cut_at_sink_and_after_accepting():
+    dfa = three_state_dfa()
     bits = np.array([[0, 0, 2, 0], [0, 1, 0, 0], [3, 0, 0, 0], [0, 0, 0, 0]])
-    qs, valid = dfa_runs(table, 2, accepting, np.zeros(4, dtype=int), bits, np.array([4, 4, 4, 2]))
+    qs, valid = dfa_runs(dfa, np.zeros(4, dtype=int), bits, np.array([4, 4, 4, 2]))
     assert valid.tolist() == [2, 2, 0, 2]
     assert qs[1, :2].tolist() == [0, 1]
+    assert qs[0].tolist() == [0, 0, -1, -1] and qs[2].tolist() == [-1] * 4
     successor = np.array([-1, -1, -1])
-    _, valid = dfa_runs(table, 2, accepting, np.zeros(4, dtype=int), bits, np.full(4, 4), successor=successor)
+    _, valid = dfa_runs(dfa, np.zeros(4, dtype=int), bits, np.full(4, 4), successor=successor)
     assert valid[1] == 1
+
+
+def test_dfa_runs_without_a_sink_and_with_a_task_plan():
+    """A DFA without a sink (sink None) runs until the letter outside the alphabet; with a task plan, a step
+    that leaves the plan's next state cuts the row."""
+    dfa = build_dfa("F a")
+    assert dfa.sink is None
+    a, na = dfa.bits({Atom("a")}), dfa.bits(set())
+    bits = np.array([[na, na, a, na], [na, na, na, na]])
+    qs, valid = dfa_runs(dfa, np.full(2, dfa.initial), bits, np.array([4, 3]))
+    assert valid.tolist() == [3, 3] and dfa.accepting_mask[qs[0, 2]]
+    three = three_state_dfa()
+    to_sink_allowed = np.array([2, -1, -1])    # a "plan" 0 -> 2: advancing to 1 now leaves it
+    _, valid = dfa_runs(three, np.zeros(2, dtype=int), np.array([[0, 1], [2, 0]]), np.array([2, 2]),
+                        successor=to_sink_allowed)
+    assert valid.tolist() == [1, 0]    # the sink is never a valid step, plan or not
+
+
+def test_dfa_successors_and_letters_match_step():
+    dfa = build_dfa("G !o & F (a & F c)")
+    props = ("c", "o", "a", "unused")
+    letters = dfa.letters(props)
+    rng = np.random.default_rng(0)
+    inside = rng.random((50, len(props))) < 0.4
+    outside = ~inside & (rng.random((50, len(props))) < 0.7)
+    bits = letters.bits(inside, outside)
+    for row in range(50):
+        held = {Atom(p) for p, on in zip(props, inside[row], strict=True) if on}
+        held |= {Atom(p, False) for p, on in zip(props, outside[row], strict=True) if on}
+        assert bits[row] == dfa.bits(held)
+    q = rng.integers(0, dfa.num_states, size=50)
+    np.testing.assert_array_equal(dfa.successors(q, bits),
+                                  [dfa.step_bits(int(a), int(b)) for a, b in zip(q, bits, strict=True)])
+    assert dfa.accepting_mask.tolist() == [s in dfa.accepting for s in range(dfa.num_states)]
 
 
 def test_control_segments_run_length_encode():
     U = np.array([[1.0, 0], [1.0, 0], [0.5, 0], [1.0, 0]])
     segs = control_segments(U)
     assert [(u.tolist(), n) for u, n in segs] == [([1.0, 0.0], 2), ([0.5, 0.0], 1), ([1.0, 0.0], 1)]
+    np.testing.assert_array_equal(expand_controls(segs, 2), U)
+    as_file = [{"u_check": u.tolist(), "steps": n} for u, n in segs]
+    np.testing.assert_array_equal(expand_controls(as_file, 2), U)
+    assert control_segments(np.zeros((0, 2))) == [] and expand_controls([], 2).shape == (0, 2)
+
+
+def test_expand_controls_refuses_a_segment_of_no_steps():
+    with pytest.raises(ValueError, match="at least one"):
+        expand_controls([{"u_check": [1.0, 0.0], "steps": 2}, {"u_check": [0.0, 0.0], "steps": 0}], 2)
+    with pytest.raises(ValueError):
+        expand_controls([([1.0, 0.0], -1)], 2)
 
 
 def test_batched_nearest_equals_one_query_at_a_time():
@@ -122,7 +249,11 @@ def test_batched_nearest_equals_one_query_at_a_time():
     qs = rng.integers(0, 3, size=25)
     points = rng.uniform(0, 20, size=(25, 2))
     variances = rng.choice([0.01, 1.0], size=25)
-    want = [tree.nearest(int(q), points[r], variances[r]) for r, q in enumerate(qs)]
+    want = [tree.nearest_among(tree.state_ids(int(q)), points[r], variances[r]) for r, q in enumerate(qs)]
     assert tree.nearest_batch(qs, points, variances).tolist() == want
-    ids = tree.state_ids(1)
-    assert tree.nearest_among(ids, points[0], 0.5) == tree.nearest(1, points[0], 0.5)
+    # and the one-at-a-time answer is the argmin of the belief distance over the state's vertices
+    for r, q in enumerate(qs):
+        ids = tree.state_ids(int(q))
+        dist = belief_distance(tree.mean[ids][:, :2], tree.trace[ids], tree.trace_sqrt[ids], points[r][None],
+                               variances[r][None])
+        assert want[r] == int(ids[np.argmin(dist[0])])

@@ -3,41 +3,28 @@ the PNG is read back (matplotlib's reader) and must have the expected size and n
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import DRONE_WAYPOINTS, waypoint_plan
 from matplotlib.image import imread
-from test_check import CORRIDOR_WAYPOINTS, handmade_plan, steer_through
 
-from simba_cli.belief import belief_model
-from simba_cli.planning.check import monte_carlo
-from simba_cli.spec.errors import SpecError
-from simba_cli.spec.loader import load_problem
-from simba_cli.viz import formula_roles, plot_problem, region_roles
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-DRONE_WAYPOINTS = [(50, 50, 14), (10, 10, 14), (10, 10, 1.5), (75, 90, 1.5)]
-
-
-@pytest.fixture(scope="module")
-def corridor():
-    return load_problem(PROBLEMS / "corridor.yaml")
-
-
-@pytest.fixture(scope="module")
-def drone():
-    return load_problem(PROBLEMS / "drone.yaml")
+from simba_cli.check import monte_carlo
+from simba_cli.errors import SpecError
+from simba_cli.io.plan import load_plan, plan_document, stored_plan
+from simba_cli.viz import draw_problem, formula_roles, plot_problem, region_roles
 
 
 @pytest.fixture(scope="module")
 def drone_plan(drone):
-    return plan_for(drone, DRONE_WAYPOINTS)
+    return stored_plan(drone, waypoint_plan(drone, DRONE_WAYPOINTS))
 
 
-def plan_for(problem, waypoints):
-    controls = steer_through(belief_model(problem), problem.initial.mean, waypoints)
-    return handmade_plan(problem, controls, problem.formula())
+@pytest.fixture
+def corridor_stored(corridor, corridor_plan):
+    return stored_plan(corridor, corridor_plan)
 
 
 def assert_picture(path: Path, min_width: int, min_height: int):
@@ -66,11 +53,9 @@ def test_roles_from_the_formula(corridor, drone):
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg"])
-def test_2d_without_and_with_a_plan(tmp_path, corridor, suffix):
+def test_2d_without_and_with_a_plan(tmp_path, corridor, corridor_stored, suffix):
     bare = plot_problem(corridor, path=tmp_path / f"bare{suffix}")
-    plan = plan_for(corridor, CORRIDOR_WAYPOINTS)
-    runs = monte_carlo(corridor, plan, 200, np.random.default_rng(0), keep_paths=30)
-    full = plot_problem(corridor, plan, monte_carlo_paths=runs.paths, path=tmp_path / f"plan{suffix}")
+    full = plot_problem(corridor, corridor_stored, path=tmp_path / f"plan{suffix}")
     for path in (bare, full):
         if suffix == ".png":
             assert_picture(path, 900, 600)
@@ -78,6 +63,31 @@ def test_2d_without_and_with_a_plan(tmp_path, corridor, suffix):
             assert_svg(path)
     assert full.stat().st_size > bare.stat().st_size
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg"])
+def test_2d_with_monte_carlo_paths(tmp_path, corridor, corridor_stored, suffix):
+    plain = plot_problem(corridor, corridor_stored, path=tmp_path / f"plan{suffix}")
+    runs = monte_carlo(corridor, corridor_stored, 200, np.random.default_rng(0), keep_paths=30)
+    assert runs.paths.shape == (30, len(corridor_stored), 2)
+    full = plot_problem(corridor, corridor_stored, monte_carlo_paths=runs.paths, path=tmp_path / f"mc{suffix}")
+    if suffix == ".png":
+        assert_picture(full, 900, 600)
+    else:
+        assert_svg(full)
+    assert full.stat().st_size > plain.stat().st_size
+
+
+def test_the_figure_draws_the_stored_plan(corridor, corridor_stored):
+    """The nominal path drawn is the stored plan's means: one line segment per step."""
+    from matplotlib.collections import LineCollection
+
+    fig = draw_problem(corridor, corridor_stored)
+    (ax,) = fig.axes
+    xy = corridor_stored.means[:, :2]
+    want = np.stack([xy[:-1], xy[1:]], axis=1)
+    drawn = [np.asarray(c.get_segments()) for c in ax.collections if isinstance(c, LineCollection)]
+    assert any(seg.shape == want.shape and np.allclose(seg, want) for seg in drawn)
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg"])
@@ -96,9 +106,9 @@ def test_3d_top_and_side_views(tmp_path, drone, drone_plan, suffix):
             assert_svg(path)
 
 
-def test_tree_overlay_and_pdf(tmp_path, corridor):
-    plan = plan_for(corridor, CORRIDOR_WAYPOINTS)
-    means = np.array([s["nominal_state"] for s in plan["steps"]])
+def test_tree_overlay_and_pdf(tmp_path, corridor, corridor_stored):
+    plan = corridor_stored
+    means = plan.means
     tree = {"belief_tree": {"mean": means.tolist(), "parent": [-1] + list(range(len(means) - 1))},
             "guide_path": means[::3, :2].tolist()}
     png = plot_problem(corridor, plan, tree=tree, path=tmp_path / "tree.png")
@@ -109,16 +119,19 @@ def test_tree_overlay_and_pdf(tmp_path, corridor):
 
 def test_planner_tree_export(tmp_path, corridor):
     """The trees as `simba plan --tree` writes them (PlanResult.export_trees through JSON)."""
-    import json
-
-    from simba_cli.io.plan import plan_document
+    from simba_cli.io.plan import write_plan
     from simba_cli.planning import plan
 
     result = plan(corridor, corridor.formula("reach"), seed=1, max_iterations=50)
     tree = json.loads(json.dumps(result.export_trees()))
     assert tree["belief_tree"]["size"] > 1
-    png = plot_problem(corridor, plan_document(result, corridor), tree=tree, path=tmp_path / "trees.png")
+    stored = stored_plan(corridor, plan_document(result, corridor))
+    png = plot_problem(corridor, stored, tree=tree, path=tmp_path / "trees.png")
     assert_picture(png, 900, 600)
+    # the plan file read back with load_plan draws the same picture
+    from_file = load_plan(write_plan(result, corridor, tmp_path / "plan.json"), corridor)
+    again = plot_problem(corridor, from_file, tree=tree, path=tmp_path / "again.png")
+    np.testing.assert_array_equal(imread(again), imread(png))
 
 
 def test_bad_suffix_and_view_are_refused(tmp_path, corridor):

@@ -3,34 +3,21 @@ trajectories of the nominal dynamics labelled straight from the region inequalit
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from simba_cli.errors import FormulaError
 from simba_cli.geometry import realizable_symbols, region_adjacency, step_bound, symbol_has_interior
 from simba_cli.geometry.realizable import symbol_has_interior_lp
 from simba_cli.logic import build_dfa, check_formulas, problem_dfa
-from simba_cli.spec.errors import FormulaError
-from simba_cli.spec.loader import load_problem
-from simba_cli.spec.problem import Atom, Proposition, Region
-from simba_cli.spec.shapes import box_polytope
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def underwater():
-    return load_problem(ROOT / "problems" / "underwater.yaml")
-
-
-@pytest.fixture(scope="module")
-def drone():
-    return load_problem(ROOT / "problems" / "drone.yaml")
+from simba_cli.problem.compiled import Atom, Proposition, Region
+from simba_cli.problem.shapes import box_polytope
 
 
 def point_symbol(problem, x: np.ndarray, eps: float = 1e-6) -> frozenset[Atom]:
@@ -148,12 +135,17 @@ def random_points(problem, rng, k):
     return lo + (hi - lo) * rng.random((k, problem.dim))
 
 
+@functools.cache
+def every_realizable_symbol(problem) -> frozenset[frozenset[Atom]]:
+    """realizable_symbols over all atoms of a problem (once per problem: it does not depend on the example)."""
+    return realizable_symbols(problem, [Atom(n, v) for n in problem.propositions for v in (True, False)])
+
+
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.sampled_from(["underwater", "drone"]))
-def test_point_belief_labels_are_realizable(seed, which):
-    problem = load_problem(ROOT / "problems" / f"{which}.yaml")
-    atoms = [Atom(n, v) for n in problem.propositions for v in (True, False)]
-    symbols = realizable_symbols(problem, atoms)
+def test_point_belief_labels_are_realizable(underwater, drone, seed, which):
+    problem = {"underwater": underwater, "drone": drone}[which]
+    symbols = every_realizable_symbol(problem)
     rng = np.random.default_rng(seed)
     points = random_points(problem, rng, 50)
     # hypothesis-style edge cases: snap some coordinates to region bounds

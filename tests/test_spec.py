@@ -5,22 +5,21 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from helpers import DATA, PROBLEMS, ROOT
 
 from simba_cli.cli import main
-from simba_cli.spec import SpecError
-from simba_cli.spec.loader import build_problem, discretize, load_problem
-from simba_cli.spec.model import ProblemFile
-from simba_cli.spec.schema import problem_json_schema_text
+from simba_cli.errors import SpecError
+from simba_cli.problem.loader import build_problem, load_problem
+from simba_cli.problem.model import ProblemFile
+from simba_cli.problem.schema import problem_json_schema_text
+from simba_cli.system import discretize, lqr_gain, spectral_radius
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = Path(__file__).parent / "data"
 BAD = DATA / "bad"
-SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
+SHIPPED = sorted(PROBLEMS.glob("*.yaml"))
 
 # file -> (field path the message must name, words the reason must contain)
 BAD_CASES = {
@@ -90,8 +89,8 @@ def test_validate_many_files_reports_each(capsys):
     assert code == 2 and "ok " in captured.out and "empty" in captured.err
 
 
-def test_underwater_matches_scenarios():
-    p = load_problem(ROOT / "problems" / "underwater.yaml")
+def test_underwater_matches_scenarios(underwater):
+    p = underwater
     np.testing.assert_allclose(p.system.K, [[0.651, 0, 1.314, 0], [0, 0.651, 0, 1.314]], atol=1e-3)
     assert p.system.spectral_radius < 1
     assert set(p.formulas) == {"phi1", "phi2", "phi3", "phi4", "phi5"}
@@ -130,6 +129,22 @@ def test_continuous_system_is_discretized():
     np.testing.assert_allclose(Bd, [[0.125], [0.5]])
     # white acceleration noise of intensity q: Qd = q [[dt^3/3, dt^2/2], [dt^2/2, dt]]
     np.testing.assert_allclose(Qd, 0.2 * np.array([[0.5 ** 3 / 3, 0.5 ** 2 / 2], [0.5 ** 2 / 2, 0.5]]))
+
+
+def test_lqr_gain_and_spectral_radius(underwater):
+    """simba_cli.system: K solves the discrete LQR (K = (R + B'PB)^-1 B'PA, P the DARE solution: P = Q + A'PA
+    - A'PB K), the problem's gain is lqr_gain of its weights, and the closed loop's spectral radius is the
+    largest |eigenvalue|."""
+    s = underwater.system
+    K = lqr_gain(s.A, s.B, np.eye(4), np.eye(2))
+    np.testing.assert_allclose(K, s.K, rtol=1e-12)
+    import scipy.linalg
+
+    P = scipy.linalg.solve_discrete_are(s.A, s.B, np.eye(4), np.eye(2))
+    np.testing.assert_allclose(P, np.eye(4) + s.A.T @ P @ s.A - s.A.T @ P @ s.B @ K, rtol=1e-9, atol=1e-9)
+    assert spectral_radius(s.A - s.B @ K) == pytest.approx(max(abs(np.linalg.eigvals(s.closed_loop))), rel=1e-12)
+    assert s.spectral_radius == spectral_radius(s.closed_loop) < 1
+    assert spectral_radius(np.diag([0.5, -1.5])) == 1.5
 
 
 def test_schema_is_committed_and_current():

@@ -185,9 +185,11 @@ class StoredPlan:
 
     Steps k = 0..N: `means`, `Sigma`, `Lambda` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
-    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments."""
+    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments;
+    `success` whether the file says the plan satisfies its formula (false for a partial plan)."""
 
     formula: str
+    success: bool
     nominal_controls: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
@@ -233,7 +235,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         raise SpecError(f"the plan was made for problem {plan.get('problem')!r} with sha256 {str(digest)[:12]}..., "
                         f"not for {problem.path} ({problem.name!r}, sha256 {problem.sha256[:12]}...)",
                         file=file, field="problem_sha256")
-    for key in ("formula", "controls", "steps"):
+    for key in ("formula", "success", "controls", "steps"):
         if key not in plan:
             raise SpecError("missing field", file=file, field=key)
     n, m = problem.system.n, problem.system.m
@@ -267,7 +269,8 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
         except (TypeError, ValueError) as exc:
             raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
-    return StoredPlan(formula=str(plan["formula"]), nominal_controls=controls, means=np.array(means),
+    return StoredPlan(formula=str(plan["formula"]), success=bool(plan["success"]), nominal_controls=controls,
+                      means=np.array(means),
                       Sigma=np.array(Sigma), Lambda=np.array(Lambda),
                       step_controls=np.array(step_controls).reshape(-1, m),
                       symbols=tuple(labels), dfa_states=tuple(states), p_in=np.array(p_in).reshape(-1, len(names)),

@@ -215,7 +215,7 @@ def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict
                fontsize=8, frameon=False)
     title = f"{problem.name}: {formula}" if formula else problem.name
     if plan is not None:
-        title += f"  ({len(plan['steps'])} steps, {'satisfying' if plan.get('success', True) else 'not satisfying'})"
+        title += f"  ({len(plan)} steps, {'satisfying' if plan.success else 'not satisfying'})"
     fig.suptitle(title, fontsize=11)
     return fig
 

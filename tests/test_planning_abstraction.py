@@ -1,0 +1,166 @@
+"""The abs-based baseline's grid x DFA product (planning.abstraction.Abstraction), built as the planner builds
+it (through its run state) on the corridor, against independent oracles: the grid, node_of and cell boxes,
+every product edge from the cells' centre labels, hop distances, the lead and the sampling toward it."""
+
+from __future__ import annotations
+
+import itertools
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from simba_cli.check import verify_plan
+from simba_cli.logic import problem_dfa
+from simba_cli.planning import plan
+from simba_cli.planning.planner import _Run
+from simba_cli.planning.task import ACCEPTING_EPSILON
+from simba_cli.problem.compiled import Atom
+
+
+def corridor_run(corridor, **options):
+    dfa, _ = problem_dfa(corridor, corridor.formula("reach"))
+    return _Run(corridor, dfa, "abs-based", corridor.planner.model_copy(update=options), np.random.default_rng(0))
+
+
+@pytest.fixture(scope="module")
+def run(corridor):
+    return corridor_run(corridor)
+
+
+def centre_label(problem, dfa, centre: np.ndarray) -> int:
+    """The DFA letter of a point belief at `centre`: a when it is in a's region, !a when it is not."""
+    symbol = set()
+    for name, prop in problem.propositions.items():
+        inside = bool(problem.regions[prop.region].contains(centre[None])[0])
+        symbol.add(Atom(name, inside) if inside else Atom(name, False))
+    return dfa.bits(symbol)
+
+
+def test_the_grid_covers_the_workspace(run):
+    ab = run.abstraction
+    cells = run.options.abs_cells
+    assert ab.cells == cells == 20 and ab.nq == run.dfa.num_states
+    np.testing.assert_array_equal(ab.size, [1.0, 1.0])                  # 20 m / 20 cells
+    assert ab.grid.shape == (cells ** 2, 2) and len({tuple(c) for c in ab.grid}) == cells ** 2
+    assert ab.grid.min() == 0 and ab.grid.max() == cells - 1
+    assert ab.n_nodes == cells ** 2 * ab.nq
+
+
+def test_node_of_and_cell_box(run):
+    ab = run.abstraction
+    rng = np.random.default_rng(1)
+    for position in rng.uniform(0, 20, size=(200, 2)):
+        for q in range(ab.nq):
+            node = ab.node_of(position, q)
+            assert node % ab.nq == q
+            box = ab.cell_box(node)
+            assert np.all(box[:, 0] <= position) and np.all(position <= box[:, 1])
+            np.testing.assert_array_equal(ab.grid[node // ab.nq], np.floor(position).astype(int))
+    # the upper edge belongs to the last cell, and positions outside the workspace to the nearest cell
+    assert ab.node_of(np.array([20.0, 20.0]), 1) == ((19 * 20 + 19) * ab.nq + 1)
+    assert ab.grid[ab.node_of(np.array([-5.0, 3.5]), 0) // ab.nq].tolist() == [0, 3]
+    assert ab.grid[ab.node_of(np.array([7.2, 40.0]), 0) // ab.nq].tolist() == [7, 19]
+
+
+def test_product_edges_follow_grid_adjacency_and_the_dfa(run, corridor):
+    """(cell, q) -> (cell', q') exactly when cell' shares a face with cell, q is not the sink and q' is the
+    DFA's successor of q on the label of cell's centre, when that is neither the sink nor outside the
+    alphabet."""
+    ab, dfa = run.abstraction, run.dfa
+    cells = ab.cells
+    index = {tuple(c): i for i, c in enumerate(ab.grid.tolist())}
+    letters = [centre_label(corridor, dfa, ab.low + (c + 0.5) * ab.size) for c in ab.grid]
+    want = set()
+    for (cx, cy), i in index.items():
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            j = index.get((cx + dx, cy + dy))
+            if j is None:
+                continue
+            for q in range(dfa.num_states):
+                if q == dfa.sink:
+                    continue
+                r = dfa.step_bits(q, letters[j])
+                if r >= 0 and r != dfa.sink:
+                    want.add((i * ab.nq + q, j * ab.nq + r))
+    got = set(zip(ab.u.tolist(), ab.v.tolist(), strict=True))
+    assert got == want and len(got) == len(ab.u)
+    # the wall's cells are entered only by the sink, i.e. never
+    wall = corridor.regions["wall"]
+    entered = {v // ab.nq for _, v in got}
+    assert not any(wall.contains((ab.low + (ab.grid[c] + 0.5) * ab.size)[None])[0] for c in entered)
+    assert cells ** 2 > len(entered) > 0.8 * cells ** 2
+
+
+def test_hops_are_product_distances_to_acceptance(run):
+    ab = run.abstraction
+    g = nx.DiGraph(list(zip(ab.u.tolist(), ab.v.tolist(), strict=True)))
+    accepting = set(ab.accepting_nodes.tolist())
+    assert accepting == {n for n in range(ab.n_nodes) if n % ab.nq in run.dfa.accepting}
+    lengths = nx.multi_source_dijkstra_path_length(g.reverse(), accepting & set(g), weight=lambda u, v, d: 1)
+    for node in range(ab.n_nodes):
+        if node in accepting:
+            assert ab.hops[node] == ACCEPTING_EPSILON
+        elif node in lengths:
+            assert ab.hops[node] == lengths[node]
+        else:
+            assert ab.hops[node] == np.inf
+
+
+def test_the_lead_runs_from_the_start_to_acceptance_and_is_cheapest(corridor):
+    run = corridor_run(corridor)
+    ab = run.abstraction
+    start = ab.node_of(run.b0.mean[:2], int(run.q0))
+    assert ab.start == start and ab.members == {start: [0]} and ab.coverage[start] == 1
+    ab.update_lead()
+    lead = ab.lead
+    assert lead[0] == start and run.accepting[lead[-1] % ab.nq]
+    edges = set(zip(ab.u.tolist(), ab.v.tolist(), strict=True))
+    assert all((a, b) in edges for a, b in itertools.pairwise(lead))
+    # cheapest under edge costs 1 / (w(s) w(s')), against networkx's Dijkstra on the same weights
+    w = ab.weights()
+    g = nx.DiGraph()
+    g.add_weighted_edges_from((a, b, 1.0 / (w[a] * w[b])) for a, b in edges)
+    dist = nx.single_source_dijkstra_path_length(g, start)
+    best = min(dist[n] for n in ab.accepting_nodes.tolist() if n in dist)
+    cost = sum(1.0 / (w[a] * w[b]) for a, b in itertools.pairwise(lead))
+    assert cost == pytest.approx(best, rel=1e-9)
+    # selections make a product state expensive: the lead moves off a much-selected state
+    middle = lead[len(lead) // 2]
+    ab.numsel[middle] += 1000
+    ab.update_lead()
+    assert middle not in ab.lead and ab.lead[0] == start
+
+
+def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
+    """With the bias at 1 every sample is in the cell after its parent's product state on the lead."""
+    run = corridor_run(corridor, bias_probability=1.0)
+    ab = run.abstraction
+    ab.update_lead()
+    # eq. (9) per product state: cov 1 (the root), numsel 0, 17 hops = the Manhattan distance from cell (3, 3)
+    # to the goal's nearest cell (15, 8), through the gap in the wall without a detour
+    assert ab.hops[ab.start] == 17
+    assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (0 + 1) ** 2), rel=1e-15)
+    parents, points = ab.choose(16)
+    assert parents.tolist() == [0] * 16                     # the root is the only vertex
+    assert ab.numsel[ab.start] == 16
+    assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (16 + 1) ** 2), rel=1e-15)
+    (goal_node,) = [n for n in ab.lead if run.accepting[n % ab.nq]]
+    assert ab.weights()[goal_node] == pytest.approx(1 / ACCEPTING_EPSILON, rel=1e-15)
+    box = ab.cell_box(ab.lead[1])
+    assert np.all(points >= box[:, 0]) and np.all(points <= box[:, 1])
+    # vertices added to the tree are recorded in their product states
+    vid = run.tree.add(np.array([15.5, 10.5, 0.0, 0.0]), run.b0.Sigma, run.b0.Lambda, int(run.q0), 0,
+                       np.zeros((1, 2)))
+    ab.added([vid])
+    node = ab.node_of(np.array([15.5, 10.5]), int(run.q0))
+    assert ab.members[node] == [vid] and ab.coverage[node] == 1
+
+
+def test_abs_based_planner_solves_the_corridor(corridor):
+    result = plan(corridor, corridor.formula("reach"), planner="abs-based", seed=0, max_iterations=20)
+    assert result.success, result.reason
+    assert result.guide_found and result.guide_tree_size == 0 and "guide_tree" not in result.trees
+    assert verify_plan(corridor, corridor.formula("reach"), result.nominal_controls).accepting
+    again = plan(corridor, corridor.formula("reach"), planner="abs-based", seed=0, max_iterations=20)
+    np.testing.assert_array_equal(again.nominal_controls, result.nominal_controls)

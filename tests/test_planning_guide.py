@@ -1,0 +1,87 @@
+"""The guide's kinematic step (planning.guide.guide_step) and the one-step reach it shares with the pruning bound
+(System.position_reach, geometry.step_bound), by hand on the shipped double integrators and on variants."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from simba_cli.errors import PlanningError
+from simba_cli.geometry import step_bound
+from simba_cli.planning import plan
+from simba_cli.planning.guide import guide_step
+
+
+def test_corridor_step_by_hand(corridor):
+    """corridor.yaml: x' = x + 0.5 v + 0.125 u per axis, |v| <= 2, |u| <= 1, positions bounded by the
+    workspace but not moved by themselves (A - I has no position column): 0.5 * 2 + 0.125 * 1 = 1.125."""
+    system = corridor.system
+    np.testing.assert_array_equal(system.position_reach, [1.125, 1.125])
+    assert guide_step(system) == 1.125
+    assert step_bound(system) == pytest.approx(1.125 * np.sqrt(2), rel=1e-15)
+
+
+@pytest.mark.parametrize("name", ["corridor", "underwater", "drone"])
+def test_step_is_the_smallest_reach(request, name):
+    system = request.getfixturevalue(name).system
+    reach = system.position_reach
+    assert reach.shape == (len(system.position),)
+    assert guide_step(system) == reach.min()
+    assert step_bound(system) == pytest.approx(np.linalg.norm(reach), rel=1e-15)
+
+
+def test_reach_per_axis_on_an_asymmetric_system(corridor):
+    """x damped (A[0, 0] = 0.9: drift -0.1 x with 0 <= x <= 20) and pushed by u0 in [-0.5, 2]: reach
+    0.1 * 20 + 0.5 * 2 + 0.125 * 2 = 3.25; y as before 1.125. A third control that only moves v_y, with no
+    bound, does not move the position in one step, so it adds nothing."""
+    s = corridor.system
+    A = s.A.copy()
+    A[0, 0] = 0.9
+    B = np.hstack([s.B, [[0.0], [0.0], [0.0], [0.3]]])
+    controls = np.array([[-0.5, 2.0], [-1.0, 1.0], [-np.inf, np.inf]])
+    system = dataclasses.replace(s, A=A, B=B, control_bounds=controls)
+    np.testing.assert_allclose(system.position_reach, [3.25, 1.125], rtol=1e-15)
+    assert guide_step(system) == 1.125
+    assert step_bound(system) == pytest.approx(np.hypot(3.25, 1.125), rel=1e-15)
+
+
+def test_infinite_bounds_that_move_the_position_are_refused(corridor):
+    s = corridor.system
+    no_speed_limit = dataclasses.replace(s, state_bounds=np.vstack([s.state_bounds[:2], [[-np.inf, np.inf]] * 2]))
+    assert np.isinf(no_speed_limit.position_reach).all()
+    with pytest.raises(PlanningError, match="finite state bounds"):
+        guide_step(no_speed_limit)
+    assert step_bound(no_speed_limit) is None
+    # unbounded positions are fine while nothing multiplies them (A - I has no position column) ...
+    free = dataclasses.replace(s, state_bounds=np.vstack([[[-np.inf, np.inf]] * 2, s.state_bounds[2:]]))
+    assert guide_step(free) == 1.125
+    # ... but not once the dynamics read them
+    A = s.A.copy()
+    A[1, 1] = 0.9
+    with pytest.raises(PlanningError):
+        guide_step(dataclasses.replace(free, A=A))
+    unbounded_thrust = dataclasses.replace(s, control_bounds=np.array([[-np.inf, np.inf], [-1.0, 1.0]]))
+    with pytest.raises(PlanningError):
+        guide_step(unbounded_thrust)
+
+
+def test_a_system_that_cannot_move_is_refused(corridor):
+    s = corridor.system
+    frozen = dataclasses.replace(s, state_bounds=np.vstack([s.state_bounds[:2], [[0.0, 0.0]] * 2]),
+                                 control_bounds=np.zeros((2, 2)))
+    np.testing.assert_array_equal(frozen.position_reach, [0.0, 0.0])
+    with pytest.raises(PlanningError, match="cannot move"):
+        guide_step(frozen)
+
+
+def test_the_guide_path_moves_by_at_most_one_step(corridor):
+    """The SiMBA guide path is made of kinematic moves of guide_step (shorter only at a rollout's end)."""
+    result = plan(corridor, corridor.formula("reach"), seed=0, max_iterations=10)
+    assert result.success and result.guide_found
+    path = np.asarray(result.trees["guide_path"])
+    moves = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    step = guide_step(corridor.system)
+    assert np.all(moves <= step + 1e-9)
+    assert np.isclose(moves, step).mean() > 0.5
