@@ -164,10 +164,12 @@ class StoredPlan:
 
     Steps k = 0..N: `means`, `Sigma`, `Lambda`, `risk` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
-    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments and
-    `noise_rule` the rule the plan's beliefs follow."""
+    `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments,
+    `noise_rule` the rule the plan's beliefs follow and `success` whether the file says the plan satisfies
+    its formula (false for a partial plan)."""
 
     formula: str
+    success: bool
     noise_rule: str
     nominal_controls: np.ndarray
     means: np.ndarray
@@ -215,7 +217,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         raise SpecError(f"the plan was made for problem {plan.get('problem')!r} with sha256 {str(digest)[:12]}..., "
                         f"not for {problem.path} ({problem.name!r}, sha256 {problem.sha256[:12]}...)",
                         file=file, field="problem_sha256")
-    for key in ("formula", "controls", "steps"):
+    for key in ("formula", "success", "controls", "steps"):
         if key not in plan:
             raise SpecError("missing field", file=file, field=key)
     n, m = problem.system.n, problem.system.m
@@ -254,8 +256,9 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
         except (TypeError, ValueError) as exc:
             raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
-    return StoredPlan(formula=str(plan["formula"]), noise_rule=rule, nominal_controls=controls, means=np.array(means),
-                      Sigma=np.array(Sigma), Lambda=np.array(Lambda), risk=np.array(risk),
+    return StoredPlan(formula=str(plan["formula"]), success=bool(plan["success"]), noise_rule=rule,
+                      nominal_controls=controls, means=np.array(means), Sigma=np.array(Sigma),
+                      Lambda=np.array(Lambda), risk=np.array(risk),
                       step_controls=np.array(step_controls).reshape(-1, m),
                       symbols=tuple(labels), dfa_states=tuple(states), p_in=np.array(p_in).reshape(-1, len(names)),
                       p_out=np.array(p_out).reshape(-1, len(names)), propositions=names)
