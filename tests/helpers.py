@@ -25,7 +25,7 @@ DATA = Path(__file__).resolve().parent / "data"
 # Waypoints of a double integrator (state [p, v], |u| <= 1, dt = 0.5) through the shipped problems.
 CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]            # beacon, the gap, the goal
 DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]                             # underwater: straight up the gap
-SURFACE = [(60, -30), (60, -52), (87.5, 40), (87.5, 80), (10, 90)]      # underwater: via the surface c
+SURFACE = [(60, -30), (60, -60), (87.5, 40), (87.5, 80), (10, 90)]      # underwater: via the surface c
 DRONE_WAYPOINTS = [(50, 50, 14), (10, 10, 14), (10, 10, 1.5), (75, 90, 1.5)]
 
 
@@ -47,7 +47,8 @@ def steer_through(model, x0, waypoints, speed: float = 1.5, tol: float = 0.5, dt
 def handmade_plan(problem, controls: np.ndarray, formula: str) -> dict:
     """A plan file's dict (the JSON fields of `io.plan.plan_document`) built from the belief layer and the
     DFA directly, without the planner: one control segment per step, beliefs from `propagate`, labels, DFA
-    states after each label. `io.plan.stored_plan` turns it into the StoredPlan the checks take."""
+    states after each label, and under the gated noise rule the risk (bounds less the risk accumulated before
+    each step). `io.plan.stored_plan` turns it into the StoredPlan the checks take."""
     from simba_cli.logic import problem_dfa
 
     model = belief_model(problem)
@@ -56,19 +57,23 @@ def handmade_plan(problem, controls: np.ndarray, formula: str) -> dict:
     means = np.concatenate([b0.mean[None], path.means])
     Sigma = np.concatenate([b0.Sigma[None], path.Sigma])
     Lambda = np.concatenate([b0.Lambda[None], path.Lambda])
-    p_in, p_out = bounds(model, means, Sigma + Lambda)
+    risk = np.concatenate([[0.0], path.risk])
+    before = np.concatenate([[0.0], risk[:-1]]) if problem.noise.rule == "gated" else None
+    p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     dfa = problem_dfa(problem, formula)[0]
     states = dfa.run(labels)[1:]
     steps = [{"k": k, "nominal_state": means[k].tolist(),
               "nominal_control": controls[k].tolist() if k < len(controls) else None,
-              "Sigma": Sigma[k].tolist(), "Lambda": Lambda[k].tolist(), "dfa_state": int(states[k]),
+              "Sigma": Sigma[k].tolist(), "Lambda": Lambda[k].tolist(), "risk": float(risk[k]),
+              "dfa_state": int(states[k]),
               "symbol": sorted(str(a) for a in labels[k]),
               "bounds": {name: {"inside": float(p_in[k, j]), "outside": float(p_out[k, j])}
                          for j, name in enumerate(model.propositions)}}
              for k in range(len(means))]
-    return {"problem": problem.name, "problem_sha256": problem.sha256, "formula": formula, "planner": "handmade",
-            "seed": 0, "options": {}, "success": states[-1] in dfa.accepting, "time_s": 0.0, "iterations": 0,
+    return {"format_version": 2, "problem": problem.name, "problem_sha256": problem.sha256, "formula": formula,
+            "planner": "handmade", "seed": 0, "noise_rule": problem.noise.rule, "gate": problem.noise.gate,
+            "options": {}, "success": states[-1] in dfa.accepting, "time_s": 0.0, "iterations": 0,
             "belief_tree_size": 0, "guide_tree_size": 0, "guide_found": False,
             "controls": [{"u_check": u.tolist(), "steps": 1} for u in controls], "steps": steps}
 

@@ -55,7 +55,7 @@ def test_sigma_matches_filterpy_kalman_filter(seed):
     model = random_system(rng, n, m, p)
     R_steps = np.stack([random_spd(rng, p, s) for s in rng.uniform(0.01, 10.0, size=30)])
     Sigma0, Lambda0 = random_spd(rng, n, 2.0), random_spd(rng, n, 0.5)
-    Sigma, Lambda = covariance_recursion(model, Sigma0[None], Lambda0[None], R_steps[None])
+    Sigma, Lambda, _ = covariance_recursion(model, Sigma0[None], Lambda0[None], R_steps[None])
 
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
     kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, Sigma0.copy()
@@ -81,7 +81,7 @@ def test_singular_noise_and_exact_start_match_filterpy():
     direction = rng.normal(size=(n, 1))
     model = linear_model(base.A, base.B, base.C, 0.3 * direction @ direction.T, base.K, random_spd(rng, p, 0.2))
     R = model.noise_R[[0] * 25]
-    Sigma, Lambda = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
+    Sigma, Lambda, _ = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
     kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, np.zeros((n, n))
     for t in range(len(R)):
@@ -99,7 +99,7 @@ def test_scalar_recursion_closed_form():
     f = a - b * k
     model = linear_model(*(np.array([[v]]) for v in (a, b, c, q, k, r)))
     steps = 400
-    Sigma, Lambda = covariance_recursion(model, np.array([[[5.0]]]), np.array([[[1.0]]]),
+    Sigma, Lambda, _ = covariance_recursion(model, np.array([[[5.0]]]), np.array([[[1.0]]]),
                                          np.full((1, steps, 1, 1), r))
     s, lam = 5.0, 1.0
     for t in range(50):
@@ -124,7 +124,7 @@ def test_steady_state_matches_discrete_riccati(seed):
     rng = np.random.default_rng(100 + seed)
     model = random_system(rng, 4, 2, 3)
     R = model.noise_R[0]
-    Sigma, Lambda = covariance_recursion(model, np.eye(4)[None], np.zeros((1, 4, 4)),
+    Sigma, Lambda, _ = covariance_recursion(model, np.eye(4)[None], np.zeros((1, 4, 4)),
                                          np.broadcast_to(R, (1, 600, 3, 3)))
     prior = scipy.linalg.solve_discrete_are(model.A.T, model.C.T, model.Q, R)
     gain = prior @ model.C.T @ np.linalg.inv(model.C @ prior @ model.C.T + R)
@@ -140,7 +140,7 @@ def test_covariances_stay_symmetric_psd_over_10000_steps(underwater):
     rng = np.random.default_rng(7)
     R = model.noise_R[rng.integers(0, len(model.noise_R), size=10_000)]
     b0 = initial_belief(underwater)
-    Sigma, Lambda = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], R[None])
+    Sigma, Lambda, _ = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], R[None])
     for M in (Sigma[0], Lambda[0], Sigma[0] + Lambda[0]):
         assert np.all(np.isfinite(M))
         assert np.array_equal(M, M.swapaxes(-1, -2))

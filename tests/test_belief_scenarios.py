@@ -1,5 +1,5 @@
 """The belief model against a Monte Carlo simulation of the closed loop, and the state-dependent noise map on
-the shipped problems (the qualitative facts of shared/reference/scenarios.md)."""
+the shipped problems (the qualitative facts of docs/scenarios.md)."""
 
 from __future__ import annotations
 
@@ -7,17 +7,25 @@ import numpy as np
 import pytest
 from helpers import CORRIDOR_WAYPOINTS, DIRECT, SURFACE, steer_through
 
-from simba_cli.belief import BeliefModel, belief_model, initial_belief, noise_at, propagate
+from simba_cli.belief import BeliefModel, belief_model, initial_belief, propagate
+from simba_cli.belief.noise import scheduled_noise
 from simba_cli.problem.compiled import Atom
 
 
-def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray,
+def schedule(model: BeliefModel, belief, path) -> np.ndarray:
+    """The R the belief model used at each step of `path` from `belief` (its noise rule's choice)."""
+    index = scheduled_noise(model, np.concatenate([belief.mean[None], path.means]),
+                            np.concatenate([belief.Sigma[None], path.Sigma]),
+                            np.concatenate([belief.Lambda[None], path.Lambda]))
+    return model.noise_R[index]
+
+
+def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray, R: np.ndarray,
                          runs: int, rng: np.random.Generator):
-    """Run the true system, noisy measurements with R at the nominal mean, a textbook Kalman filter and the
-    controller u = u_check - K (x_hat - x_check) (eq. (2)) for `runs` runs at once. Returns the
-    deviations x - x_check and x_hat - x_check after each step: 2 x (steps, runs, n)."""
+    """Run the true system, noisy measurements with the model's R of each step (steps, p, p), a textbook
+    Kalman filter and the controller u = u_check - K (x_hat - x_check) (eq. (2)) for `runs` runs at once.
+    Returns the deviations x - x_check and x_hat - x_check after each step: 2 x (steps, runs, n)."""
     n = model.n
-    R = noise_at(model, means[:, model.position])
     x_check = np.broadcast_to(belief.mean, (runs, n))
     x_hat = x_check + rng.multivariate_normal(np.zeros(n), belief.Lambda, size=runs, method="eigh")
     x = x_hat + rng.multivariate_normal(np.zeros(n), belief.Sigma, size=runs, method="eigh")
@@ -57,9 +65,9 @@ def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(request, name, waypoi
     b0 = initial_belief(problem)
     controls = steer_through(model, b0.mean, waypoints)
     path = propagate(model, b0, controls)
-    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 20_000, np.random.default_rng(11))
-    in_good = np.flatnonzero(np.any(noise_at(model, path.means[:, model.position]) != model.noise_R[-1],
-                                    axis=(1, 2)))
+    R = schedule(model, b0, path)
+    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, R, 20_000, np.random.default_rng(11))
+    in_good = np.flatnonzero(np.any(R != model.noise_R[len(model.noise_entry_starts)], axis=(1, 2)))
     checks = sorted({1, 5, len(controls) // 4, len(controls) // 2, len(controls) - 1,
                      int(in_good[-1]) if len(in_good) else 0})
     for t in checks:
@@ -95,8 +103,9 @@ def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(under
 
 
 def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
-    """scenarios.md: straight up through the gap, the position std is about 5.2 there (P(clear) about
-    0.85 < 0.95) and P(in a) about 0.88 at a; after a surface visit both are above 0.999."""
+    """docs/scenarios.md: straight up through the gap, the position std is about 5.2 there (P(clear) about
+    0.86 < 0.95) and P(in a) about 0.88 at a; after a surface visit the std at the gap is about 1.4 and both
+    model probabilities are above 0.9999, less the risk the surface fix was charged."""
     model, paths = underwater_paths
     a, o = model.propositions.index("a"), model.propositions.index("o")
     direct, surface = paths["direct"], paths["surface"]
@@ -107,9 +116,12 @@ def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
     assert np.sqrt(direct.covariances[in_gap, 0, 0].max()) == pytest.approx(5.2, abs=0.2)
 
     in_gap = (surface.means[:, 1] > 50) & (surface.means[:, 1] < 70)
-    assert surface.p_out[in_gap, o].min() > 0.999
+    risk = surface.risk[-1]
+    assert 0 < risk <= 2 * model.noise_gate                      # the surface entry's charge, about one gate
+    assert surface.p_out[in_gap, o].min() > 0.9999 - risk         # the model's bounds less the risk
     assert surface.outside[:, o].all()
-    assert surface.p_in[-1, a] > 0.999
+    assert surface.p_in[-1, a] > 0.9999 - risk
+    assert np.sqrt(surface.covariances[in_gap, 0, 0].max()) == pytest.approx(1.4, abs=0.1)
     assert {Atom("a"), Atom("o", False)} <= surface.labels(model)[-1]
     assert Atom("o", False) not in set.intersection(*map(set, direct.labels(model)))
 
@@ -121,7 +133,8 @@ def test_closed_loop_monte_carlo_direct_path_100k_runs(underwater):
     b0 = initial_belief(underwater)
     controls = steer_through(model, b0.mean, DIRECT)
     path = propagate(model, b0, controls)
-    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, 100_000, np.random.default_rng(12))
+    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, schedule(model, b0, path), 100_000,
+                                             np.random.default_rng(12))
     for t in range(9, len(controls), 30):
         assert_covariance_close(true_dev[t], path.covariances[t], rel=0.03)
         assert_covariance_close(est_dev[t], path.Lambda[t], rel=0.03)

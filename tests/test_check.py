@@ -203,19 +203,27 @@ def test_tracking_error_covariance_is_sigma_plus_lambda_with_one_noise_level(cor
         assert np.all(np.abs(report.error_mean[k]) <= 0.1 * np.sqrt(np.diag(report.planned_covariance[k])))
 
 
-def test_tracking_error_covariance_on_the_corridor(corridor, corridor_plan):
+def test_tracking_error_covariance_on_the_corridor(corridor):
     """With the beacon, the filter that uses the R of the measurement it received (the default) tracks
-    Sigma + Lambda; the one that assumes R at the nominal state trusts beacon-grade fixes from runs that
-    have already left the beacon, and its error grows well beyond the plan's (docs/checking.md)."""
-    plan = stored_plan(corridor, corridor_plan)
-    true = monte_carlo(corridor, plan, 8000, np.random.default_rng(8), filter_noise="true")
-    nominal = monte_carlo(corridor, plan, 8000, np.random.default_rng(8), filter_noise="nominal")
-    steps = len(corridor_plan["steps"])
-    for k in (1, 4, 8, 12, steps // 2, steps - 1):
-        assert_covariance_close(true.error_covariance[k], true.planned_covariance[k], rel=0.1)
+    Sigma + Lambda. Under the paper's noise rule, a filter that assumes the plan's R (R at the nominal state)
+    trusts beacon-grade fixes from runs that have already left the beacon, and its error grows well beyond
+    the plan's (docs/checking.md); under the gated rule the plan counts on the beacon only where the belief
+    is surely in it, and that filter tracks the plan too."""
     position = list(corridor.system.position)
-    empirical, planned = nominal.position_std(position)
-    assert np.all(empirical[12:] > 1.2 * planned[12:])
+    controls = steer_through(belief_model(corridor), corridor.initial.mean, CORRIDOR_WAYPOINTS)
+    for rule in ("paper", "gated"):
+        problem = corridor.with_noise_rule(rule)
+        plan = stored_plan(problem, handmade_plan(problem, controls, problem.formula("reach")))
+        true = monte_carlo(problem, plan, 8000, np.random.default_rng(8), filter_noise="true")
+        nominal = monte_carlo(problem, plan, 8000, np.random.default_rng(8), filter_noise="nominal")
+        steps = len(plan)
+        for k in (1, 4, 8, 12, steps // 2, steps - 1):
+            assert_covariance_close(true.error_covariance[k], true.planned_covariance[k], rel=0.1)
+        empirical, planned = nominal.position_std(position)
+        if rule == "paper":
+            assert np.all(empirical[12:] > 1.2 * planned[12:])
+        else:
+            assert np.all(empirical[1:] < 1.1 * planned[1:])
 
 
 def test_monte_carlo_flags_a_false_claim_loudly(corridor, corridor_plan, monkeypatch):
@@ -282,26 +290,21 @@ def test_planner_plan_round_trips_through_the_plan_file_and_holds(tmp_path, corr
     assert direct.to_dict() | {"time_s": 0} == runs.to_dict() | {"time_s": 0}
 
 
-def test_nominal_filter_noise_follows_the_planners_noise_rule(problems_dir):
-    """"nominal" filters with the R the planner assumed: R at the nominal state by default, and with
-    `measurement_noise.confidence` the beacon's R only where the belief is surely in the beacon."""
-    import yaml
-
+def test_nominal_filter_noise_follows_the_planners_noise_rule(corridor):
+    """"nominal" filters with the R the planner assumed: R at the nominal state under the paper's rule, and
+    under the gated rule the beacon's R only where the belief is surely in the beacon."""
     from simba_cli.belief import noise_at
     from simba_cli.check.montecarlo import planned_noise
     from simba_cli.planning import plan
-    from simba_cli.problem import ProblemFile, build_problem
 
-    doc = yaml.safe_load((problems_dir / "corridor.yaml").read_text())
-    for confidence in (None, 0.9):
-        doc["measurement_noise"]["confidence"] = confidence
-        problem = build_problem(ProblemFile.model_validate(doc), "corridor.yaml", "x")
+    for rule in ("paper", "gated"):
+        problem = corridor.with_noise_rule(rule)
         result = plan(problem, problem.formula(), seed=4, max_iterations=20)
         model = belief_model(problem)
-        assumed = planned_noise(model, result.verification)[:, 0, 0]
+        assumed = model.noise_R[planned_noise(model, result.verification)][:, 0, 0]
         at_nominal = noise_at(model, result.verification.means[1:, :2])[:, 0, 0]
-        if confidence is None:
+        if rule == "paper":
             np.testing.assert_array_equal(assumed, at_nominal)
         else:
             good = assumed < 1
-            assert good.any() and np.all(at_nominal[good] < 1)
+            assert good.any() and np.all(at_nominal[good] < 1) and (at_nominal < 1).sum() > good.sum()

@@ -1,7 +1,6 @@
 """Plan files: JSON and CSV round trips, the public field names, atomic writes and the committed schema."""
 
 import csv
-import json
 
 import numpy as np
 import pytest
@@ -48,27 +47,28 @@ def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):
 
 
 def test_csv_plan_flattens_the_same_steps(solved, tmp_path):
+    """The CSV export has one row a step with the JSON plan's numbers, the risk among them."""
     problem, result = solved
     path = write_plan(result, problem, tmp_path / "plan.csv", fmt="csv")
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     n = problem.system.n
-    assert {"k", "x0", f"x{n - 1}", "u0", "sigma_00", "lambda_00", "q", "symbol"} <= set(rows[0])
+    assert {"k", "x0", f"x{n - 1}", "u0", "sigma_00", "lambda_00", "risk", "q", "symbol"} <= set(rows[0])
     assert len(rows) == len(result.nominal_states)
-    assert float(rows[3]["x1"]) == result.nominal_states[3, 1]
-    back = read_plan(path)
-    js = json.loads(json.dumps(read_plan(write_plan(result, problem, tmp_path / "p.json"))))
-    assert back["controls"] == js["controls"]
-    np.testing.assert_array_equal(np.array(back["steps"][5]["Sigma"]), np.array(js["steps"][5]["Sigma"]))
-    assert back["steps"][4]["symbol"] == js["steps"][4]["symbol"]
+    js = read_plan(write_plan(result, problem, tmp_path / "p.json"))
+    for k in (0, 3, len(rows) - 1):
+        assert float(rows[k]["x1"]) == js["steps"][k]["nominal_state"][1]
+        assert float(rows[k]["sigma_01"]) == js["steps"][k]["Sigma"][0][1]
+        assert float(rows[k]["risk"]) == js["steps"][k]["risk"]
+        assert rows[k]["symbol"].split() == js["steps"][k]["symbol"]
+    assert rows[-1]["u0"] == "" and float(rows[0]["u1"]) == js["steps"][0]["nominal_control"][1]
 
 
-def test_csv_plan_cannot_be_checked_without_its_problem_digest(solved, tmp_path):
-    """A CSV holds the steps only: reading it works, validating it against a problem asks for the JSON."""
+def test_csv_plan_is_an_export_that_check_refuses(solved, tmp_path):
+    """A CSV holds the steps only (no problem digest, no formula): reading it back names the JSON plan."""
     problem, result = solved
     path = write_plan(result, problem, tmp_path / "plan.csv", fmt="csv")
-    assert "problem_sha256" not in read_plan(path)
-    with pytest.raises(SpecError, match="problem_sha256") as info:
+    with pytest.raises(SpecError, match="CSV plan .* is an export") as info:
         load_plan(path, problem)
     assert info.value.file == str(path)
 

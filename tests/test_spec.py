@@ -95,7 +95,8 @@ def test_underwater_matches_scenarios(underwater):
     assert p.system.spectral_radius < 1
     assert set(p.formulas) == {"phi1", "phi2", "phi3", "phi4", "phi5"}
     assert [len(p.regions[r].pieces) for r in "abco"] == [1, 1, 1, 3]
-    np.testing.assert_array_equal(p.system.state_bounds[:2], [[0, 100], [-60, 100]])
+    np.testing.assert_array_equal(p.system.state_bounds[:2], [[0, 100], [-80, 100]])
+    assert p.regions["c"].contains(np.array([[50, -79], [50, -41], [50, -39]])).tolist() == [True, True, False]
     np.testing.assert_array_equal(p.system.state_bounds[2:], [[-2, 2], [-2, 2]])
     assert p.regions["o"].contains(np.array([[40, 60], [87, 60], [30, -45]])).tolist() == [True, False, True]
 
