@@ -368,6 +368,11 @@ def bench(
                                             help="Send trials to a Dask cluster (tcp://HOST:PORT; needs the "
                                                  "dask extra)."),
     ompl_log: bool = typer.Option(False, "--ompl-log", help="Also write OMPL benchmark logs (Planner Arena)."),
+    noise_rule: Optional[NoiseRule] = typer.Option(
+        None, "--noise-rule", help="Belief model's noise rule for every problem (default: each problem's own)."),
+    mc_runs: int = typer.Option(0, "--monte-carlo", min=0,
+                                help="Execute each found plan N times on the realistic closed loop and add the "
+                                     "fraction of runs whose trace satisfies the formula (a 'traces' column)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run many planner trials and print a success/time table like the paper's Table I.
@@ -380,7 +385,8 @@ def bench(
     config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
                          planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
                          max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
-                         scheduler=scheduler, ompl_log=ompl_log, command=" ".join(["simba", *sys.argv[1:]]))
+                         scheduler=scheduler, ompl_log=ompl_log, noise_rule=noise_rule, monte_carlo=mc_runs,
+                         command=" ".join(["simba", *sys.argv[1:]]))
     if quiet or not err.is_terminal:
         summary = run_bench(config)
     else:

@@ -362,3 +362,29 @@ def test_corridor_bench_is_identical_with_one_and_two_workers(tmp_path):
     assert all(r.iterations is not None and r.belief_vertices for r in records)
     assert all((r.plan_steps or 0) > 0 for r in records if r.success)
     assert [r.successes for r in one.rows] == [r.successes for r in two.rows]
+
+
+def test_bench_records_the_noise_rule_and_the_monte_carlo_column(tmp_path):
+    config = dict(formulas=("reach",), planners=("sba-simba",), trials=2, time_limit=None, max_iterations=5,
+                  jobs=1)
+    paper = run_bench(_config(tmp_path / "paper", noise_rule="paper", monte_carlo=300, **config))
+    records = read_trials(tmp_path / "paper" / "trials.csv")
+    assert {r.noise_rule for r in records} == {"paper"} and all(r.success for r in records)
+    assert all(r.mc_runs == 300 and 0.5 < r.mc_satisfaction <= 1.0 and r.mc_violations == 0 for r in records)
+    (row,) = paper.rows
+    assert row.noise_rule == "paper" and row.mc_trials == 2
+    assert row.mean_satisfaction == pytest.approx(np.mean([r.mc_satisfaction for r in records]))
+    assert "Noise rule: paper" in summary_markdown(paper) and "traces (MC)" in summary_markdown(paper)
+    stored = json.loads((tmp_path / "paper" / "summary.json").read_text())
+    assert stored["problems"][0]["noise_rule"] == "paper" and stored["monte_carlo"] == 300
+    with pytest.raises(SpecError, match="paper noise rule"):
+        run_bench(_config(tmp_path / "paper", noise_rule="gated", monte_carlo=300, resume=True, **config))
+    gated = run_bench(_config(tmp_path / "gated", **config))
+    assert gated.rows[0].noise_rule == "gated" and gated.rows[0].mc_trials == 0
+    assert "traces (MC)" not in summary_markdown(gated)
+
+
+def test_trials_of_benches_before_noise_rules_read_as_the_paper_rule():
+    old = ",".join(TRIAL_COLUMNS[:12]) + "\nprob,phi,p,0,1,true,1.5,1,10,5,7,\n"
+    (record,) = parse_trials(old)
+    assert record.noise_rule == "paper" and record.mc_runs is None and record.success

@@ -31,7 +31,9 @@ class BenchConfig:
     None runs every formula of every problem. time_limit: seconds per trial; None takes each problem's
     `planner.time_limit`, unless max_iterations is set (then trials run without a clock limit).
     jobs: worker processes (None: the usable cores). scheduler: a Dask scheduler address, instead of
-    local workers. command: the command line recorded in summary.json."""
+    local workers. noise_rule: the belief model's rule for every problem (None: each problem's own).
+    monte_carlo: runs of the realistic closed loop per found plan (0: none). command: the command line
+    recorded in summary.json."""
 
     problems: tuple[str | Path, ...]
     formulas: tuple[str, ...] | None = None
@@ -45,6 +47,8 @@ class BenchConfig:
     resume: bool = False
     scheduler: str | None = None
     ompl_log: bool = False
+    noise_rule: str | None = None
+    monte_carlo: int = 0
     command: str = ""
 
 
@@ -60,6 +64,7 @@ class TrialSpec:
     seed: int
     time_limit: float | None
     max_iterations: int | None
+    monte_carlo: int = 0
 
     @property
     def key(self) -> tuple[str, str, str, int]:
@@ -104,7 +109,9 @@ def prepare(config: BenchConfig) -> BenchPlan:
     if unknown or not config.planners:
         raise SpecError(f"unknown planner(s) {', '.join(unknown) or '(none)'}: choose from {', '.join(PLANNERS)}",
                         field="planners")
-    problems = tuple(load_problem(path) for path in config.problems)
+    if config.monte_carlo < 0:
+        raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
+    problems = tuple(load_problem(path).with_noise_rule(config.noise_rule) for path in config.problems)
     names = [p.name for p in problems]
     if len(set(names)) != len(names):
         raise SpecError(f"two problem files share a name ({', '.join(names)}): trials are keyed by name",
@@ -129,5 +136,5 @@ def prepare(config: BenchConfig) -> BenchPlan:
                 for trial in range(config.trials):
                     trials.append(TrialSpec(problem, formula, problem.formulas[formula], planner, trial,
                                             trial_seed(config.seed, problem.name, formula, planner, trial),
-                                            limit, config.max_iterations))
+                                            limit, config.max_iterations, config.monte_carlo))
     return BenchPlan(problems, tuple(pairs), tuple(config.planners), limits, tuple(trials))

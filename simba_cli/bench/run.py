@@ -74,6 +74,8 @@ def command_line(config: BenchConfig) -> str:
     if config.max_iterations is not None:
         parts += ["--max-iterations", str(config.max_iterations)]
     parts += ["--seed", str(config.seed)]
+    parts += ["--noise-rule", config.noise_rule] if config.noise_rule else []
+    parts += ["--monte-carlo", str(config.monte_carlo)] if config.monte_carlo else []
     parts += ["--scheduler", config.scheduler] if config.scheduler else ["--jobs", str(config.jobs or default_jobs())]
     parts += ["--out", str(config.out)]
     parts += ["--ompl-log"] if config.ompl_log else []
@@ -99,8 +101,10 @@ def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict
     problems = {p["name"]: p for p in (stored or {}).get("problems", [])}
     for problem in plan.problems:
         problems[problem.name] = {"name": problem.name, "path": problem.path, "sha256": problem.sha256,
-                                  "time_limit_s": plan.time_limits[problem.name]}
-    return {"seed": config.seed, "max_iterations": config.max_iterations, "problems": list(problems.values())}
+                                  "time_limit_s": plan.time_limits[problem.name], "noise_rule": problem.noise.rule,
+                                  "gate": problem.noise.gate}
+    return {"seed": config.seed, "max_iterations": config.max_iterations, "monte_carlo": config.monte_carlo,
+            "problems": list(problems.values())}
 
 
 def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, records: list[TrialRecord],
@@ -111,8 +115,8 @@ def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, rec
                         file=str(out / "trials.csv"))
 
     if stored is not None:
-        for name in ("seed", "max_iterations"):
-            if stored.get(name) != getattr(config, name):
+        for name in ("seed", "max_iterations", "monte_carlo"):
+            if stored.get(name, 0 if name == "monte_carlo" else None) != getattr(config, name):
                 refuse(f"the bench was started with {name} {stored.get(name)}, not {getattr(config, name)}")
         before = {p["name"]: p for p in stored.get("problems", [])}
         for problem in plan.problems:
@@ -124,6 +128,9 @@ def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, rec
             if old["time_limit_s"] != plan.time_limits[problem.name]:
                 refuse(f"problem {problem.name} was run with time limit {old['time_limit_s']} s, "
                        f"not {plan.time_limits[problem.name]} s")
+            if old.get("noise_rule", "paper") != problem.noise.rule:
+                refuse(f"problem {problem.name} was run under the {old.get('noise_rule', 'paper')} noise rule, "
+                       f"not {problem.noise.rule}")
     seeds = {spec.key: spec.seed for spec in plan.trials}
     for r in records:
         if r.key in seeds and seeds[r.key] != r.seed:

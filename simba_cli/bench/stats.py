@@ -29,6 +29,10 @@ class SummaryRow:
     mean_success_time_s: float | None
     errors: int
     time_limit_s: float | None
+    noise_rule: str = "gated"
+    mc_trials: int = 0
+    mean_satisfaction: float | None = None
+    violating_trials: int = 0
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -63,7 +67,11 @@ def summarize_group(problem: str, formula: str, planner: str, records: list[Tria
         sem_time_s=_value(np.std(times, ddof=1) / np.sqrt(len(times))) if len(times) > 1 else None,
         median_time_s=_value(np.median(times)) if len(times) else None,
         mean_success_time_s=_value(success_times.mean()) if len(success_times) else None,
-        errors=sum(bool(r.error) for r in records), time_limit_s=time_limit)
+        errors=sum(bool(r.error) for r in records), time_limit_s=time_limit,
+        noise_rule="/".join(sorted({r.noise_rule for r in records})) or "gated",
+        mc_trials=len(checked := [r for r in records if r.mc_runs]),
+        mean_satisfaction=_value(np.mean([r.mc_satisfaction for r in checked])) if checked else None,
+        violating_trials=sum(bool(r.mc_violations) for r in checked))
 
 
 def summarize(records: list[TrialRecord], groups: list[tuple[str, str, str]],

@@ -66,8 +66,21 @@ def caption(summary) -> str:
         counted = f"failed runs counted at the time limit ({limits.pop():g} s)"
     else:
         counted = "failed runs counted at their problem's time limit"
-    return (f"Times in seconds: mean ± standard error of the mean, and median, over all trials with {counted}, "
-            "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold.")
+    rules = sorted({r.noise_rule for r in summary.rows})
+    text = (f"Times in seconds: mean ± standard error of the mean, and median, over all trials with {counted}, "
+            "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold. "
+            f"Noise rule: {', '.join(rules)}.")
+    if any(r.mc_trials for r in summary.rows):
+        text += (" Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
+                 "runs whose whole trace satisfies the formula, 'violating' the plans with a claimed literal "
+                 "below its threshold beyond sampling error.")
+    return text
+
+
+def _monte_carlo(row: SummaryRow) -> str:
+    if not row.mc_trials:
+        return NA
+    return f"{row.mean_satisfaction:.3f} ({row.violating_trials}/{row.mc_trials} violating)"
 
 
 def _cells(row: SummaryRow) -> dict[str, str]:
@@ -78,12 +91,15 @@ def _cells(row: SummaryRow) -> dict[str, str]:
 def render_table(summary) -> Table:
     """The table as a rich Table (a section per problem and formula)."""
     errors = any(r.errors for r in summary.rows)
+    checked = any(r.mc_trials for r in summary.rows)
     table = Table(title="simba bench" + ("" if summary.complete else " (incomplete)"), caption=caption(summary),
                   caption_justify="left")
     for name, justify in (("problem", "left"), ("formula", "left"), ("planner", "left"), ("trials", "right"),
                           ("success", "right"), ("mean ± SEM", "right"), ("median", "right"),
                           ("mean of successes", "right")):
         table.add_column(name, justify=justify)
+    if checked:
+        table.add_column("traces (MC)", justify="right")
     if errors:
         table.add_column("errors", justify="right")
     for group in _formula_groups(summary.rows):
@@ -92,7 +108,8 @@ def render_table(summary) -> Table:
             cells = _cells(row)
             styled = [f"[bold]{cells[c]}[/bold]" if (i, c) in best else cells[c] for c in _RANKED]
             table.add_row(row.problem if i == 0 else "", row.formula if i == 0 else "", row.planner,
-                          str(row.trials), *styled, *([str(row.errors)] if errors else []))
+                          str(row.trials), *styled, *([_monte_carlo(row)] if checked else []),
+                          *([str(row.errors)] if errors else []))
         table.add_section()
     return table
 
@@ -114,8 +131,9 @@ def summary_markdown(summary) -> str:
     lines += [f"Machine: {machine['cpu']}, {machine['nproc']} cores ({machine['system']}, Python "
               f"{machine['python']}, simba {machine['simba']}).", "", caption(summary), ""]
     errors = any(r.errors for r in summary.rows)
+    checked = any(r.mc_trials for r in summary.rows)
     header = ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)",
-              "mean of successes (s)"] + (["errors"] if errors else [])
+              "mean of successes (s)"] + (["traces (MC)"] if checked else []) + (["errors"] if errors else [])
     lines += [_md_row(header), _md_row(["---"] * len(header))]
     for group in _formula_groups(summary.rows):
         best = best_cells(group)
@@ -123,7 +141,7 @@ def summary_markdown(summary) -> str:
             cells = _cells(row)
             lines.append(_md_row([row.problem, row.formula, row.planner, row.trials,
                                   *(_bold(cells[c], (i, c) in best) for c in _RANKED),
-                                  *([row.errors] if errors else [])]))
+                                  *([_monte_carlo(row)] if checked else []), *([row.errors] if errors else [])]))
     lines += ["", "## Paper layout (success, mean ± SEM in s)", ""]
     for problem, rows in groupby(summary.rows, key=lambda r: r.problem):
         rows = list(rows)

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from simba_cli.bench.config import TrialSpec
+from simba_cli.check.montecarlo import monte_carlo
 from simba_cli.io.bench import TrialRecord
 from simba_cli.planning.planner import plan
 
@@ -14,20 +17,26 @@ LIMIT_STOPS = ("time_limit", "max_iterations")
 
 
 def run_trial(spec: TrialSpec) -> TrialRecord:
-    """Run the planner once with the trial's seed and limits."""
+    """Run the planner once with the trial's seed and limits; with `monte_carlo` runs, execute a found plan on
+    the realistic closed loop (seeded by the trial's seed; not counted in the planning time)."""
     result = plan(spec.problem, spec.formula_text, planner=spec.planner, seed=spec.seed,
                   max_iterations=spec.max_iterations, time_limit=spec.time_limit)
     steps = len(result.nominal_controls) if result.success else None
     error = "" if result.success or result.stop in LIMIT_STOPS else f"{result.stop}: {result.reason}"
+    mc = {}
+    if result.success and spec.monte_carlo:
+        report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))
+        mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction,
+              "mc_violations": len(report.violations)}
     return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, result.success,
                        result.time_s, result.iterations, result.belief_tree_size, result.guide_tree_size, steps,
-                       error)
+                       error, spec.problem.noise.rule, **mc)
 
 
 def error_record(spec: TrialSpec, error: str, time_s: float | None) -> TrialRecord:
     """The record of a trial that raised, crashed or was killed: a failure with the reason."""
     return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, False, time_s,
-                       None, None, None, None, error)
+                       None, None, None, None, error, spec.problem.noise.rule)
 
 
 def guarded(trial_fn, spec: TrialSpec) -> TrialRecord:

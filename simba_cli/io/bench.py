@@ -16,12 +16,19 @@ from pathlib import Path
 from simba_cli.io.files import atomic_write_text
 
 TRIAL_COLUMNS = ("problem", "formula", "planner", "trial", "seed", "success", "time_s", "iterations",
-                 "belief_vertices", "guide_vertices", "plan_steps", "error")
+                 "belief_vertices", "guide_vertices", "plan_steps", "error", "noise_rule", "mc_runs",
+                 "mc_satisfaction", "mc_violations")
+EARLIER_COLUMNS = TRIAL_COLUMNS[:12]
+"""The columns of benches run before noise rules and the Monte Carlo column existed (read as the paper's rule)."""
 
 
 @dataclass(frozen=True)
 class TrialRecord:
-    """One planner run of a bench: what `trials.csv` holds per row (None: not measured, e.g. after a crash)."""
+    """One planner run of a bench: what `trials.csv` holds per row (None: not measured, e.g. after a crash).
+
+    noise_rule: the belief model's rule; mc_*: with `simba bench --monte-carlo N`, the plan executed N times
+    on the realistic closed loop: the fraction of runs whose whole trace satisfies the formula and the number
+    of claimed formula literals below their threshold beyond sampling error (None without a plan or MC)."""
 
     problem: str
     formula: str
@@ -35,6 +42,10 @@ class TrialRecord:
     guide_vertices: int | None
     plan_steps: int | None
     error: str = ""
+    noise_rule: str = "gated"
+    mc_runs: int | None = None
+    mc_satisfaction: float | None = None
+    mc_violations: int | None = None
 
     @property
     def key(self) -> tuple[str, str, str, int]:
@@ -72,7 +83,7 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
     if text and not text.endswith("\n"):
         text = text[: text.rfind("\n") + 1]
     reader = csv.DictReader(io.StringIO(text))
-    if reader.fieldnames is not None and tuple(reader.fieldnames) != TRIAL_COLUMNS:
+    if reader.fieldnames is not None and tuple(reader.fieldnames) not in (TRIAL_COLUMNS, EARLIER_COLUMNS):
         raise ValueError(f"{source}: unexpected columns {reader.fieldnames}; expected {list(TRIAL_COLUMNS)}")
     records = []
     for row in reader:
@@ -81,7 +92,10 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
             seed=int(row["seed"]), success=row["success"] == "true", time_s=_optional(row["time_s"], float),
             iterations=_optional(row["iterations"], int), belief_vertices=_optional(row["belief_vertices"], int),
             guide_vertices=_optional(row["guide_vertices"], int), plan_steps=_optional(row["plan_steps"], int),
-            error=row["error"]))
+            error=row["error"], noise_rule=row.get("noise_rule") or "paper",
+            mc_runs=_optional(row.get("mc_runs", ""), int),
+            mc_satisfaction=_optional(row.get("mc_satisfaction", ""), float),
+            mc_violations=_optional(row.get("mc_violations", ""), int)))
     return records
 
 
