@@ -11,7 +11,7 @@ import hashlib
 import numpy as np
 import pytest
 import yaml
-from helpers import DATA
+from helpers import CORRIDOR_WAYPOINTS, DATA, DRONE_WAYPOINTS, steer_through
 from scipy.stats import norm
 
 from simba_cli.belief import (
@@ -166,26 +166,26 @@ def test_paper_rule_is_r_at_the_nominal_mean_with_no_risk(underwater):
     assert not by_rule[2].any()
 
 
-# Plans under the paper's rule made by the code before noise rules existed (sha256 of the per-step nominal
-# controls, first 16 hex digits, and the belief-tree size), for problems whose file did not change since.
-PAPER_PLANS = {
-    ("corridor", "reach", "sba-simba", 0): ("effea40eb4505567", 91),
-    ("corridor", "reach", "sba-simba", 1): ("60b0540fb4d65971", 61),
-    ("corridor", "reach", "geo-simba", 1): ("fa65295c71b9fc03", 60),
-    ("corridor", "reach", "simba-free", 0): ("5f6f40217d738b0e", 80),
-    ("corridor", "reach", "abs-based", 1): ("bc1f931b2f8a5ae9", 299),
-    ("drone", "phi6", "sba-simba", 0): ("ccf2cd458bb92c36", 431),
+# The beliefs, bounds and labels under the paper's rule of hand-steered plans (tests/helpers.py waypoints), as the
+# code before noise rules existed computed them: sha256 (first 16 hex digits) of each array of the re-check.
+PAPER_BELIEFS = {
+    "corridor": {"means": "2eb660de8d9634b9", "Sigma": "212981470b0ec9ee", "Lambda": "dfa1273cfea759ff",
+                 "p_in": "12f0734e68bd0510", "p_out": "7105fb250055a09a", "symbols": "9f809f1bd1670848"},
+    "drone": {"means": "97d615c94028296d", "Sigma": "dd6dc2960f19eef8", "Lambda": "78aa9ad72bd6c07b",
+              "p_in": "d68dec0661ba372e", "p_out": "32b8e67927fd672c", "symbols": "992e206b75b8b2e5"},
 }
 
 
-@pytest.mark.parametrize("key", sorted(PAPER_PLANS))
-def test_paper_rule_plans_are_unchanged_bit_for_bit(request, key):
-    name, formula, planner, seed = key
+@pytest.mark.parametrize(("name", "waypoints"), [("corridor", CORRIDOR_WAYPOINTS), ("drone", DRONE_WAYPOINTS)])
+def test_paper_rule_beliefs_are_unchanged_bit_for_bit(request, name, waypoints):
     problem = request.getfixturevalue(name).with_noise_rule("paper")
-    result = plan(problem, problem.formula(formula), planner=planner, seed=seed, max_iterations=3)
-    digest = hashlib.sha256(np.ascontiguousarray(result.nominal_controls).tobytes()).hexdigest()[:16]
-    assert (digest, result.belief_tree_size) == PAPER_PLANS[key]
-    assert result.success and not result.verification.risk.any()
+    controls = steer_through(belief_model(problem), problem.initial.mean, waypoints)
+    check = verify_plan(problem, problem.formula(), controls)
+    assert check.accepting and not check.risk.any()
+    digests = {f: hashlib.sha256(np.ascontiguousarray(getattr(check, f)).tobytes()).hexdigest()[:16]
+               for f in ("means", "Sigma", "Lambda", "p_in", "p_out")}
+    digests["symbols"] = hashlib.sha256(repr([sorted(map(str, s)) for s in check.symbols]).encode()).hexdigest()[:16]
+    assert digests == PAPER_BELIEFS[name]
 
 
 def test_problem_file_noise_rule_options(tmp_path, problems_dir):

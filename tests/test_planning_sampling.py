@@ -133,13 +133,11 @@ def test_unguided_samples_are_uniform_or_in_the_target_region(corridor):
     assert goal.contains(sampler.sample(300, [None] * 300, [[goal]] * 300)).all()
 
 
-def test_sample_variances_are_small_or_large():
-    for p_small, expected in ((0.0, {1.5}), (1.0, {0.02})):
-        sampler = GuidedSampler(np.random.default_rng(8), WORKSPACE, options(
-            small_covariance_probability=p_small, small_sample_variance=0.02, large_sample_variance=1.5))
-        assert set(sampler.variances(100).tolist()) == expected
-    sampler = GuidedSampler(np.random.default_rng(9), WORKSPACE, options(small_covariance_probability=0.25))
-    values = sampler.variances(4000)
-    small = values == sampler.options.small_sample_variance
-    assert set(values.tolist()) == {sampler.options.small_sample_variance, sampler.options.large_sample_variance}
-    assert 0.22 < small.mean() < 0.28
+def test_sample_levels_are_uniform_where_the_covariance_bias_asks_for_them():
+    for bias, used in ((0.0, 0.0), (1.0, 1.0)):
+        levels = GuidedSampler(np.random.default_rng(8), WORKSPACE, options(covariance_bias=bias)).levels(500)
+        assert np.mean(~np.isnan(levels)) == used
+    levels = GuidedSampler(np.random.default_rng(9), WORKSPACE, options(covariance_bias=0.25)).levels(4000)
+    given = levels[~np.isnan(levels)]
+    assert 0.22 < len(given) / 4000 < 0.28
+    assert given.min() >= 0.0 and given.max() < 1.0 and 0.45 < given.mean() < 0.55

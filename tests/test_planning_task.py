@@ -6,7 +6,6 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
-from scipy.linalg import sqrtm
 
 from simba_cli.io.plan import control_segments, expand_controls
 from simba_cli.logic import Dfa, build_dfa
@@ -14,7 +13,7 @@ from simba_cli.planning import state_weights, task_plan
 from simba_cli.planning.expand import dfa_runs
 from simba_cli.planning.guide import guide_segments
 from simba_cli.planning.task import dfa_task_graph
-from simba_cli.planning.tree import HybridTree, belief_distance
+from simba_cli.planning.tree import HybridTree
 from simba_cli.problem.compiled import Atom
 
 
@@ -107,54 +106,40 @@ def test_guide_segments_hold_the_state_and_the_point_that_advances():
     assert seg[3].tolist() == [5, 6]
 
 
-def bures_wasserstein(mu: np.ndarray, S: np.ndarray, point: np.ndarray, s: float) -> float:
-    """|mu - x| + W2(N(mu, S), N(x, s I))^2's covariance term tr(S1 + S2 - 2 (S2^1/2 S1 S2^1/2)^1/2), by sqrtm."""
-    S2 = s * np.eye(len(point))
-    root = sqrtm(S2)
-    bures = np.trace(S + S2 - 2 * np.real(sqrtm(root @ S @ root)))
-    return float(np.linalg.norm(mu - point) + bures)
+def nearest_oracle(tree, ids, point, level):
+    """The covariance-filtered nearest vertex by loops: the vertices of `ids` whose position std (the root mean
+    of the position block's variances of Sigma + Lambda) is at most low (high / low)^level, nearest first."""
+    spread = [np.sqrt(np.trace((tree.Sigma[v] + tree.Lambda[v])[:2, :2]) / 2) for v in ids]
+    low, high = min(spread), max(spread)
+    cap = high if np.isnan(level) else low * (high / low) ** level
+    best, best_dist = None, np.inf
+    for vid, sd in zip(ids, spread, strict=True):
+        dist = np.linalg.norm(tree.mean[vid, :2] - point)
+        if sd <= cap * (1 + 1e-12) and dist < best_dist:
+            best, best_dist = int(vid), dist
+    return best
 
 
-def test_belief_distance_matches_bures_wasserstein_oracle():
-    rng = np.random.default_rng(1)
-    d, v, r = 2, 7, 5
-    positions = rng.normal(size=(v, d)) * 5
-    covs = []
-    for _ in range(v):
-        M = rng.normal(size=(d, d))
-        covs.append(M @ M.T + 0.01 * np.eye(d))
-    trace = np.array([np.trace(S) for S in covs])
-    trace_sqrt = np.array([np.trace(np.real(sqrtm(S))) for S in covs])
-    points = rng.normal(size=(r, d)) * 5
-    variances = np.array([0.01, 0.3, 1.0, 2.5, 0.3])
-    got = belief_distance(positions, trace, trace_sqrt, points, variances)
-    assert got.shape == (r, v)
-    for i in range(r):
-        for j in range(v):
-            assert got[i, j] == pytest.approx(bures_wasserstein(positions[j], covs[j], points[i], variances[i]),
-                                              rel=1e-9)
-
-
-def test_tree_nearest_uses_the_bures_wasserstein_distance():
+def test_tree_nearest_within_a_covariance_level():
     rng = np.random.default_rng(1)
     tree = HybridTree(4, 2, [0, 1])
-    for q in (0, 0, 0, 1):
+    for q in (0, 0, 0, 0, 1):
         M = rng.normal(size=(4, 4))
-        S = M @ M.T
-        tree.add(rng.normal(size=4) * 5, S, 0.1 * np.eye(4), q)
-    point, s = np.array([1.0, -2.0]), 0.3
+        tree.add(rng.normal(size=4) * 5, M @ M.T * rng.uniform(0.01, 4), 0.1 * np.eye(4), q)
     ids = tree.state_ids(0)
-    want = [bures_wasserstein(tree.mean[vid, :2], (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2], point, s)
-            for vid in ids]
-    # the per-vertex terms the tree keeps are tr S and tr S^1/2 of the position block of Sigma + Lambda
     for vid in range(tree.size):
         S = (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2]
-        assert tree.trace[vid] == pytest.approx(np.trace(S), rel=1e-12)
-        assert tree.trace_sqrt[vid] == pytest.approx(np.trace(np.real(sqrtm(S))), rel=1e-9)
-    best = int(ids[int(np.argmin(want))])
-    assert tree.nearest_among(ids, point, s) == best
-    assert tree.nearest_batch(np.array([0]), point[None], np.array([s])).tolist() == [best]
-    assert tree.count(0) == 3 and tree.count(1) == 1 and tree.count(7) == 0
+        assert tree.spread[vid] == pytest.approx(np.sqrt(np.trace(S) / 2), rel=1e-12)
+    point = np.array([1.0, -2.0])
+    tightest = int(ids[np.argmin(tree.spread[ids])])
+    assert tree.nearest_among(ids, point, 0.0) == tightest          # level 0: only the tightest vertex
+    nearest = int(ids[np.argmin(np.linalg.norm(tree.mean[ids, :2] - point, axis=1))])
+    assert tree.nearest_among(ids, point, np.nan) == nearest == tree.nearest_among(ids, point, 1.0)
+    for level in (0.0, 0.3, 0.7, 1.0, np.nan):
+        assert tree.nearest_among(ids, point, level) == nearest_oracle(tree, ids, point, level)
+        assert tree.nearest_batch(np.array([0]), point[None], np.array([level])).tolist() == \
+            [nearest_oracle(tree, ids, point, level)]
+    assert tree.count(0) == 4 and tree.count(1) == 1 and tree.count(7) == 0
 
 
 def test_tree_buffers_grow_and_branches_concatenate_controls():
@@ -245,15 +230,10 @@ def test_batched_nearest_equals_one_query_at_a_time():
     tree = HybridTree(4, 2, [0, 1])
     for i in range(60):
         M = rng.normal(size=(4, 4))
-        tree.add(rng.uniform(0, 20, size=4), M @ M.T, np.zeros((4, 4)), i % 3)
+        tree.add(rng.uniform(0, 20, size=4), M @ M.T * rng.uniform(0.01, 4), np.zeros((4, 4)), i % 3)
     qs = rng.integers(0, 3, size=25)
     points = rng.uniform(0, 20, size=(25, 2))
-    variances = rng.choice([0.01, 1.0], size=25)
-    want = [tree.nearest_among(tree.state_ids(int(q)), points[r], variances[r]) for r, q in enumerate(qs)]
-    assert tree.nearest_batch(qs, points, variances).tolist() == want
-    # and the one-at-a-time answer is the argmin of the belief distance over the state's vertices
-    for r, q in enumerate(qs):
-        ids = tree.state_ids(int(q))
-        dist = belief_distance(tree.mean[ids][:, :2], tree.trace[ids], tree.trace_sqrt[ids], points[r][None],
-                               variances[r][None])
-        assert want[r] == int(ids[np.argmin(dist[0])])
+    levels = np.where(rng.random(25) < 0.5, rng.random(25), np.nan)
+    want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
+    assert tree.nearest_batch(qs, points, levels).tolist() == want
+    assert [tree.nearest_among(tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)] == want

@@ -12,6 +12,11 @@ import numpy as np
 from simba_cli.belief import bounds, covariance_recursion, holds, risk_before
 from simba_cli.belief.model import BeliefModel
 from simba_cli.errors import PlanningError
+from simba_cli.planning.expand import add_rollouts, dfa_runs
+from simba_cli.planning.lead import TaskLead
+from simba_cli.planning.sampling import GuidedSampler
+from simba_cli.planning.space import SearchSpace
+from simba_cli.planning.tree import HybridTree
 from simba_cli.problem.compiled import System
 
 
@@ -92,3 +97,55 @@ def guide_segments(states: np.ndarray, plan: list[int]) -> dict[int, np.ndarray]
             end += 1
         segments[q] = np.arange(first, end + 1)
     return segments
+
+
+class Guide:
+    """The SiMBA guide layer of one run (section III.D): a hybrid tree over the kinematic model that follows the
+    task plan until it reaches acceptance; its path, cut into one segment per task-plan state, is where the
+    belief search samples with probability pr. SBA-SiMBA propagates the real covariances along it (so it
+    knows where measurements are good), Geo-SiMBA labels point beliefs."""
+
+    def __init__(self, space: SearchSpace, sba: bool):
+        self.space = space
+        self.sba = sba
+        self.step = guide_step(space.problem.system)
+        self.tree: HybridTree | None = None
+        self.numsel: dict[int, int] = {}
+        self.found = False
+        self.points: np.ndarray | None = None
+        self.segments: dict[int, np.ndarray] = {}
+
+    def rebuild(self, sampler: GuidedSampler) -> None:
+        """A new guide tree from the start (the task plan changed); the sampler's radius starts over."""
+        space = self.space
+        tree = HybridTree(space.model.n, len(space.position), space.position)
+        mean = np.zeros(space.model.n)
+        mean[space.position] = space.start.mean[space.position]
+        tree.add(mean, space.start.Sigma, space.start.Lambda, int(space.q0), risk=space.start.risk)
+        self.tree, self.numsel, self.found, self.points, self.segments = tree, {}, False, None, {}
+        sampler.reset_radius()
+
+    def grow(self, budget, lead: TaskLead, sampler: GuidedSampler, rng: np.random.Generator, status) -> None:
+        """Extend the guide tree along the task plan until a vertex accepts or the budget is spent."""
+        space, tree, opts = self.space, self.tree, self.space.options
+        nxt = lead.successor()
+        while not self.found:
+            k = budget.take(opts.batch_size)
+            if k == 0:
+                return
+            qs = lead.select_states(tree, self.numsel, k, rng)
+            points = sampler.sample(k, [None] * k, [lead.targets(int(q)) for q in qs])
+            parents = tree.nearest_batch(qs, points, sampler.levels(k))
+            starts = tree.mean[parents][:, space.position]
+            means, S, L, risk, inside, outside, positions, lengths = kinematic_rollouts(
+                space.model, starts, tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents], points,
+                self.step, opts.guide_max_steps, self.sba)
+            q_runs, valid = dfa_runs(space.dfa, tree.q[parents], space.letters.bits(inside, outside), lengths,
+                                     successor=nxt)
+            for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, risk, positions):
+                if space.dfa.accepting_mask[tree.q[vid]]:
+                    self.points, states = guide_path(tree, vid)
+                    self.segments = {q: self.points[idx] for q, idx in guide_segments(states, lead.plan).items()}
+                    self.found = True
+                    break
+            status("guide")

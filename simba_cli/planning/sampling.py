@@ -1,6 +1,6 @@
 """Samples of the belief search (section III.C-III.D): near the guide segment with probability pr, in the
-target region of the next task-plan transition with the goal bias, else uniform; each with a random
-isotropic covariance s I that the nearest-neighbour term compares against."""
+target region of the next task-plan transition with the goal bias, else uniform; each with a covariance level
+that limits which vertices the nearest-vertex choice may extend (`tree.nearest_within`)."""
 
 from __future__ import annotations
 
@@ -58,11 +58,11 @@ class GuidedSampler:
         self.radius = self.options.guide_radius
         self.guided = 0
 
-    def variances(self, k: int) -> np.ndarray:
-        """The variance s of each sample's covariance s I: small with its probability, else large."""
-        o = self.options
-        small = self.rng.random(k) < o.small_covariance_probability
-        return np.where(small, o.small_sample_variance, o.large_sample_variance)
+    def levels(self, k: int) -> np.ndarray:
+        """Each sample's covariance level for the nearest-vertex choice (`tree.nearest_within`): with
+        probability `covariance_bias` uniform in [0, 1], else NaN (any vertex)."""
+        level = self.rng.random(k)
+        return np.where(self.rng.random(k) < self.options.covariance_bias, level, np.nan)
 
     def sample(self, k: int, segments: list[np.ndarray | None], targets: list[list[Region]]) -> np.ndarray:
         """k sample positions; row r may use guide points `segments[r]` and goal regions `targets[r]`."""

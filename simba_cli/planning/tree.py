@@ -21,38 +21,41 @@ def _grow(array: np.ndarray, size: int) -> np.ndarray:
     return grown
 
 
-def belief_distance(positions: np.ndarray, trace: np.ndarray, trace_sqrt: np.ndarray, points: np.ndarray,
-                    variances: np.ndarray) -> np.ndarray:
-    """|mu - x| + W2(S, s I)^2 between vertices (positions (v, d), tr S and tr S^1/2 of their position
-    covariances S, (v,)) and samples (points (r, d), isotropic covariances s I, variances (r,)) -> (r, v).
+def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, levels: np.ndarray,
+                   low: float, high: float) -> np.ndarray:
+    """For each sample r (points (r, d), levels (r,)): the index of the vertex (positions (v, d), position
+    standard deviations spread (v,)) nearest to it among those no more spread than the sample's level, a
+    log-uniform interpolation low (high / low)^level between the tightest and the widest vertex (a NaN
+    level: among all vertices) -> (r,) indices.
 
-    The squared Bures-Wasserstein term tr(S + s I - 2 (s^1/2 S s^1/2)^1/2) reduces to
-    tr S + d s - 2 sqrt(s) tr S^1/2 for an isotropic sample covariance, precomputed per vertex."""
+    This replaces a distance that adds a covariance term to the position distance: a sample that asks for a
+    well-localized belief is extended from the nearest well-localized vertex however far it is, so such
+    vertices grow toward every part of the workspace instead of being outnumbered by near, spread ones."""
     diff = positions[None, :, :] - points[:, None, :]
-    dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-    s = variances[:, None]
-    dist += trace[None, :] + points.shape[1] * s - 2.0 * np.sqrt(s) * trace_sqrt[None, :]
-    return dist
+    dist = np.einsum("rij,rij->ri", diff, diff)
+    level = np.where(np.isnan(levels), 1.0, levels)
+    cap = low * (high / max(low, 1e-300)) ** level
+    dist[spread[None, :] > cap[:, None] * (1.0 + 1e-12)] = np.inf
+    return np.argmin(dist, axis=1)
 
 
 class _StateBucket:
-    """The vertices of one DFA state: ids, positions and the covariance terms of the distance."""
+    """The vertices of one DFA state: ids, positions and position standard deviations, with their range."""
 
     def __init__(self, d: int, capacity: int = 256):
         self.size = 0
         self.ids = np.empty(capacity, dtype=np.intp)
         self.positions = np.empty((capacity, d))
-        self.trace = np.empty(capacity)
-        self.trace_sqrt = np.empty(capacity)
+        self.spread = np.empty(capacity)
+        self.low, self.high = np.inf, 0.0
 
-    def append(self, vid: int, position: np.ndarray, trace: float, trace_sqrt: float) -> None:
+    def append(self, vid: int, position: np.ndarray, spread: float) -> None:
         k = self.size + 1
-        self.ids, self.positions = _grow(self.ids, k), _grow(self.positions, k)
-        self.trace, self.trace_sqrt = _grow(self.trace, k), _grow(self.trace_sqrt, k)
+        self.ids, self.positions, self.spread = _grow(self.ids, k), _grow(self.positions, k), _grow(self.spread, k)
         self.ids[self.size] = vid
         self.positions[self.size] = position
-        self.trace[self.size] = trace
-        self.trace_sqrt[self.size] = trace_sqrt
+        self.spread[self.size] = spread
+        self.low, self.high = min(self.low, spread), max(self.high, spread)
         self.size = k
 
 
@@ -74,8 +77,7 @@ class HybridTree:
         self.q = np.empty(capacity, dtype=np.intp)
         self.parent = np.empty(capacity, dtype=np.intp)
         self.steps = np.empty(capacity, dtype=np.intp)
-        self.trace = np.empty(capacity)
-        self.trace_sqrt = np.empty(capacity)
+        self.spread = np.empty(capacity)
         self.controls: list[np.ndarray] = []
         self.buckets: dict[int, _StateBucket] = {}
 
@@ -88,7 +90,7 @@ class HybridTree:
         self.risk = _grow(self.risk, k)
         self.risk[vid] = risk
         self.q, self.parent, self.steps = _grow(self.q, k), _grow(self.parent, k), _grow(self.steps, k)
-        self.trace, self.trace_sqrt = _grow(self.trace, k), _grow(self.trace_sqrt, k)
+        self.spread = _grow(self.spread, k)
         self.mean[vid], self.Sigma[vid], self.Lambda[vid] = mean, Sigma, Lambda
         self.q[vid], self.parent[vid] = q, parent
         ctrl = np.zeros((0, self.m)) if controls is None else np.asarray(controls, dtype=float)
@@ -96,13 +98,12 @@ class HybridTree:
         self.steps[vid] = len(ctrl) + (self.steps[parent] if parent >= 0 else 0)
         self.size = k
         pos = self.position
-        S = Sigma[np.ix_(pos, pos)] + Lambda[np.ix_(pos, pos)]
-        eig = np.clip(np.linalg.eigvalsh(S), 0.0, None)
-        self.trace[vid], self.trace_sqrt[vid] = float(eig.sum()), float(np.sqrt(eig).sum())
+        variance = float(np.trace(Sigma[np.ix_(pos, pos)] + Lambda[np.ix_(pos, pos)])) / len(pos)
+        self.spread[vid] = np.sqrt(max(variance, 0.0))
         bucket = self.buckets.get(int(q))
         if bucket is None:
             bucket = self.buckets[int(q)] = _StateBucket(len(pos))
-        bucket.append(vid, mean[pos], self.trace[vid], self.trace_sqrt[vid])
+        bucket.append(vid, mean[pos], float(self.spread[vid]))
         return vid
 
     def count(self, q: int) -> int:
@@ -113,22 +114,23 @@ class HybridTree:
     def coverage(self) -> dict[int, int]:
         return {q: b.size for q, b in self.buckets.items()}
 
-    def nearest_among(self, ids: np.ndarray, point: np.ndarray, variance: float) -> int:
-        """The vertex of `ids` closest to a sample at `point` with covariance `variance` I (`belief_distance`)."""
-        dist = belief_distance(self.mean[ids][:, self.position], self.trace[ids], self.trace_sqrt[ids],
-                               point[None], np.asarray([variance]))
-        return int(ids[int(np.argmin(dist[0]))])
+    def nearest_among(self, ids: np.ndarray, point: np.ndarray, level: float) -> int:
+        """The vertex of `ids` nearest to a sample at `point` with covariance level `level` (`nearest_within`)."""
+        spread = self.spread[ids]
+        index = nearest_within(self.mean[ids][:, self.position], spread, point[None], np.asarray([level]),
+                               float(spread.min()), float(spread.max()))
+        return int(ids[int(index[0])])
 
-    def nearest_batch(self, qs: np.ndarray, points: np.ndarray, variances: np.ndarray) -> np.ndarray:
-        """The vertex of DFA state qs[r] closest to sample r (`belief_distance`) for k samples at once:
-        (k,), (k, d), (k,) -> (k,) ids, one distance matrix per DFA state."""
+    def nearest_batch(self, qs: np.ndarray, points: np.ndarray, levels: np.ndarray) -> np.ndarray:
+        """The vertex of DFA state qs[r] nearest to sample r with covariance level levels[r] (`nearest_within`)
+        for k samples at once: (k,), (k, d), (k,) -> (k,) ids, one distance matrix per DFA state."""
         out = np.empty(len(qs), dtype=np.intp)
         for q in np.unique(qs):
             rows = np.flatnonzero(qs == q)
             b = self.buckets[int(q)]
             n = b.size
-            dist = belief_distance(b.positions[:n], b.trace[:n], b.trace_sqrt[:n], points[rows], variances[rows])
-            out[rows] = b.ids[np.argmin(dist, axis=1)]
+            index = nearest_within(b.positions[:n], b.spread[:n], points[rows], levels[rows], b.low, b.high)
+            out[rows] = b.ids[index]
         return out
 
     def state_ids(self, q: int) -> np.ndarray:

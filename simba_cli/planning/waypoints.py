@@ -14,7 +14,8 @@ from simba_cli.belief import initial_belief
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa
-from simba_cli.planning.planner import PlanResult
+from simba_cli.planning.planner import PlanResult, StopReason
+from simba_cli.planning.space import resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
 
@@ -27,7 +28,7 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     """Per-step nominal controls (N, m) that steer the nominal state from the initial mean to each waypoint
     (workspace coordinates, (W, d)) in turn, a leg ending at the first step within `tolerance` of its
     waypoint, then `hold` more steps toward the last one. Defaults: tolerance two steps of the guide's
-    kinematic reach, lookahead the problem's planner.steer_lookahead."""
+    kinematic reach, lookahead the planner's steer_lookahead (`space.resolve_options`)."""
     system = problem.system
     points = np.asarray(waypoints, dtype=float)
     if points.ndim != 2 or points.shape[1] != problem.dim or not len(points):
@@ -42,7 +43,7 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
                         f"{problem.workspace.tolist()}", field="--via")
     reach = float(system.position_reach.min())
     tol = 2.0 * reach if tolerance is None else float(tolerance)
-    ahead = problem.planner.steer_lookahead if lookahead is None else float(lookahead)
+    ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
     pos = np.asarray(system.position, dtype=np.intp)
     x = np.asarray(problem.initial.mean, dtype=float)[None]
     chunk = max(16, int(np.ceil(4.0 * ahead / max(reach, 1e-12))))
@@ -86,7 +87,7 @@ def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: flo
     dfa, _ = problem_dfa(problem, formula_text)
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
-    return PlanResult(success=check.accepting, reason=check.reason, stop="steered", planner="steer",
+    return PlanResult(success=check.accepting, reason=check.reason, stop=StopReason.STEERED, planner="steer",
                       formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
                       time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
                       guide_found=False, task_plan=[], partial=not check.accepting, verification=check)

@@ -203,30 +203,38 @@ class InitialBeliefSpec(_Strict):
 
 
 class PlannerOptions(_Strict):
-    """Planner defaults for this problem; every field can be overridden from the command line."""
+    """Planner defaults for this problem; every field can be overridden from the command line (`--set`).
+
+    Options left null are derived from the problem when a run starts (`planning.space.resolve_options`): from
+    the workspace's largest side L and the position's one-step reach r (the largest move the state and
+    control bounds allow per step, on the slowest axis), so that the defaults scale with the problem."""
 
     time_limit: float = Field(default=60.0, gt=0, description="Overall wall-clock limit in seconds.")
     guide_time: float = Field(default=1.0, gt=0, description="Guide-layer time bound per iteration (s).")
     search_time: float = Field(default=4.0, gt=0, description="Belief-search time bound per iteration (s).")
     bias_probability: float = Field(
         default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
-    guide_radius: float = Field(default=7.0, gt=0, description="Initial half-width d of the guided sampling box.")
-    guide_radius_growth: float = Field(
-        default=0.01, ge=0, description="Increase of d after every guide_radius_every guided samples.")
+    guide_radius: float | None = Field(
+        default=None, gt=0, description="Initial half-width d of the guided sampling box (default L / 20).")
+    guide_radius_growth: float | None = Field(
+        default=None, ge=0,
+        description="Increase of d after every guide_radius_every guided samples (default d / 700).")
     guide_radius_every: int = Field(default=30, ge=1, description="Guided samples between increases of d.")
-    guide_max_steps: int = Field(default=20, ge=1, description="Maximum steps of one guide-tree extension.")
+    guide_max_steps: int | None = Field(
+        default=None, ge=1, description="Maximum steps of one guide-tree extension (default L / (8 r), 5 to 200).")
     min_steps: int = Field(default=1, ge=1, description="Minimum steps of one belief-tree extension.")
-    max_steps: int = Field(default=45, ge=1, description="Maximum steps of one belief-tree extension.")
+    max_steps: int | None = Field(
+        default=None, ge=1, description="Maximum steps of one belief-tree extension (default L / (3 r), 5 to 200).")
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
-    small_covariance_probability: float = Field(
-        default=0.1, ge=0, le=1, description="Probability that a sample's attached covariance is small.")
-    small_sample_variance: float = Field(
-        default=0.01, gt=0, description="Variance s of a small sample covariance s I (position block).")
-    large_sample_variance: float = Field(
-        default=1.0, gt=0, description="Variance s of a large sample covariance s I (position block).")
-    steer_lookahead: float = Field(
-        default=3.0, gt=0,
-        description="Distance (workspace units) of the steering reference ahead of the nominal position.")
+    covariance_bias: float = Field(
+        default=0.5, ge=0, le=1,
+        description="Probability that a sample asks for a belief at most as spread as a random level between the "
+                    "tightest and the widest of its DFA state's vertices (log-uniform): the nearest such vertex "
+                    "is extended, so well-localized vertices are extended toward every part of the workspace.")
+    steer_lookahead: float | None = Field(
+        default=None, gt=0,
+        description="Distance (workspace units) of the steering reference ahead of the nominal position "
+                    "(default 8/3 r: the reference leads by about three steps of the fastest motion).")
     batch_size: int = Field(
         default=32, ge=1, description="Expansions propagated together in one batched belief call.")
     guide_expansions: int = Field(

@@ -1,6 +1,6 @@
-"""The abs-based baseline's grid x DFA product (planning.abstraction.Abstraction), built as the planner builds
-it (through its run state) on the corridor, against independent oracles: the grid, node_of and cell boxes,
-every product edge from the cells' centre labels, hop distances, the lead and the sampling toward it."""
+"""The abs-based baseline's grid x DFA product (planning.grid.GridLead), built as the planner builds it (from
+the run's search space) on the corridor, against independent oracles: the grid, node_of and cell boxes, every
+product edge from the cells' centre labels, hop distances, the lead and the sampling toward it."""
 
 from __future__ import annotations
 
@@ -13,14 +13,32 @@ import pytest
 from simba_cli.check import verify_plan
 from simba_cli.logic import problem_dfa
 from simba_cli.planning import plan
-from simba_cli.planning.planner import _Run
+from simba_cli.planning.grid import GridLead
+from simba_cli.planning.sampling import GuidedSampler
+from simba_cli.planning.search import BeliefSearch
+from simba_cli.planning.space import search_space
 from simba_cli.planning.task import ACCEPTING_EPSILON
 from simba_cli.problem.compiled import Atom
 
 
+class Run:
+    """What the planner builds for an abs-based run: its search space, belief search, sampler and grid lead."""
+
+    def __init__(self, problem, **options):
+        dfa, _ = problem_dfa(problem, problem.formula("reach"))
+        self.space = search_space(problem, dfa, problem.planner.model_copy(update=options))
+        self.dfa, self.options, self.b0, self.q0 = dfa, self.space.options, self.space.start, self.space.q0
+        self.accepting = dfa.accepting_mask
+        self.rng = np.random.default_rng(0)
+        self.search = BeliefSearch(self.space)
+        self.tree = self.search.tree
+        self.sampler = GuidedSampler(self.rng, self.space.workspace, self.options)
+        self.abstraction = GridLead(self.space, self.rng)
+        self.abstraction.added(self.tree, [0])
+
+
 def corridor_run(corridor, **options):
-    dfa, _ = problem_dfa(corridor, corridor.formula("reach"))
-    return _Run(corridor, dfa, "abs-based", corridor.planner.model_copy(update=options), np.random.default_rng(0))
+    return Run(corridor, **options)
 
 
 @pytest.fixture(scope="module")
@@ -112,7 +130,7 @@ def test_the_lead_runs_from_the_start_to_acceptance_and_is_cheapest(corridor):
     ab = run.abstraction
     start = ab.node_of(run.b0.mean[:2], int(run.q0))
     assert ab.start == start and ab.members == {start: [0]} and ab.coverage[start] == 1
-    ab.update_lead()
+    ab.update(run.search)
     lead = ab.lead
     assert lead[0] == start and run.accepting[lead[-1] % ab.nq]
     edges = set(zip(ab.u.tolist(), ab.v.tolist(), strict=True))
@@ -128,7 +146,7 @@ def test_the_lead_runs_from_the_start_to_acceptance_and_is_cheapest(corridor):
     # selections make a product state expensive: the lead moves off a much-selected state
     middle = lead[len(lead) // 2]
     ab.numsel[middle] += 1000
-    ab.update_lead()
+    ab.update(run.search)
     assert middle not in ab.lead and ab.lead[0] == start
 
 
@@ -136,12 +154,12 @@ def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
     """With the bias at 1 every sample is in the cell after its parent's product state on the lead."""
     run = corridor_run(corridor, bias_probability=1.0)
     ab = run.abstraction
-    ab.update_lead()
+    ab.update(run.search)
     # eq. (9) per product state: cov 1 (the root), numsel 0, 17 hops = the Manhattan distance from cell (3, 3)
     # to the goal's nearest cell (15, 8), through the gap in the wall without a detour
     assert ab.hops[ab.start] == 17
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (0 + 1) ** 2), rel=1e-15)
-    parents, points = ab.choose(16)
+    parents, points = ab.select(run.search, run.sampler, None, 16, run.rng)
     assert parents.tolist() == [0] * 16                     # the root is the only vertex
     assert ab.numsel[ab.start] == 16
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (16 + 1) ** 2), rel=1e-15)
@@ -152,7 +170,7 @@ def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
     # vertices added to the tree are recorded in their product states
     vid = run.tree.add(np.array([15.5, 10.5, 0.0, 0.0]), run.b0.Sigma, run.b0.Lambda, int(run.q0), 0,
                        np.zeros((1, 2)))
-    ab.added([vid])
+    ab.added(run.tree, [vid])
     node = ab.node_of(np.array([15.5, 10.5]), int(run.q0))
     assert ab.members[node] == [vid] and ab.coverage[node] == 1
 

@@ -1,0 +1,80 @@
+"""Leads: what the search layers follow. The task lead is the paper's task plan T, the shortest accepting run on
+the pruned DFA under the feasibility weights of eq. (9) (section III.B), recomputed every iteration; it says
+which DFA states a tree grows from (drawn by weight), which transition each should make next, and which
+regions that transition needs. The grid lead of the abs-based baseline lives in `grid.py`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from simba_cli.planning.sampling import necessary_regions
+from simba_cli.planning.space import SearchSpace
+from simba_cli.planning.task import state_weights, task_plan
+from simba_cli.planning.tree import HybridTree
+
+
+def plan_successor(plan: list[int], states: int) -> np.ndarray:
+    """The next state along a sequence of DFA states, per DFA state (-1 where the sequence does not continue)."""
+    nxt = np.full(states, -1, dtype=np.intp)
+    for a, b in zip(plan, plan[1:], strict=False):
+        nxt[a] = b
+    return nxt
+
+
+class TaskLead:
+    """The task plan T of one run: which DFA states the trees grow from and where their samples go.
+
+    The leads share one interface with the grid lead (`grid.GridLead`): `update`, `select`, `added`, `plan`
+    (the DFA states the lead runs through) and `found` (whether the lead itself is a guide: not this one)."""
+
+    found = False
+
+    def __init__(self, space: SearchSpace):
+        self.space = space
+        self.plan: list[int] = []
+        self._targets: dict[tuple[int, int], list] = {}
+
+    def update(self, search) -> bool:
+        """Recompute T from the belief tree's coverage and selections (eq. (9)); True if it changed."""
+        space = self.space
+        weights = state_weights(space.graph.nodes, search.tree.coverage(), search.numsel, space.distance)
+        plan = task_plan(space.graph, int(space.q0), set(space.dfa.accepting), weights) or []
+        changed = plan != self.plan
+        self.plan = plan
+        return changed
+
+    def successor(self) -> np.ndarray:
+        """The next state of T per DFA state (-1 where T does not continue)."""
+        return plan_successor(self.plan, self.space.dfa.num_states)
+
+    def targets(self, q: int) -> list:
+        """The regions every letter of T's next transition from q is inside (empty at its end)."""
+        nxt = int(self.successor()[q])
+        key = (int(q), nxt)
+        if key not in self._targets:
+            self._targets[key] = necessary_regions(self.space.dfa, self.space.problem, q, nxt) if nxt >= 0 else []
+        return self._targets[key]
+
+    def select_states(self, tree: HybridTree, numsel: dict[int, int], k: int, rng: np.random.Generator) -> np.ndarray:
+        """k states of T that hold vertices of `tree`, drawn with probability proportional to w(q) (eq. (9));
+        counts the draws in numsel."""
+        held = [q for q in self.plan if tree.count(q) > 0]
+        weights = state_weights(held, tree.coverage(), numsel, self.space.distance)
+        p = np.array([weights[q] for q in held])
+        chosen = np.asarray(held)[rng.choice(len(held), size=k, p=p / p.sum())]
+        for q in chosen.tolist():
+            numsel[q] = numsel.get(q, 0) + 1
+        return chosen
+
+    def select(self, search, sampler, guide, k: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """k (parent vertex, sample) pairs for the belief search: states of T drawn by weight, samples near the
+        guide's segment of each (if there is a guide), in its target regions or uniform, and for each the
+        nearest vertex of its state within the sample's covariance level."""
+        tree = search.tree
+        qs = self.select_states(tree, search.numsel, k, rng)
+        segments = [guide.segments.get(int(q)) if guide is not None else None for q in qs]
+        points = sampler.sample(k, segments, [self.targets(int(q)) for q in qs])
+        return tree.nearest_batch(qs, points, sampler.levels(k)), points
+
+    def added(self, tree: HybridTree, vids) -> None:
+        """New vertices need no bookkeeping here (the tree counts its own coverage)."""

@@ -1,0 +1,127 @@
+""""No plan" explained: how far a failed run got, which task-plan transition it never made, which literal blocked
+it with the best probability reached and where, and whether its beliefs ever got good measurements."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simba_cli.belief import bounds, gated_choice, noise_index
+from simba_cli.belief.noise import gated_candidates, noise_margins
+from simba_cli.planning.sampling import necessary_regions
+from simba_cli.planning.space import SearchSpace
+
+
+@dataclass(frozen=True)
+class LiteralShortfall:
+    """A literal a failed run needed: the best lower bound any belief reached for it, where, and its threshold."""
+
+    atom: str
+    best: float
+    threshold: float
+    where: tuple[float, ...]
+    cuts: int = 0
+
+    @property
+    def text(self) -> str:
+        side = "outside" if self.atom.startswith("!") else "inside"
+        what = f"{self.atom}: P({side} {self.atom.lstrip('!')})"
+        if self.best <= 0.0:
+            return f"{what} never rose above 0 (threshold {self.threshold:g})"
+        near = ", ".join(f"{x:.1f}" for x in self.where)
+        shown = math.floor(self.best * 1e4) / 1e4
+        return f"{what} reached at most {shown:.4f} < {self.threshold:g}" + (f" near ({near})" if self.where else "")
+
+    def to_dict(self) -> dict:
+        return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
+                "cuts": self.cuts}
+
+
+@dataclass(frozen=True)
+class FailureReport:
+    """How far a run without a plan got (see the module docstring)."""
+
+    furthest_state: int | None
+    distance: int | None
+    transition: tuple[int, int] | None
+    needed: tuple[LiteralShortfall, ...] = ()
+    blocked: tuple[LiteralShortfall, ...] = ()
+    localized: bool = False
+    tightest_spread: float | None = None
+    start_spread: float | None = None
+    vertices: int = 0
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def text(self) -> str:
+        if self.furthest_state is None:
+            return "no belief tree was grown"
+        steps = "transition" if self.distance == 1 else "transitions"
+        parts = [f"furthest DFA state {self.furthest_state} ({self.distance} {steps} from acceptance)"]
+        if self.transition is not None:
+            parts.append(f"never made the task plan's transition {self.transition[0]} -> {self.transition[1]}")
+        parts += [f"blocked by {s.text}" for s in self.blocked[:1]]
+        parts += [f"needed {s.text}" for s in self.needed]
+        if self.tightest_spread is not None:
+            parts.append(("the belief reached a good-measurement region" if self.localized else
+                          "the belief never reached a good-measurement region")
+                         + f" (position std down to {self.tightest_spread:.3g}, start {self.start_spread:.3g})")
+        return "; ".join(parts)
+
+    def to_dict(self) -> dict:
+        return {"furthest_state": self.furthest_state, "distance": self.distance,
+                "transition": list(self.transition) if self.transition else None,
+                "needed": [s.to_dict() for s in self.needed], "blocked": [s.to_dict() for s in self.blocked],
+                "localized": self.localized, "tightest_spread": self.tightest_spread,
+                "start_spread": self.start_spread, "vertices": self.vertices, "text": self.text}
+
+
+def failure_report(space: SearchSpace, search, lead) -> FailureReport:
+    """The report of a run that ended without an accepting vertex."""
+    tree = search.tree
+    if not tree.size:
+        return FailureReport(None, None, None)
+    model, dfa = space.model, space.dfa
+    q = int(tree.q[search.best])
+    successor = lead.successor()
+    nxt = int(successor[q]) if q < len(successor) else -1
+    ids = tree.state_ids(q)
+    means, covariances = tree.mean[ids], tree.Sigma[ids] + tree.Lambda[ids]
+    p_in, _ = bounds(model, means, covariances, tree.risk[ids] if model.noise_rule == "gated" else None)
+    index = {name: i for i, name in enumerate(model.propositions)}
+    needed = []
+    if nxt >= 0:
+        for region in necessary_regions(dfa, space.problem, q, nxt):
+            for name, prop in space.problem.propositions.items():
+                if prop.region == region.name and name in index and any(a.name == name and a.inside for a in dfa.atoms):
+                    i = index[name]
+                    best = int(np.argmax(p_in[:, i]))
+                    needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
+                                                   tuple(float(x) for x in means[best, space.position])))
+    blocked = sorted(search.blocked.values(), key=lambda b: -b.cuts)
+    shortfalls = tuple(LiteralShortfall(str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]),
+                                        tuple(float(x) for x in b.where), b.cuts) for b in blocked)
+    spread = tree.spread[:tree.size]
+    return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
+                         needed=tuple(needed), blocked=shortfalls, localized=_got_fixes(space, tree),
+                         tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size)
+
+
+def _got_fixes(space: SearchSpace, tree) -> bool:
+    """Whether any vertex's belief is one the noise rule gives a listed region's R (a good-measurement fix)."""
+    model = space.model
+    entries = len(model.noise_entry_starts)
+    if not entries:
+        return False
+    means = tree.mean[:tree.size][:, model.position]
+    if model.noise_rule != "gated":
+        return bool((noise_index(model, means) < entries).any())
+    margins = noise_margins(model, means)
+    rows = np.flatnonzero(gated_candidates(model, margins))
+    if not len(rows):
+        return False
+    covariances = tree.Sigma[rows] + tree.Lambda[rows]
+    variances = covariances.reshape(len(rows), -1)[:, model.upper] @ model.noise_quadratic
+    return bool((gated_choice(model, margins[rows], variances)[0] < entries).any())

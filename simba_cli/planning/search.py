@@ -1,0 +1,96 @@
+"""The belief search layer (paper section III.C): a hybrid tree of Gaussian beliefs and DFA states over the full
+system, grown in batches of steered extensions from parents the lead and guide choose, kept across
+iterations. It also keeps what a failure report needs: the best vertex (closest to acceptance) and, per
+literal, how close the cut extensions came to it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simba_cli.belief import propagate_batch
+from simba_cli.planning.expand import add_rollouts, dfa_runs
+from simba_cli.planning.space import SearchSpace
+from simba_cli.planning.steer import steer
+from simba_cli.planning.tree import HybridTree
+from simba_cli.problem.compiled import Atom
+
+
+@dataclass
+class Blocked:
+    """Extensions cut because a literal did not hold at a step where the DFA needed it (the step's label then
+    sends it to the rejecting sink or off the task plan): how often, its best bound and where."""
+
+    atom: Atom
+    cuts: int = 0
+    best: float = -1.0
+    where: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+class BeliefSearch:
+    """The belief tree of one run, its selection counts numsel(q), its best vertex and its first accepting one."""
+
+    def __init__(self, space: SearchSpace):
+        self.space = space
+        self.tree = HybridTree(space.model.n, space.model.m, space.position)
+        self.numsel: dict[int, int] = {}
+        self.best = 0
+        self.solution: int | None = None
+        self.blocked: dict[Atom, Blocked] = {}
+        if space.q0 is not None:
+            b0 = space.start
+            self.tree.add(b0.mean, b0.Sigma, b0.Lambda, space.q0, risk=b0.risk)
+            if space.dfa.accepting_mask[space.q0]:
+                self.solution = 0
+
+    def extend(self, parents: np.ndarray, points: np.ndarray, horizon: int, successor: np.ndarray | None = None
+               ) -> list[int]:
+        """Steer each parent toward its sample for `horizon` steps (one batch), propagate the beliefs, cut each
+        row before its first invalid step (sink, off the alphabet, off the task plan with `successor`), add the
+        valid prefixes and return the new vertex ids."""
+        space, tree = self.space, self.tree
+        system = space.problem.system
+        controls, lengths = steer(system.A, system.B, system.K, space.position, tree.mean[parents], points, horizon,
+                                  space.options.steer_lookahead, system.control_bounds, system.state_bounds)
+        batch = propagate_batch(space.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents],
+                                              tree.risk[parents]), controls)
+        bits = space.letters.bits(batch.inside, batch.outside)
+        q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths, successor)
+        self._note_cuts(tree.q[parents], q_runs, valid, lengths, bits, batch)
+        added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk,
+                             controls)
+        for vid in added:
+            q = int(tree.q[vid])
+            if space.distance_of(q) < space.distance_of(int(tree.q[self.best])):
+                self.best = vid
+            if space.dfa.accepting_mask[q] and self.solution is None:
+                self.solution = vid
+        return added
+
+    def _note_cuts(self, q_start, q_runs, valid, lengths, bits, batch) -> None:
+        """For rows cut by the DFA (not by their length or the state bounds), the literals whose truth at the
+        cutting step would have kept the row alive: counted, with the best bound seen and its position."""
+        dfa, space = self.space.dfa, self.space
+        last = q_runs[np.arange(len(valid)), np.maximum(valid - 1, 0)]
+        ended = (valid > 0) & dfa.accepting_mask[np.maximum(last, 0)]
+        rows = np.flatnonzero((valid < lengths) & (valid < q_runs.shape[1]) & ~ended)
+        if not len(rows):
+            return
+        index = {name: i for i, name in enumerate(space.model.propositions)}
+        for r in rows.tolist():
+            t = int(valid[r])
+            q = int(q_start[r]) if t == 0 else int(q_runs[r, t - 1])
+            letter = int(bits[r, t])
+            for j, atom in enumerate(dfa.atoms):
+                if letter >> j & 1:
+                    continue
+                nxt = int(dfa.table[q, letter | 1 << j])
+                if nxt < 0 or nxt == dfa.sink or space.distance_of(nxt) > space.distance_of(q):
+                    continue
+                i = index[atom.name]
+                bound = float(batch.p_in[r, t, i] if atom.inside else batch.p_out[r, t, i])
+                entry = self.blocked.setdefault(atom, Blocked(atom))
+                entry.cuts += 1
+                if bound > entry.best:
+                    entry.best, entry.where = bound, batch.means[r, t, space.position].copy()

@@ -1,0 +1,93 @@
+"""What every layer of one planner run reads (OMPL's SpaceInformation and ProblemDefinition in one): the belief
+model, the pruned DFA with its letters and task graph, the start, and the planner options with every default
+derived from the problem."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, label
+from simba_cli.errors import PlanningError
+from simba_cli.logic.dfa import Dfa, Letters
+from simba_cli.planning.task import dfa_task_graph
+from simba_cli.problem.compiled import Problem
+from simba_cli.problem.model import PlannerOptions
+
+
+def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions:
+    """`options` with every null field derived from the problem: from the workspace's largest side L and the
+    position's one-step reach r (`System.position_reach`, its slowest axis), guide_radius L / 20, its growth
+    guide_radius / 700 per guide_radius_every guided samples, steer_lookahead 8/3 r, max_steps L / (3 r) and
+    guide_max_steps L / (8 r) (both within 5..200). For the paper's underwater cave (L = 180, r = 1.125) this
+    gives 9, 0.013, 3.0, 54 and 20, close to the authors' 7, 0.01, -, 45 and 20."""
+    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
+    reach = problem.system.position_reach
+    finite = reach[np.isfinite(reach)]
+    if not len(finite) or finite.min() <= 0.0:
+        raise PlanningError("the system cannot move its position within its state and control bounds "
+                            f"(one-step reach per axis {reach.tolist()})")
+    r = float(finite.min())
+
+    def steps(divisor: float) -> int:
+        return int(min(200, max(5, math.ceil(extent / (divisor * r)))))
+
+    radius = options.guide_radius if options.guide_radius is not None else extent / 20.0
+    derived = {
+        "guide_radius": radius,
+        "guide_radius_growth": radius / 700.0 if options.guide_radius_growth is None else options.guide_radius_growth,
+        "steer_lookahead": 8.0 / 3.0 * r if options.steer_lookahead is None else options.steer_lookahead,
+        "max_steps": steps(3.0) if options.max_steps is None else options.max_steps,
+        "guide_max_steps": steps(8.0) if options.guide_max_steps is None else options.guide_max_steps,
+    }
+    resolved = options.model_copy(update=derived)
+    if resolved.min_steps > resolved.max_steps:
+        raise PlanningError(f"planner.min_steps ({resolved.min_steps}) exceeds planner.max_steps "
+                            f"({resolved.max_steps})")
+    return resolved
+
+
+@dataclass(frozen=True, eq=False)
+class SearchSpace:
+    """The read-only data of one planner run: the problem and its belief model, the (pruned) DFA, the map from
+    labels to its letters, the task graph (DFA without the rejecting sink) with DistFromAcc on it, the start
+    belief and the DFA state after its label (None when that label already violates the formula), and the
+    resolved options."""
+
+    problem: Problem
+    model: BeliefModel
+    dfa: Dfa
+    letters: Letters
+    graph: nx.DiGraph
+    distance: dict[int, int]
+    start: Belief
+    q0: int | None
+    options: PlannerOptions
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.model.position
+
+    @property
+    def workspace(self) -> np.ndarray:
+        return np.asarray(self.problem.workspace, dtype=float)
+
+    def distance_of(self, q: int) -> float:
+        """DistFromAcc(q), infinite for a state from which acceptance is out of reach."""
+        return self.distance.get(int(q), math.inf)
+
+
+def search_space(problem: Problem, dfa: Dfa, options: PlannerOptions) -> SearchSpace:
+    """The search space of `problem` for the pruned DFA `dfa` with `options` resolved."""
+    model = belief_model(problem)
+    graph = dfa_task_graph(dfa)
+    distance = {q: int(d) for q, d in enumerate(dfa.dist_to_accepting) if q in graph and d < math.inf}
+    start = initial_belief(problem)
+    q0 = dfa.step_bits(dfa.initial, dfa.bits(label(model, start)))
+    valid = q0 >= 0 and q0 != dfa.sink
+    return SearchSpace(problem=problem, model=model, dfa=dfa, letters=dfa.letters(model.propositions), graph=graph,
+                       distance=distance, start=start, q0=int(q0) if valid else None,
+                       options=resolve_options(problem, options))
