@@ -27,7 +27,7 @@ from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError
 from simba_cli.io.files import atomic_write_text
-from simba_cli.io.plan import load_plan, plan_text
+from simba_cli.io.plan import load_plan, plan_text, run_summary
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
@@ -460,6 +460,8 @@ def plan_cmd(
     noise_rule: Optional[NoiseRule] = typer.Option(
         None, "--noise-rule", help="Belief model's noise rule (default: the problem's measurement_noise.rule): "
                                    "gated, whose plans hold when the robot runs them, or paper (eq. (5))."),
+    as_json: bool = typer.Option(False, "--json", help="Print the run's summary as JSON (with the failure "
+                                                       "report when no plan is found) instead of the text."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
 ) -> None:
     """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
@@ -473,8 +475,10 @@ def plan_cmd(
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
     text = ltlf if ltlf is not None else problem.formula(formula)
+    if as_json and output is not None and str(output) == "-":
+        raise SpecError("--json prints the summary on stdout: write the plan to a file with -o", field="--json")
     options = _planner_options(problem.planner, settings)
-    show_live = not quiet and err.is_terminal
+    show_live = not quiet and not as_json and err.is_terminal
     limit = time_limit if time_limit is not None else (None if max_iterations else options.time_limit)
     live = _LiveStatus(limit) if show_live else None
     if live is not None:
@@ -494,19 +498,24 @@ def plan_cmd(
             atomic_write_text(output, document)
     if tree is not None:
         atomic_write_text(tree, json.dumps(result.export_trees()) + "\n")
-    if not quiet:
+    if as_json:
+        sys.stdout.write(json.dumps(run_summary(result), indent=1) + "\n")
+    elif not quiet:
         steps = len(result.nominal_states) if result.has_steps else 0
         head = "plan found" if result.success else f"no plan: {result.reason}"
         say.print(f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.time_s:.2f} s, "
                   f"{result.iterations} iterations, "
                   f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
                   + (f", {steps - 1} steps" if result.success else "") + ")", highlight=False)
+        if result.report is not None:
+            say.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
         if output is not None and not to_stdout and (result.success or (write_partial and result.has_steps)):
             say.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
                       highlight=False)
     if not result.success:
         if quiet:
-            err.print(f"no plan: {result.reason}", highlight=False)
+            err.print(f"no plan: {result.reason}" + (f"; {result.report.text}" if result.report else ""),
+                      highlight=False, soft_wrap=True)
         raise typer.Exit(EXIT_FAILED)
 
 
@@ -529,8 +538,8 @@ def steer_cmd(
                                           help="Write the plan here, also when it fails (then marked partial)."),
     hold: int = typer.Option(0, "--hold", min=0, help="Extra steps toward the last waypoint at the end."),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", min=0.0,
-                                              help="Distance at which a waypoint counts as reached (default: two "
-                                                   "steps of the position's one-step reach)."),
+                                              help="Distance at which a waypoint counts as reached (default: one "
+                                                   "step of the position's one-step reach)."),
     noise_rule: Optional[NoiseRule] = typer.Option(None, "--noise-rule",
                                                    help="Belief model's noise rule (default: the problem's)."),
 ) -> None:
@@ -555,7 +564,7 @@ def steer_cmd(
                   highlight=False)
     else:
         out.print(f"[bold red]plan fails[/bold red] ({steps} steps through {len(via)} waypoints): {result.reason}",
-                  highlight=False)
+                  highlight=False, soft_wrap=True)
     if output is not None:
         out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
                   highlight=False)

@@ -222,8 +222,9 @@ def test_a_plan_that_grazes_a_region_breaks_under_the_paper_rule_and_is_refused_
     grazed = steer_plan(paper, paper.formula(), GRAZE)
     assert grazed.success
     mc = monte_carlo(paper, grazed, 4000, np.random.default_rng(0))
-    assert [c.atom for c in mc.violations] == ["goal"]
-    assert mc.violations[0].probability < 0.93 < 0.99 < mc.violations[0].bound
+    assert {c.atom for c in mc.violations} == {"goal"}
+    worst = min(mc.violations, key=lambda c: c.probability)
+    assert worst.probability < 0.93 < 0.99 < worst.bound
 
     refused = steer_plan(grazing, grazing.formula(), GRAZE)
     assert not refused.success and "it needed goal" in refused.reason

@@ -243,3 +243,29 @@ def test_bench_writes_its_table(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rows"][0]["trials"] == 2 and (out / "summary.md").exists()
     assert "sba-simba" in capsys.readouterr().out
+
+
+def test_plan_json_reports_why_no_plan_was_found(capsys):
+    code = main(["plan", str(PROBLEMS / "underwater.yaml"), "--ltlf", "G !o & G !c & F a", "--max-iterations",
+                 "2", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 1 and doc["success"] is False and doc["stop"] == "max_iterations"
+    assert doc["report"]["blocked"][0]["atom"] == "!o" and doc["report"]["needed"][0]["atom"] == "a"
+    assert "blocked by !o" in doc["report"]["text"]
+    code = main(["plan", str(PROBLEMS / "corridor.yaml"), "--max-iterations", "5", "--json", "--seed", "1"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0 and doc["success"] and doc["report"] is None and doc["steps"] > 0 and doc["risk"] >= 0
+
+
+def test_steer_verifies_waypoints_and_names_what_fails(tmp_path, capsys):
+    corridor = str(PROBLEMS / "corridor.yaml")
+    out = tmp_path / "steered.json"
+    assert main(["steer", corridor, "--via", "5,5", "--via", "10,10", "--via", "17,10", "-o", str(out)]) == 0
+    assert "plan holds" in capsys.readouterr().out and out.exists()
+    assert main(["check", corridor, str(out)]) == 0
+    capsys.readouterr()
+    assert main(["steer", corridor, "--via", "10,3", "--via", "17,10"]) == 1      # straight through the wall
+    text = capsys.readouterr().out
+    assert "plan fails" in text and "it needed !wall" in text
+    assert main(["steer", corridor, "--via", "10,30"]) == 2
+    assert "outside the workspace" in capsys.readouterr().err

@@ -140,3 +140,42 @@ def test_progress_receives_status_and_trees_export(corridor):
     assert trees["belief_tree"]["size"] == result.belief_tree_size
     assert len(trees["belief_tree"]["parent"]) == result.belief_tree_size
     assert "guide_path" in trees and result.guide_found
+
+
+def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(underwater):
+    """Reach a without ever being at the surface: never localized, the belief cannot clear the cave ceiling's
+    gap with 0.95 (docs/scenarios.md), so extensions through the gap are cut by !o; the report says so, with
+    a best bound below the threshold near the ceiling, and that no belief got good measurements."""
+    result = plan(underwater, "G !o & G !c & F a", seed=0, max_iterations=6)
+    assert not result.success and result.stop == "max_iterations"
+    report = result.report
+    assert report.furthest_state == result.verification.dfa_states[-1] and report.distance == 1
+    assert report.transition is not None and report.transition[0] == report.furthest_state
+    blocked = report.blocked[0]
+    assert blocked.atom == "!o" and 0.5 < blocked.best < 0.95 and blocked.cuts > 0
+    assert 45 < blocked.where[1] < 75                  # at the ceiling (y in [50, 70])
+    (needed,) = report.needed
+    assert needed.atom == "a" and needed.best < 0.95
+    assert not report.localized and report.tightest_spread > 4.0
+    text = report.text
+    assert "blocked by !o: P(outside o) reached at most" in text and "never reached a good-measurement" in text
+
+
+def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
+    for formula in ("false", "F goal & G !goal"):
+        result = plan(corridor, formula, seed=0, max_iterations=3)
+        assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+        assert "no accepting run" in result.reason and result.report is None
+
+
+def test_planner_defaults_are_derived_from_the_problem(corridor, underwater):
+    from simba_cli.planning.space import resolve_options
+
+    for problem in (corridor, underwater):
+        options = resolve_options(problem, problem.planner.model_copy(update={"max_steps": None}))
+        extent = float((problem.workspace[:, 1] - problem.workspace[:, 0]).max())
+        reach = float(problem.system.position_reach.min())
+        assert options.guide_radius == pytest.approx(extent / 20)
+        assert options.steer_lookahead == pytest.approx(8 / 3 * reach)
+        assert options.max_steps == min(200, max(5, int(np.ceil(extent / (3 * reach)))))
+    assert resolve_options(underwater, underwater.planner).max_steps == 45        # as the problem file says

@@ -94,6 +94,20 @@ def plan_document(result, problem) -> dict:
     }
 
 
+def run_summary(result) -> dict:
+    """What `simba plan --json` prints: the run's outcome, sizes and times, and the failure report (null with a
+    plan)."""
+    v = result.verification
+    return {"success": bool(result.success), "reason": result.reason, "stop": str(result.stop.value),
+            "planner": result.planner, "formula": result.formula, "seed": result.seed, "noise_rule": result.noise_rule,
+            "time_s": float(result.time_s), "iterations": int(result.iterations),
+            "belief_tree_size": int(result.belief_tree_size), "guide_tree_size": int(result.guide_tree_size),
+            "guide_found": bool(result.guide_found), "task_plan": [int(q) for q in result.task_plan],
+            "steps": len(v.controls) if result.success else None,
+            "risk": float(v.risk[-1]) if result.success else None,
+            "report": result.report.to_dict() if result.report is not None else None}
+
+
 def csv_columns(n: int, m: int, propositions) -> list[str]:
     """CSV header: k, x0.., u0.., sigma_ij.., lambda_ij.., q, symbol, p_in_<prop>.., p_out_<prop>.."""
     cols = ["k"] + [f"x{i}" for i in range(n)] + [f"u{i}" for i in range(m)]

@@ -292,8 +292,7 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
     elif tree.size:
         result.verification = verify_plan(space.problem, space.dfa, tree.branch_controls(search.best), space.start)
         result.partial = True
-        result.report = failure_report(space, search, lead)
-    else:
-        result.report = failure_report(space, search, lead)
+        if stop in (StopReason.TIME_LIMIT, StopReason.MAX_ITERATIONS):
+            result.report = failure_report(space, search, lead)
     result.time_s = time.perf_counter() - start
     return result

@@ -27,7 +27,7 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
                       lookahead: float | None = None, hold: int = 0) -> np.ndarray:
     """Per-step nominal controls (N, m) that steer the nominal state from the initial mean to each waypoint
     (workspace coordinates, (W, d)) in turn, a leg ending at the first step within `tolerance` of its
-    waypoint, then `hold` more steps toward the last one. Defaults: tolerance two steps of the guide's
+    waypoint, then `hold` more steps toward the last one. Defaults: tolerance one step of the guide's
     kinematic reach, lookahead the planner's steer_lookahead (`space.resolve_options`)."""
     system = problem.system
     points = np.asarray(waypoints, dtype=float)
@@ -42,7 +42,7 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
         raise SpecError(f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
                         f"{problem.workspace.tolist()}", field="--via")
     reach = float(system.position_reach.min())
-    tol = 2.0 * reach if tolerance is None else float(tolerance)
+    tol = reach if tolerance is None else float(tolerance)
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
     pos = np.asarray(system.position, dtype=np.intp)
     x = np.asarray(problem.initial.mean, dtype=float)[None]
