@@ -31,6 +31,7 @@ from simba_cli.io.plan import load_plan, plan_text, run_summary
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
+from simba_cli.planning.space import resolve_options
 from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.loader import load_problem
 from simba_cli.problem.model import PlannerOptions
@@ -121,7 +122,9 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
 
     Example: simba info problems/underwater.yaml
     """
-    summary = problem_summary(load_problem(file))
+    problem = load_problem(file)
+    summary = problem_summary(problem)
+    summary["planner"] = resolve_options(problem, problem.planner).model_dump()
     if as_json:
         out.print_json(json.dumps(summary))
         return
@@ -166,6 +169,10 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
         mark = " (default)" if name == summary["default_formula"] else ""
         formulas.add_row(name + mark, text)
     out.print(formulas)
+    planner = summary["planner"]
+    out.print(f"planner defaults: steer_lookahead {planner['steer_lookahead']:.3g}, max_steps {planner['max_steps']}, "
+              f"guide_max_steps {planner['guide_max_steps']}, guide_radius {planner['guide_radius']:.3g}, time_limit "
+              f"{planner['time_limit']:g} s (derived from the problem where the file leaves them out)", highlight=False)
 
 
 def _fmt_vec(values: list[float]) -> str:
