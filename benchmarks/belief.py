@@ -1,10 +1,11 @@
-"""Belief steps per second on the underwater problem: propagation (eq. (6)-(8)) with the state-dependent R
-plus the chance-constraint bounds of every proposition, for the ways a planner can call the belief layer,
-next to the same covariance recursion written with filterpy's KalmanFilter per step; the belief-aware noise
-map (confidence 0.9); and the label cost alone on the 32-control batch's beliefs: single half-space bounds
-(the bound before the pairwise one), `bounds` (pairs only where they can change a label) and pairs
-everywhere. A second table repeats the filterpy loop and the batches on the drone problem (3D boxes, where
-the pairwise outside bound is active at many steps).
+"""Belief steps per second on the underwater problem: propagation (eq. (6)-(8)) under the default (gated) noise
+rule plus the chance-constraint bounds of every proposition, for the ways a planner can call the belief layer,
+next to the same covariance recursion written with filterpy's KalmanFilter per step; a start inside the
+good-measurement region (where the gated rule weighs every step) and the paper's rule; and the label cost
+alone on the 32-control batch's beliefs: single half-space bounds (the bound before the pairwise one),
+`bounds` (pairs only where they can change a label) and pairs everywhere. A second table repeats the filterpy
+loop and the batches on the drone problem (3D boxes, where the pairwise outside bound is active at many
+steps).
 
 Run:  OMP_NUM_THREADS=1 .venv/bin/python benchmarks/belief.py [--write benchmarks/results/belief.md]
 """
@@ -115,7 +116,8 @@ def main(argv: list[str] | None = None) -> str:
     def single_call():
         propagate(model, b0, control, steps=steps)
 
-    confident = belief_model(dataclasses.replace(problem, noise=dataclasses.replace(problem.noise, confidence=0.9)))
+    paper = belief_model(problem.with_noise_rule("paper"))
+    surface = dataclasses.replace(b0, mean=np.array([60.0, -60.0, 0.0, 0.0]))
     batch = propagate_batch(model, b0, controls[32])
     means, covariances = batch.means, batch.covariances
 
@@ -130,8 +132,9 @@ def main(argv: list[str] | None = None) -> str:
         ("`propagate`, one held control (batched over steps)", single_call, 1),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(model, b0, controls[32]), 32),
         ("`propagate_batch`, 256 controls", lambda: propagate_batch(model, b0, controls[256]), 256),
-        ("`propagate_batch`, 32 controls, belief-aware noise map (confidence 0.9)",
-         lambda: propagate_batch(confident, b0, controls[32]), 32),
+        ("`propagate_batch`, 32 controls, start in the surface region c (every step weighed)",
+         lambda: propagate_batch(model, surface, controls[32]), 32),
+        ("`propagate_batch`, 32 controls, paper's noise rule", lambda: propagate_batch(paper, b0, controls[32]), 32),
         ("labels only (32 x 20 beliefs): single half-space bounds", single_bounds, 32),
         ("labels only (32 x 20 beliefs): `bounds`, pairs where they can change a label",
          lambda: holds(model, *bounds(model, means, covariances)), 32),
@@ -145,11 +148,17 @@ def main(argv: list[str] | None = None) -> str:
     d0 = initial_belief(drone)
     drone_control = rng.uniform(-1, 1, size=drone_model.m)
     drone_controls = {k: rng.uniform(-1, 1, size=(k, 1, drone_model.m)).repeat(steps, axis=1) for k in (32, 256)}
+    drone_paper = belief_model(drone.with_noise_rule("paper"))
+    above = dataclasses.replace(d0, mean=np.array([50.0, 50.0, 15.0, 0.0, 0.0, 0.0]))
     drone_variants = [
         ("filterpy KalmanFilter predict/update per step (covariances only, no labels)",
          filterpy_loop(drone_model, d0, drone_control, steps), 1),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(drone_model, d0, drone_controls[32]), 32),
         ("`propagate_batch`, 256 controls", lambda: propagate_batch(drone_model, d0, drone_controls[256]), 256),
+        ("`propagate_batch`, 32 controls, start in the GPS layer c (every step weighed)",
+         lambda: propagate_batch(drone_model, above, drone_controls[32]), 32),
+        ("`propagate_batch`, 32 controls, paper's noise rule",
+         lambda: propagate_batch(drone_paper, d0, drone_controls[32]), 32),
     ]
     drone_results = [(name, rate(run, steps * k, args.time)) for name, run, k in drone_variants]
     lines = [

@@ -117,6 +117,21 @@ def _owen(h, k, rho, s, Ph, Pk):
     return 0.5 * (Ph + Pk) - owens_t(h, (k - rho * h) / (h * s)) - owens_t(k, (h - rho * k) / (k * s)) - delta
 
 
+def _pair_unions(model: BeliefModel, S_flat: np.ndarray, sd: np.ndarray, z: np.ndarray, v: np.ndarray,
+                 owner: np.ndarray, pair: np.ndarray) -> np.ndarray:
+    """P(V_i or V_j) - PAIR_ROUNDING (capped at 1) for pairs `pair` of beliefs `owner` (see `_pair_tightened`);
+    S_flat (F, d*d) flattened position covariances, sd (F, M) the half-spaces' standard deviations."""
+    i, j = model.pair_rows[pair].T
+    v_i, v_j = v[owner, i], v[owner, j]
+    both = np.maximum(v_i + v_j - 1.0, 0.0)
+    general = np.flatnonzero(~model.pair_opposite[pair])
+    if len(general):
+        o, g = owner[general], pair[general]
+        rho = np.einsum("ek,ke->e", S_flat[o], model.pair_quadratic[:, g]) / (sd[o, i[general]] * sd[o, j[general]])
+        both[general] = bivariate_normal_cdf(-z[o, i[general]], -z[o, j[general]], rho)
+    return np.minimum(v_i + v_j - both - PAIR_ROUNDING, 1.0)
+
+
 def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndarray, piece_out: np.ndarray,
                     regions: np.ndarray) -> np.ndarray:
     """Outside bounds of region regions[e] for F beliefs with pieces tightened by pairs of half-spaces:
@@ -128,31 +143,48 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     sigma_j), P(V_i and V_j) = Phi2(-z_i, -z_j; rho_ij) exactly (0 for opposite faces of a slab). Each
     pair value loses PAIR_ROUNDING, pairs with a zero-variance half-space are left to the single bound
     (their union probability is then max(v_i, v_j)), the max with the single bound is kept, and pieces
-    combine as in `region_bounds`. A pair is only evaluated where it can raise its piece's bound: the
-    bound is below 1 and v_i + v_j, which the union cannot exceed, is above it."""
-    owner, slot = np.nonzero(model.region_pair_mask[regions])
-    pair = model.region_pairs[regions[owner], slot]
-    i, j = model.pair_rows[pair].T
-    piece = model.pair_piece[pair]
-    current = piece_out[owner, piece]
-    v_i, v_j = v[owner, i], v[owner, j]
-    S = S.reshape(len(regions), -1)
-    sd = np.sqrt(np.maximum(S @ model.region_quadratic, 0.0))
-    sd_i, sd_j = sd[owner, i], sd[owner, j]
-    keep = np.flatnonzero((current < 1.0) & (v_i + v_j > current) & (sd_i > 0.0) & (sd_j > 0.0))
-    owner, i, j, pair, piece = owner[keep], i[keep], j[keep], pair[keep], piece[keep]
-    v_i, v_j, sd_i, sd_j = v_i[keep], v_j[keep], sd_i[keep], sd_j[keep]
-    both = np.maximum(v_i + v_j - 1.0, 0.0)
-    general = np.flatnonzero(~model.pair_opposite[pair])
-    if len(general):
-        o, g = owner[general], pair[general]
-        rho = (S @ model.pair_quadratic)[o, g] / (sd_i[general] * sd_j[general])
-        both[general] = bivariate_normal_cdf(-z[o, i[general]], -z[o, j[general]], rho)
-    union = np.minimum(v_i + v_j - both - PAIR_ROUNDING, 1.0)
+    combine as in `region_bounds`.
+
+    The max over all pairs is found without evaluating most of them: a pair's union cannot exceed
+    v_i + v_j, so first each piece's pair of its two most violated half-spaces is evaluated, and then, only
+    in pieces where v_(1) + v_(3) (the largest sum of any other pair) exceeds the bound so far, every pair
+    whose v_i + v_j does. The result is the same maximum as evaluating every pair."""
+    F = len(regions)
+    S_flat = S.reshape(F, -1)
+    sd = np.sqrt(np.maximum(S_flat @ model.region_quadratic, 0.0))
     out = np.array(piece_out, dtype=float)
-    np.maximum.at(out, (owner, piece), union)
+    pieces = model.region_pieces.T[regions]                                  # (F, most pieces), padded
+    fresh = np.ones(pieces.shape, dtype=bool)
+    fresh[:, 1:] = pieces[:, 1:] != pieces[:, :-1]
+    owner, piece = np.nonzero(fresh)
+    piece = pieces[owner, piece]
+    current = out[owner, piece]
+    rows = model.piece_rows.T[piece]                                         # (E, h)
+    values = np.where(model.piece_row_valid.T[piece], v[owner[:, None], rows], -np.inf)
+    order = np.argsort(-values, axis=1)[:, :3]
+    top = np.take_along_axis(values, order, axis=1)
+    first, second = np.take_along_axis(rows, order[:, :1], axis=1)[:, 0], np.take_along_axis(rows, order[:, 1:2],
+                                                                                              axis=1)[:, 0]
+    live = (current < 1.0) & (top[:, 0] + top[:, 1] > current) & (sd[owner, first] > 0.0) & (sd[owner, second] > 0.0)
+    keep = np.flatnonzero(live)
+    if len(keep):
+        pair = model.pair_index[first[keep], second[keep]]
+        np.maximum.at(out, (owner[keep], piece[keep]), _pair_unions(model, S_flat, sd, z, v, owner[keep], pair))
+    third = top[:, 2] if top.shape[1] > 2 else np.full(len(owner), -np.inf)
+    again = np.flatnonzero((current < 1.0) & (top[:, 0] + third > out[owner, piece]))
+    if len(again):
+        start, stop = model.piece_pair_starts[piece[again]], model.piece_pair_starts[piece[again] + 1]
+        counts = stop - start
+        o = np.repeat(owner[again], counts)
+        pair = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        i, j = model.pair_rows[pair].T
+        bound = out[o, model.pair_piece[pair]]
+        chosen = np.flatnonzero((v[o, i] + v[o, j] > bound) & (sd[o, i] > 0.0) & (sd[o, j] > 0.0))
+        if len(chosen):
+            o, pair = o[chosen], pair[chosen]
+            np.maximum.at(out, (o, model.pair_piece[pair]), _pair_unions(model, S_flat, sd, z, v, o, pair))
     region_out = 1.0 - (1.0 - out) @ model.region_sum
-    return region_out[np.arange(len(regions)), regions]
+    return region_out[np.arange(F), regions]
 
 
 def _position_part(model: BeliefModel, means: np.ndarray, covariances: np.ndarray):

@@ -32,9 +32,14 @@ class BeliefModel:
     `pair_piece` its piece, `pair_opposite` whether a_i = -a_j (faces of a slab: V_i and V_j are then
     disjoint for every covariance), and `region_pairs` (R, most pairs) the pairs of each region (entries
     in use marked by `region_pair_mask`), for the pairwise outside bound; `pair_quadratic` (d*d, pairs)
-    gives their covariances a_i^T S a_j as one product, like `region_quadratic`. `noise_quadratic`
-    (n*n, M_noise) maps a flattened full-state covariance to the variances of the noise regions'
-    half-spaces; `noise_confidence` is the belief-aware noise map's q (None: R at the nominal mean, eq. (5)).
+    gives their covariances a_i^T S a_j as one product, like `region_quadratic`; `pair_index`,
+    `piece_pair_starts` and `piece_row_valid` find a piece's pairs and rows (`_pair_lookup`).
+    Noise map: `noise_R` (entries + 2, p, p) stacks the listed regions' R, the default R and a Loewner upper
+    bound of all of them (`noise.py`'s last resort); `noise_rule` is "gated" or "paper" (eq. (5)) and
+    `noise_gate` the gated rule's level. `noise_quadratic` (u, M_noise) maps a covariance's upper triangle to
+    the variances of the noise regions' half-spaces; `noise_unsafe_entries` (entries + 1, entries) marks, per
+    candidate R (each entry, then the default), the listed regions whose R is not below it in the Loewner
+    order (a state in them would get a worse measurement than the candidate assumes).
     """
 
     A: np.ndarray
@@ -71,6 +76,9 @@ class BeliefModel:
     region_pairs: np.ndarray
     region_pair_mask: np.ndarray
     pair_quadratic: np.ndarray
+    pair_index: np.ndarray
+    piece_pair_starts: np.ndarray
+    piece_row_valid: np.ndarray
     region_threshold_range: np.ndarray
     piece_sum: np.ndarray
     region_sum: np.ndarray
@@ -177,6 +185,23 @@ def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) 
     }
 
 
+def _pair_lookup(pair_rows: np.ndarray, pair_piece: np.ndarray, piece_starts: np.ndarray, rows: int
+                 ) -> dict[str, np.ndarray]:
+    """`pair_index` (M, M): the pair id of rows (i, j) of one piece, either order (-1 for rows of different
+    pieces); `piece_pair_starts` (pieces + 1,): the first pair id of each piece (pairs of a piece are
+    consecutive); `piece_row_valid` (h, pieces): which entries of the `piece_rows` table are real rows (the
+    table pads a short piece by repeating its last row)."""
+    index = np.full((rows, rows), -1, dtype=np.intp)
+    ids = np.arange(len(pair_rows), dtype=np.intp)
+    index[pair_rows[:, 0], pair_rows[:, 1]] = ids
+    index[pair_rows[:, 1], pair_rows[:, 0]] = ids
+    starts = np.searchsorted(pair_piece, np.arange(len(piece_starts) + 1)).astype(np.intp)
+    members = _members(piece_starts, rows)
+    valid = np.ones(members.shape, dtype=bool)
+    valid[1:] = members[1:] != members[:-1]
+    return {"pair_index": index, "piece_pair_starts": starts, "piece_row_valid": valid}
+
+
 def _members(starts: np.ndarray, size: int) -> np.ndarray:
     """(h, groups) indices: column g lists the items of the group starting at starts[g] (items starts[g] ..
     up to the next start), padded by repeating its last item, h the largest group (1 with no groups)."""
@@ -267,6 +292,7 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_pair_mask=region_pair_mask,
         pair_quadratic=np.einsum("pi,pj->ijp", region_A[pair_rows[:, 0]], region_A[pair_rows[:, 1]]
                                  ).reshape(dim * dim, -1),
+        **_pair_lookup(pair_rows, pair_piece, region_piece_starts, len(region_b)),
         piece_sum=_membership(region_piece_starts, len(region_b)),
         region_sum=_membership(region_starts, len(region_piece_starts)),
         piece_rows=_members(region_piece_starts, len(region_b)),
