@@ -169,14 +169,14 @@ def test_dfa_runs_cut_at_sink_and_after_accepting():
     assert valid.tolist() == [2, 2, 0, 2]
     assert qs[1, :2].tolist() == [0, 1]
     assert qs[0].tolist() == [0, 0, -1, -1] and qs[2].tolist() == [-1] * 4
-    successor = np.array([-1, -1, -1])
-    _, valid = dfa_runs(dfa, np.zeros(4, dtype=int), bits, np.full(4, 4), successor=successor)
+    stay_only = np.eye(3, dtype=bool)
+    _, valid = dfa_runs(dfa, np.zeros(4, dtype=int), bits, np.full(4, 4), allowed=stay_only)
     assert valid[1] == 1
 
 
 def test_dfa_runs_without_a_sink_and_with_a_task_plan():
-    """A DFA without a sink (sink None) runs until the letter outside the alphabet; with a task plan, a step
-    that leaves the plan's next state cuts the row."""
+    """A DFA without a sink (sink None) runs until the letter outside the alphabet; with the moves a task plan
+    allows, any other step cuts the row."""
     dfa = build_dfa("F a")
     assert dfa.sink is None
     a, na = dfa.bits({Atom("a")}), dfa.bits(set())
@@ -184,9 +184,10 @@ def test_dfa_runs_without_a_sink_and_with_a_task_plan():
     qs, valid = dfa_runs(dfa, np.full(2, dfa.initial), bits, np.array([4, 3]))
     assert valid.tolist() == [3, 3] and dfa.accepting_mask[qs[0, 2]]
     three = three_state_dfa()
-    to_sink_allowed = np.array([2, -1, -1])    # a "plan" 0 -> 2: advancing to 1 now leaves it
+    to_sink_allowed = np.eye(3, dtype=bool)
+    to_sink_allowed[0, 2] = True               # a "plan" 0 -> 2: advancing to 1 now leaves it
     _, valid = dfa_runs(three, np.zeros(2, dtype=int), np.array([[0, 1], [2, 0]]), np.array([2, 2]),
-                        successor=to_sink_allowed)
+                        allowed=to_sink_allowed)
     assert valid.tolist() == [1, 0]    # the sink is never a valid step, plan or not
 
 
@@ -237,3 +238,32 @@ def test_batched_nearest_equals_one_query_at_a_time():
     want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
     assert tree.nearest_batch(qs, points, levels).tolist() == want
     assert [tree.nearest_among(tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)] == want
+
+
+def test_task_lead_allows_staying_advancing_and_sideways_moves_only():
+    """The drone's phi6: from `!a` to `a` a belief passes the state where neither holds (which reads
+    G (a -> G !c)): the guide may take it although the task plan goes straight to the state after `a`."""
+    from helpers import PROBLEMS
+
+    from simba_cli.logic import problem_dfa
+    from simba_cli.planning.lead import TaskLead
+    from simba_cli.planning.search import BeliefSearch
+    from simba_cli.planning.space import search_space
+    from simba_cli.problem import load_problem
+
+    drone = load_problem(PROBLEMS / "drone.yaml")
+    dfa, _ = problem_dfa(drone, drone.formula())
+    space = search_space(drone, dfa, drone.planner)
+    lead = TaskLead(space)
+    lead.update(BeliefSearch(space))
+    allowed = lead.allowed()
+    q0, q_next = lead.plan[0], lead.plan[1]
+    assert allowed[q0, q0] and allowed[q0, q_next]
+    for q in range(dfa.num_states):
+        for r in range(dfa.num_states):
+            if r == dfa.sink:
+                assert not allowed[q, r]
+            elif r != q and not (q == q0 and r == q_next):
+                assert allowed[q, r] == (space.distance_of(r) <= space.distance_of(q))
+    sideways = [r for r in range(dfa.num_states) if allowed[q0, r] and r not in (q0, q_next)]
+    assert any(r not in lead.plan for r in sideways)

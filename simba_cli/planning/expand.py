@@ -15,12 +15,12 @@ from simba_cli.planning.tree import HybridTree
 
 
 def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarray,
-             successor: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+             allowed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Run the DFA from q_start (k,) over each row's letters (k, s) for lengths[r] steps.
 
     Returns the state after each step (k, s) and the valid length of each row: cut before the first step
-    that reaches the sink or a letter outside the alphabet (-1), or, with `successor` (next state of the
-    task plan per state, -1 if none), a step that neither stays nor advances along the plan; cut after the
+    that reaches the sink or a letter outside the alphabet (-1), or, with `allowed` (states, states) bool, a
+    step from q to a state q' with allowed[q, q'] False (the guide's task-plan constraint); cut after the
     first accepting step (the search stops there)."""
     k, s = bits.shape
     sink = -2 if dfa.sink is None else dfa.sink
@@ -34,8 +34,8 @@ def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarra
             break
         nq = dfa.successors(q, bits[:, t])
         bad = (nq < 0) | (nq == sink)
-        if successor is not None:
-            bad |= (nq != q) & (nq != successor[q])
+        if allowed is not None:
+            bad |= ~allowed[q, np.maximum(nq, 0)]
         ok = alive & ~bad
         qs[ok, t] = nq[ok]
         valid[ok] = t + 1

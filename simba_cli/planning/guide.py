@@ -128,7 +128,7 @@ class Guide:
     def grow(self, budget, lead: TaskLead, sampler: GuidedSampler, rng: np.random.Generator, status) -> None:
         """Extend the guide tree along the task plan until a vertex accepts or the budget is spent."""
         space, tree, opts = self.space, self.tree, self.space.options
-        nxt = lead.successor()
+        allowed = lead.allowed()
         while not self.found:
             k = budget.take(opts.batch_size)
             if k == 0:
@@ -141,7 +141,7 @@ class Guide:
                 space.model, starts, tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents], points,
                 self.step, opts.guide_max_steps, self.sba)
             q_runs, valid = dfa_runs(space.dfa, tree.q[parents], space.letters.bits(inside, outside), lengths,
-                                     successor=nxt)
+                                     allowed=allowed)
             for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, risk, positions):
                 if space.dfa.accepting_mask[tree.q[vid]]:
                     self.points, states = guide_path(tree, vid)

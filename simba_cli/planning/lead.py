@@ -47,6 +47,22 @@ class TaskLead:
         """The next state of T per DFA state (-1 where T does not continue)."""
         return plan_successor(self.plan, self.space.dfa.num_states)
 
+    def allowed(self) -> np.ndarray:
+        """(states, states) bool: the DFA moves a tree that follows T may make: stay, take T's next transition,
+        or move to another state no farther from acceptance. A sideways move is needed where the letters of T's
+        transition cannot follow the current state's letters in one step: from `!a` (surely outside a) to
+        `a` (surely inside) a belief passes states where neither holds, which some formulas read (e.g. the
+        drone's G (a -> G !c) must then keep out of c)."""
+        space = self.space
+        states = space.dfa.num_states
+        distance = np.array([space.distance_of(q) for q in range(states)])
+        ok = distance[None, :] <= distance[:, None]
+        ok[np.arange(states), self.successor().clip(0)] |= self.successor() >= 0
+        ok[np.arange(states), np.arange(states)] = True
+        if space.dfa.sink is not None:
+            ok[:, space.dfa.sink] = False
+        return ok
+
     def targets(self, q: int) -> list:
         """The regions every letter of T's next transition from q is inside (empty at its end)."""
         nxt = int(self.successor()[q])

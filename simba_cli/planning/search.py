@@ -44,11 +44,10 @@ class BeliefSearch:
             if space.dfa.accepting_mask[space.q0]:
                 self.solution = 0
 
-    def extend(self, parents: np.ndarray, points: np.ndarray, horizon: int, successor: np.ndarray | None = None
-               ) -> list[int]:
+    def extend(self, parents: np.ndarray, points: np.ndarray, horizon: int) -> list[int]:
         """Steer each parent toward its sample for `horizon` steps (one batch), propagate the beliefs, cut each
-        row before its first invalid step (sink, off the alphabet, off the task plan with `successor`), add the
-        valid prefixes and return the new vertex ids."""
+        row before its first invalid step (the sink, a letter off the alphabet), add the valid prefixes and
+        return the new vertex ids."""
         space, tree = self.space, self.tree
         system = space.problem.system
         controls, lengths = steer(system.A, system.B, system.K, space.position, tree.mean[parents], points, horizon,
@@ -56,7 +55,7 @@ class BeliefSearch:
         batch = propagate_batch(space.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents],
                                               tree.risk[parents]), controls)
         bits = space.letters.bits(batch.inside, batch.outside)
-        q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths, successor)
+        q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths)
         self._note_cuts(tree.q[parents], q_runs, valid, lengths, bits, batch)
         added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk,
                              controls)
