@@ -9,6 +9,11 @@ iteration (a 4x iteration rate, docs/architecture.md).
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
+
+NEIGHBOURS = 16
+"""Nearest indexed vertices a k-d tree query returns; a sample none of whose 16 nearest is tight enough for its
+covariance level is answered by a scan of the tight-enough vertices (few, when the level is low)."""
 
 
 def _grow(array: np.ndarray, size: int) -> np.ndarray:
@@ -19,6 +24,13 @@ def _grow(array: np.ndarray, size: int) -> np.ndarray:
     grown = np.empty((capacity,) + array.shape[1:], dtype=array.dtype)
     grown[: len(array)] = array
     return grown
+
+
+def level_caps(levels: np.ndarray, low: float, high: float) -> np.ndarray:
+    """The largest spread a sample with covariance level `level` accepts: low (high / low)^level (a NaN level:
+    any spread), with a relative tolerance of 1e-12 so the tightest vertex always qualifies at level 0."""
+    cap = low * (high / max(low, 1e-300)) ** np.where(np.isnan(levels), 1.0, levels)
+    return np.where(np.isnan(levels), np.inf, cap * (1.0 + 1e-12))
 
 
 def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, levels: np.ndarray,
@@ -33,14 +45,13 @@ def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray
     vertices grow toward every part of the workspace instead of being outnumbered by near, spread ones."""
     diff = positions[None, :, :] - points[:, None, :]
     dist = np.einsum("rij,rij->ri", diff, diff)
-    level = np.where(np.isnan(levels), 1.0, levels)
-    cap = low * (high / max(low, 1e-300)) ** level
-    dist[spread[None, :] > cap[:, None] * (1.0 + 1e-12)] = np.inf
+    dist[spread[None, :] > level_caps(levels, low, high)[:, None]] = np.inf
     return np.argmin(dist, axis=1)
 
 
 class _StateBucket:
-    """The vertices of one DFA state: ids, positions and position standard deviations, with their range."""
+    """The vertices of one DFA state: ids, positions and position standard deviations, with their range, and a
+    k-d tree over the positions of the first `indexed` of them (rebuilt as the bucket grows)."""
 
     def __init__(self, d: int, capacity: int = 256):
         self.size = 0
@@ -48,6 +59,46 @@ class _StateBucket:
         self.positions = np.empty((capacity, d))
         self.spread = np.empty(capacity)
         self.low, self.high = np.inf, 0.0
+        self.index: cKDTree | None = None
+        self.indexed = 0
+
+    def nearest(self, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
+        """Bucket index of the vertex nearest to each point (r, d) among those with spread <= caps (r,) (the
+        same answer as `nearest_within`, up to ties): a k-d tree query of the indexed vertices, a scan of the
+        tight-enough ones where none of the NEIGHBOURS nearest is, and a scan of the vertices added since."""
+        n = self.size
+        if n - self.indexed > max(128, self.indexed // 8):
+            self.index, self.indexed = cKDTree(self.positions[:n]), n
+        m = self.indexed
+        r = len(points)
+        best = np.zeros(r, dtype=np.intp)
+        best_dist = np.full(r, np.inf)
+        if m:
+            k = min(NEIGHBOURS, m)
+            dist, idx = self.index.query(points, k=k)
+            dist, idx = dist.reshape(r, k), idx.reshape(r, k)
+            ok = self.spread[idx] <= caps[:, None]
+            found = ok.any(axis=1)
+            first = ok.argmax(axis=1)
+            rows = np.flatnonzero(found)
+            best[rows], best_dist[rows] = idx[rows, first[rows]], dist[rows, first[rows]]
+            rows = np.flatnonzero(~found)
+            if len(rows):
+                tight = np.flatnonzero(self.spread[:m] <= caps[rows].max())
+                if len(tight):
+                    diff = self.positions[tight][None, :, :] - points[rows, None, :]
+                    far = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
+                    far[self.spread[tight][None, :] > caps[rows, None]] = np.inf
+                    j = np.argmin(far, axis=1)
+                    best[rows], best_dist[rows] = tight[j], far[np.arange(len(rows)), j]
+        if n > m:
+            diff = self.positions[None, m:n, :] - points[:, None, :]
+            dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
+            dist[self.spread[None, m:n] > caps[:, None]] = np.inf
+            j = np.argmin(dist, axis=1)
+            closer = dist[np.arange(r), j] < best_dist
+            best[closer] = m + j[closer]
+        return best
 
     def append(self, vid: int, position: np.ndarray, spread: float) -> None:
         k = self.size + 1
@@ -128,9 +179,7 @@ class HybridTree:
         for q in np.unique(qs):
             rows = np.flatnonzero(qs == q)
             b = self.buckets[int(q)]
-            n = b.size
-            index = nearest_within(b.positions[:n], b.spread[:n], points[rows], levels[rows], b.low, b.high)
-            out[rows] = b.ids[index]
+            out[rows] = b.ids[b.nearest(points[rows], level_caps(levels[rows], b.low, b.high))]
         return out
 
     def state_ids(self, q: int) -> np.ndarray:
