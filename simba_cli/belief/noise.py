@@ -70,18 +70,19 @@ def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray)
     take precedence over c with R_i not <= R_c of P(x in region i). The first candidate with unsafe_c <= gate
     wins and unsafe_c is its risk; with none, the Loewner upper bound (the last `noise_R`) at risk 0."""
     v = _tail(margins, np.array(variances, dtype=float))
-    piece_in = 1.0 - np.add.reduceat(v, model.noise_piece_starts, axis=-1)
-    piece_up = 1.0 - segment_max(v, model.noise_piece_rows)
     entries = len(model.noise_entry_starts)
     unsafe = np.zeros(margins.shape[:-1] + (entries + 1,))
+    piece_in = 1.0 - np.add.reduceat(v, model.noise_piece_starts, axis=-1)
     unsafe[..., :entries] = 1.0 - np.maximum(segment_max(piece_in, model.noise_entry_pieces), 0.0)
     if model.noise_unsafe_entries.any():
+        piece_up = 1.0 - segment_max(v, model.noise_piece_rows)
         inside_up = np.minimum(np.add.reduceat(piece_up, model.noise_entry_starts, axis=-1), 1.0)
         unsafe += inside_up @ model.noise_unsafe_entries.T.astype(float)
     usable = unsafe <= model.noise_gate
-    choice = np.where(usable.any(axis=-1), usable.argmax(axis=-1), entries + 1)
-    risk = np.take_along_axis(np.append(unsafe, np.zeros(unsafe.shape[:-1] + (1,)), axis=-1), choice[..., None],
-                              axis=-1)[..., 0]
+    found = usable.any(axis=-1)
+    first = usable.argmax(axis=-1)
+    choice = np.where(found, first, entries + 1)
+    risk = np.where(found, np.take_along_axis(unsafe, first[..., None], axis=-1)[..., 0], 0.0)
     return choice, risk
 
 
