@@ -136,8 +136,11 @@ def test_unguided_samples_are_uniform_or_in_the_target_region(corridor):
 def test_sample_levels_are_uniform_where_the_covariance_bias_asks_for_them():
     for bias, used in ((0.0, 0.0), (1.0, 1.0)):
         levels = GuidedSampler(np.random.default_rng(8), WORKSPACE, options(covariance_bias=bias)).levels(500)
-        assert np.mean(~np.isnan(levels)) == used
+        assert levels.shape == (500, len(WORKSPACE)) and np.mean(~np.isnan(levels)) == used
     levels = GuidedSampler(np.random.default_rng(9), WORKSPACE, options(covariance_bias=0.25)).levels(4000)
-    given = levels[~np.isnan(levels)]
-    assert 0.22 < len(given) / 4000 < 0.28
-    assert given.min() >= 0.0 and given.max() < 1.0 and 0.45 < given.mean() < 0.55
+    given = ~np.isnan(levels)
+    assert np.all(given.all(axis=1) | ~given.any(axis=1))      # a sample has levels on every axis or none
+    assert 0.22 < given[:, 0].mean() < 0.28
+    values = levels[given]
+    assert values.min() >= 0.0 and values.max() < 1.0 and 0.45 < values.mean() < 0.55
+    assert abs(np.corrcoef(levels[given[:, 0]].T)[0, 1]) < 0.1  # independent per axis

@@ -107,39 +107,45 @@ def test_guide_segments_hold_the_state_and_the_point_that_advances():
 
 
 def nearest_oracle(tree, ids, point, level):
-    """The covariance-filtered nearest vertex by loops: the vertices of `ids` whose position std (the root mean
-    of the position block's variances of Sigma + Lambda) is at most low (high / low)^level, nearest first."""
-    spread = [np.sqrt(np.trace((tree.Sigma[v] + tree.Lambda[v])[:2, :2]) / 2) for v in ids]
-    low, high = min(spread), max(spread)
-    cap = high if np.isnan(level) else low * (high / low) ** level
+    """The covariance-filtered nearest vertex by loops: the vertices of `ids` whose position standard deviation
+    on each axis j (of Sigma + Lambda) is at most low_j (high_j / low_j)^level_j (NaN: any), nearest first."""
+    spread = np.array([np.sqrt(np.diag(tree.Sigma[v] + tree.Lambda[v])[:2]) for v in ids])
+    low, high = spread.min(axis=0), spread.max(axis=0)
+    level = np.asarray(level, dtype=float)
+    cap = np.where(np.isnan(level), np.inf, low * (high / low) ** np.nan_to_num(level, nan=1.0))
     best, best_dist = None, np.inf
     for vid, sd in zip(ids, spread, strict=True):
         dist = np.linalg.norm(tree.mean[vid, :2] - point)
-        if sd <= cap * (1 + 1e-12) and dist < best_dist:
+        if np.all(sd <= cap * (1 + 1e-12)) and dist < best_dist:
             best, best_dist = int(vid), dist
+    if best is None:                    # no vertex is tight enough on every axis: the nearest of all
+        best = int(ids[np.argmin(np.linalg.norm(tree.mean[ids, :2] - point, axis=1))])
     return best
 
 
 def test_tree_nearest_within_a_covariance_level():
     rng = np.random.default_rng(1)
     tree = HybridTree(4, 2, [0, 1])
-    for q in (0, 0, 0, 0, 1):
+    for q in (0, 0, 0, 0, 0, 1):
         M = rng.normal(size=(4, 4))
         tree.add(rng.normal(size=4) * 5, M @ M.T * rng.uniform(0.01, 4), 0.1 * np.eye(4), q)
     ids = tree.state_ids(0)
     for vid in range(tree.size):
         S = (tree.Sigma[vid] + tree.Lambda[vid])[:2, :2]
         assert tree.spread[vid] == pytest.approx(np.sqrt(np.trace(S) / 2), rel=1e-12)
+        np.testing.assert_allclose(tree.axis_spread[vid], np.sqrt(np.diag(S)), rtol=1e-12)
     point = np.array([1.0, -2.0])
-    tightest = int(ids[np.argmin(tree.spread[ids])])
-    assert tree.nearest_among(ids, point, 0.0) == tightest          # level 0: only the tightest vertex
     nearest = int(ids[np.argmin(np.linalg.norm(tree.mean[ids, :2] - point, axis=1))])
-    assert tree.nearest_among(ids, point, np.nan) == nearest == tree.nearest_among(ids, point, 1.0)
-    for level in (0.0, 0.3, 0.7, 1.0, np.nan):
-        assert tree.nearest_among(ids, point, level) == nearest_oracle(tree, ids, point, level)
-        assert tree.nearest_batch(np.array([0]), point[None], np.array([level])).tolist() == \
-            [nearest_oracle(tree, ids, point, level)]
-    assert tree.count(0) == 4 and tree.count(1) == 1 and tree.count(7) == 0
+    assert tree.nearest_among(ids, point, np.array([np.nan, np.nan])) == nearest
+    assert tree.nearest_among(ids, point, np.array([1.0, 1.0])) == nearest
+    tightest_x = int(ids[np.argmin(tree.axis_spread[ids, 0])])
+    if tree.axis_spread[tightest_x, 1] <= tree.axis_spread[ids, 1].max():
+        assert tree.nearest_among(ids, point, np.array([0.0, np.nan])) == tightest_x   # tightest along x
+    for level in ([0.0, 0.0], [0.3, 0.9], [0.7, 0.2], [1.0, 1.0], [np.nan, 0.5], [np.nan, np.nan]):
+        want = nearest_oracle(tree, ids, point, level)
+        assert tree.nearest_among(ids, point, np.array(level)) == want
+        assert tree.nearest_batch(np.array([0]), point[None], np.array([level])).tolist() == [want]
+    assert tree.count(0) == 5 and tree.count(1) == 1 and tree.count(7) == 0
 
 
 def test_tree_buffers_grow_and_branches_concatenate_controls():
@@ -227,17 +233,22 @@ def test_expand_controls_refuses_a_segment_of_no_steps():
 
 
 def test_batched_nearest_equals_one_query_at_a_time():
+    """Through the k-d tree (indexed vertices, a tail added since, the scan when the 16 nearest are too spread)
+    and by the loop oracle: the same vertices."""
     rng = np.random.default_rng(5)
     tree = HybridTree(4, 2, [0, 1])
-    for i in range(60):
+    for i in range(1500):
         M = rng.normal(size=(4, 4))
         tree.add(rng.uniform(0, 20, size=4), M @ M.T * rng.uniform(0.01, 4), np.zeros((4, 4)), i % 3)
-    qs = rng.integers(0, 3, size=25)
-    points = rng.uniform(0, 20, size=(25, 2))
-    levels = np.where(rng.random(25) < 0.5, rng.random(25), np.nan)
+    qs = rng.integers(0, 3, size=40)
+    points = rng.uniform(0, 20, size=(40, 2))
+    levels = np.where(rng.random((40, 1)) < 0.5, rng.random((40, 2)) ** 3, np.nan)
     want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
     assert tree.nearest_batch(qs, points, levels).tolist() == want
-    assert [tree.nearest_among(tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)] == want
+    for i in range(300):                      # a tail of vertices added since the k-d trees were built
+        tree.add(rng.uniform(0, 20, size=4), np.eye(4) * rng.uniform(0.001, 3), np.zeros((4, 4)), i % 3)
+    want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
+    assert tree.nearest_batch(qs, points, levels).tolist() == want
 
 
 def test_task_lead_allows_staying_advancing_and_sideways_moves_only():

@@ -59,10 +59,13 @@ class GuidedSampler:
         self.guided = 0
 
     def levels(self, k: int) -> np.ndarray:
-        """Each sample's covariance level for the nearest-vertex choice (`tree.nearest_within`): with
-        probability `covariance_bias` uniform in [0, 1], else NaN (any vertex)."""
-        level = self.rng.random(k)
-        return np.where(self.rng.random(k) < self.options.covariance_bias, level, np.nan)
+        """Each sample's covariance levels per workspace axis for the nearest-vertex choice
+        (`tree.nearest_within`): with probability `covariance_bias` independent uniforms in [0, 1] per axis,
+        else NaN (any vertex) -> (k, d)."""
+        d = len(self.workspace)
+        level = self.rng.random((k, d))
+        use = self.rng.random(k) < self.options.covariance_bias
+        return np.where(use[:, None], level, np.nan)
 
     def sample(self, k: int, segments: list[np.ndarray | None], targets: list[list[Region]]) -> np.ndarray:
         """k sample positions; row r may use guide points `segments[r]` and goal regions `targets[r]`."""

@@ -26,46 +26,50 @@ def _grow(array: np.ndarray, size: int) -> np.ndarray:
     return grown
 
 
-def level_caps(levels: np.ndarray, low: float, high: float) -> np.ndarray:
-    """The largest spread a sample with covariance level `level` accepts: low (high / low)^level (a NaN level:
-    any spread), with a relative tolerance of 1e-12 so the tightest vertex always qualifies at level 0."""
-    cap = low * (high / max(low, 1e-300)) ** np.where(np.isnan(levels), 1.0, levels)
+def level_caps(levels: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The largest standard deviation per workspace axis a sample with covariance levels `levels` (..., d)
+    accepts: low (high / low)^level per axis between the tightest and the widest vertex (a NaN level: any),
+    with a relative tolerance of 1e-12 so that the tightest vertex always qualifies at level 0."""
+    cap = low * (high / np.maximum(low, 1e-300)) ** np.where(np.isnan(levels), 1.0, levels)
     return np.where(np.isnan(levels), np.inf, cap * (1.0 + 1e-12))
 
 
-def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, levels: np.ndarray,
-                   low: float, high: float) -> np.ndarray:
-    """For each sample r (points (r, d), levels (r,)): the index of the vertex (positions (v, d), position
-    standard deviations spread (v,)) nearest to it among those no more spread than the sample's level, a
-    log-uniform interpolation low (high / low)^level between the tightest and the widest vertex (a NaN
-    level: among all vertices) -> (r,) indices.
+def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
+    """For each sample r (points (r, d), caps (r, d)): the index of the vertex (positions (v, d), per-axis
+    position standard deviations spread (v, d)) nearest to it among those within the sample's caps on every
+    axis (`level_caps`), or the nearest of all where none is -> (r,) indices.
 
     This replaces a distance that adds a covariance term to the position distance: a sample that asks for a
-    well-localized belief is extended from the nearest well-localized vertex however far it is, so such
-    vertices grow toward every part of the workspace instead of being outnumbered by near, spread ones."""
+    belief well localized along some axes is extended from the nearest such vertex however far it is, so such
+    vertices grow toward every part of the workspace instead of being outnumbered by near, spread ones. Per
+    axis, because what a task needs is often a fix along one direction (a beacon line, a depth sensor), and a
+    belief localized along x and one localized along y are not better or worse than each other."""
     diff = positions[None, :, :] - points[:, None, :]
     dist = np.einsum("rij,rij->ri", diff, diff)
-    dist[spread[None, :] > level_caps(levels, low, high)[:, None]] = np.inf
-    return np.argmin(dist, axis=1)
+    nearest = np.argmin(dist, axis=1)
+    dist[np.any(spread[None, :, :] > caps[:, None, :], axis=-1)] = np.inf
+    within = np.argmin(dist, axis=1)
+    return np.where(np.isfinite(dist[np.arange(len(points)), within]), within, nearest)
 
 
 class _StateBucket:
-    """The vertices of one DFA state: ids, positions and position standard deviations, with their range, and a
-    k-d tree over the positions of the first `indexed` of them (rebuilt as the bucket grows)."""
+    """The vertices of one DFA state: ids, positions and per-axis position standard deviations, with their
+    range, and a k-d tree over the positions of the first `indexed` of them (rebuilt as the bucket grows)."""
 
     def __init__(self, d: int, capacity: int = 256):
         self.size = 0
         self.ids = np.empty(capacity, dtype=np.intp)
         self.positions = np.empty((capacity, d))
-        self.spread = np.empty(capacity)
-        self.low, self.high = np.inf, 0.0
+        self.spread = np.empty((capacity, d))
+        self.low, self.high = np.full(d, np.inf), np.zeros(d)
         self.index: cKDTree | None = None
         self.indexed = 0
 
     def nearest(self, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
-        """Bucket index of the vertex nearest to each point (r, d) among those with spread <= caps (r,) (the
-        same answer as `nearest_within`, up to ties): a k-d tree query of the indexed vertices, a scan of the
-        tight-enough ones where none of the NEIGHBOURS nearest is, and a scan of the vertices added since."""
+        """Bucket index of the vertex nearest to each point (r, d) among those within caps (r, d) on every axis
+        (the same answer as `nearest_within`, up to ties; where no vertex is, the nearest of all): a k-d tree
+        query of the indexed vertices, a scan of the tight-enough ones where none of the NEIGHBOURS nearest is,
+        and a scan of the vertices added since."""
         n = self.size
         if n - self.indexed > max(128, self.indexed // 8):
             self.index, self.indexed = cKDTree(self.positions[:n]), n
@@ -73,40 +77,45 @@ class _StateBucket:
         r = len(points)
         best = np.zeros(r, dtype=np.intp)
         best_dist = np.full(r, np.inf)
+        any_best, any_dist = np.zeros(r, dtype=np.intp), np.full(r, np.inf)
         if m:
             k = min(NEIGHBOURS, m)
             dist, idx = self.index.query(points, k=k)
             dist, idx = dist.reshape(r, k), idx.reshape(r, k)
-            ok = self.spread[idx] <= caps[:, None]
+            any_best, any_dist = idx[:, 0].copy(), dist[:, 0].copy()
+            ok = np.all(self.spread[idx] <= caps[:, None, :], axis=-1)
             found = ok.any(axis=1)
             first = ok.argmax(axis=1)
             rows = np.flatnonzero(found)
             best[rows], best_dist[rows] = idx[rows, first[rows]], dist[rows, first[rows]]
             rows = np.flatnonzero(~found)
             if len(rows):
-                tight = np.flatnonzero(self.spread[:m] <= caps[rows].max())
+                tight = np.flatnonzero(np.all(self.spread[:m] <= caps[rows].max(axis=0), axis=-1))
                 if len(tight):
                     diff = self.positions[tight][None, :, :] - points[rows, None, :]
                     far = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-                    far[self.spread[tight][None, :] > caps[rows, None]] = np.inf
+                    far[np.any(self.spread[tight][None, :, :] > caps[rows, None, :], axis=-1)] = np.inf
                     j = np.argmin(far, axis=1)
                     best[rows], best_dist[rows] = tight[j], far[np.arange(len(rows)), j]
         if n > m:
             diff = self.positions[None, m:n, :] - points[:, None, :]
             dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-            dist[self.spread[None, m:n] > caps[:, None]] = np.inf
+            j = np.argmin(dist, axis=1)
+            closer = dist[np.arange(r), j] < any_dist
+            any_best[closer], any_dist[closer] = m + j[closer], dist[np.arange(r), j][closer]
+            dist[np.any(self.spread[None, m:n, :] > caps[:, None, :], axis=-1)] = np.inf
             j = np.argmin(dist, axis=1)
             closer = dist[np.arange(r), j] < best_dist
-            best[closer] = m + j[closer]
-        return best
+            best[closer], best_dist[closer] = m + j[closer], dist[np.arange(r), j][closer]
+        return np.where(np.isfinite(best_dist), best, any_best)
 
-    def append(self, vid: int, position: np.ndarray, spread: float) -> None:
+    def append(self, vid: int, position: np.ndarray, spread: np.ndarray) -> None:
         k = self.size + 1
         self.ids, self.positions, self.spread = _grow(self.ids, k), _grow(self.positions, k), _grow(self.spread, k)
         self.ids[self.size] = vid
         self.positions[self.size] = position
         self.spread[self.size] = spread
-        self.low, self.high = min(self.low, spread), max(self.high, spread)
+        self.low, self.high = np.minimum(self.low, spread), np.maximum(self.high, spread)
         self.size = k
 
 
@@ -129,6 +138,7 @@ class HybridTree:
         self.parent = np.empty(capacity, dtype=np.intp)
         self.steps = np.empty(capacity, dtype=np.intp)
         self.spread = np.empty(capacity)
+        self.axis_spread = np.empty((capacity, len(self.position)))
         self.controls: list[np.ndarray] = []
         self.buckets: dict[int, _StateBucket] = {}
 
@@ -141,7 +151,7 @@ class HybridTree:
         self.risk = _grow(self.risk, k)
         self.risk[vid] = risk
         self.q, self.parent, self.steps = _grow(self.q, k), _grow(self.parent, k), _grow(self.steps, k)
-        self.spread = _grow(self.spread, k)
+        self.spread, self.axis_spread = _grow(self.spread, k), _grow(self.axis_spread, k)
         self.mean[vid], self.Sigma[vid], self.Lambda[vid] = mean, Sigma, Lambda
         self.q[vid], self.parent[vid] = q, parent
         ctrl = np.zeros((0, self.m)) if controls is None else np.asarray(controls, dtype=float)
@@ -149,12 +159,13 @@ class HybridTree:
         self.steps[vid] = len(ctrl) + (self.steps[parent] if parent >= 0 else 0)
         self.size = k
         pos = self.position
-        variance = float(np.trace(Sigma[np.ix_(pos, pos)] + Lambda[np.ix_(pos, pos)])) / len(pos)
-        self.spread[vid] = np.sqrt(max(variance, 0.0))
+        variances = np.maximum(np.diagonal(Sigma)[pos] + np.diagonal(Lambda)[pos], 0.0)
+        self.axis_spread[vid] = np.sqrt(variances)
+        self.spread[vid] = np.sqrt(variances.mean())
         bucket = self.buckets.get(int(q))
         if bucket is None:
             bucket = self.buckets[int(q)] = _StateBucket(len(pos))
-        bucket.append(vid, mean[pos], float(self.spread[vid]))
+        bucket.append(vid, mean[pos], self.axis_spread[vid])
         return vid
 
     def count(self, q: int) -> int:
@@ -165,16 +176,18 @@ class HybridTree:
     def coverage(self) -> dict[int, int]:
         return {q: b.size for q, b in self.buckets.items()}
 
-    def nearest_among(self, ids: np.ndarray, point: np.ndarray, level: float) -> int:
-        """The vertex of `ids` nearest to a sample at `point` with covariance level `level` (`nearest_within`)."""
-        spread = self.spread[ids]
-        index = nearest_within(self.mean[ids][:, self.position], spread, point[None], np.asarray([level]),
-                               float(spread.min()), float(spread.max()))
+    def nearest_among(self, ids: np.ndarray, point: np.ndarray, level: np.ndarray) -> int:
+        """The vertex of `ids` nearest to a sample at `point` with covariance levels `level` (d,) per axis
+        (`nearest_within`, the range of levels spanning these vertices)."""
+        spread = self.axis_spread[ids]
+        caps = level_caps(np.asarray(level, dtype=float)[None], spread.min(axis=0), spread.max(axis=0))
+        index = nearest_within(self.mean[ids][:, self.position], spread, point[None], caps)
         return int(ids[int(index[0])])
 
     def nearest_batch(self, qs: np.ndarray, points: np.ndarray, levels: np.ndarray) -> np.ndarray:
-        """The vertex of DFA state qs[r] nearest to sample r with covariance level levels[r] (`nearest_within`)
-        for k samples at once: (k,), (k, d), (k,) -> (k,) ids, one distance matrix per DFA state."""
+        """The vertex of DFA state qs[r] nearest to sample r with covariance levels levels[r] per axis
+        (`nearest_within`, the range of levels spanning that state's vertices) for k samples at once:
+        (k,), (k, d), (k, d) -> (k,) ids."""
         out = np.empty(len(qs), dtype=np.intp)
         for q in np.unique(qs):
             rows = np.flatnonzero(qs == q)

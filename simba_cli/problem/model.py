@@ -228,9 +228,10 @@ class PlannerOptions(_Strict):
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
     covariance_bias: float = Field(
         default=0.5, ge=0, le=1,
-        description="Probability that a sample asks for a belief at most as spread as a random level between the "
-                    "tightest and the widest of its DFA state's vertices (log-uniform): the nearest such vertex "
-                    "is extended, so well-localized vertices are extended toward every part of the workspace.")
+        description="Probability that a sample asks, per workspace axis, for a belief at most as spread as a random "
+                    "level between the tightest and the widest of its DFA state's vertices (log-uniform): the "
+                    "nearest such vertex is extended, so well-localized vertices grow toward every part of the "
+                    "workspace.")
     steer_lookahead: float | None = Field(
         default=None, gt=0,
         description="Distance (workspace units) of the steering reference ahead of the nominal position "
