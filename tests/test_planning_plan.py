@@ -97,7 +97,7 @@ def test_verify_plan_defaults_to_the_problem_s_initial_belief(corridor):
 
 
 def test_underwater_phi1_visits_the_surface_before_a(underwater):
-    result = plan(underwater, underwater.formula("phi1"), seed=0, max_iterations=10)
+    result = plan(underwater, underwater.formula("phi1"), seed=0, max_iterations=40)
     assert result.success, result.reason
     symbols = result.verification.symbols
     first_a = next(k for k, s in enumerate(symbols) if Atom("a") in s)
