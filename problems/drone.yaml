@@ -35,7 +35,9 @@ measurement_noise:
   # no horizontal fix below the roofs; the altimeter measures height everywhere
   default: {diag: [1.0e+6, 1.0e+6, 0.05, 0.01, 0.01, 0.01]}
   regions:
-    - {region: c, R: {diag: [0.1, 0.1, 0.1, 0.01, 0.01, 0.01]}}
+    # GPS horizontally; the altimeter still measures height (a 0.1 GPS height would be worse than the
+    # altimeter's 0.05 outside c, which the gated noise rule, rightly, would charge as risk near c)
+    - {region: c, R: {diag: [0.1, 0.1, 0.05, 0.01, 0.01, 0.01]}}
 regions:
   a: {box: [[0, 20], [0, 20], [0, 3]]}
   b: {box: [[70, 80], [80, 100], [0, 3]]}

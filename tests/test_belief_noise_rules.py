@@ -167,12 +167,13 @@ def test_paper_rule_is_r_at_the_nominal_mean_with_no_risk(underwater):
 
 
 # The beliefs, bounds and labels under the paper's rule of hand-steered plans (tests/helpers.py waypoints), as the
-# code before noise rules existed computed them: sha256 (first 16 hex digits) of each array of the re-check.
+# code before noise rules existed computed them (on today's problem files): sha256 (first 16 hex digits) of each
+# array of the re-check.
 PAPER_BELIEFS = {
     "corridor": {"means": "2eb660de8d9634b9", "Sigma": "212981470b0ec9ee", "Lambda": "dfa1273cfea759ff",
                  "p_in": "12f0734e68bd0510", "p_out": "7105fb250055a09a", "symbols": "9f809f1bd1670848"},
-    "drone": {"means": "97d615c94028296d", "Sigma": "dd6dc2960f19eef8", "Lambda": "78aa9ad72bd6c07b",
-              "p_in": "d68dec0661ba372e", "p_out": "32b8e67927fd672c", "symbols": "992e206b75b8b2e5"},
+    "drone": {"means": "97d615c94028296d", "Sigma": "1e56cff345c2c552", "Lambda": "d5dab00f25b45f02",
+              "p_in": "655594b3bdc98219", "p_out": "5b3b5cd668849ce7", "symbols": "36354309336b42bf"},
 }
 
 
