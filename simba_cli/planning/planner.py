@@ -290,9 +290,11 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
             result.stop = StopReason.CHECK_FAILED
             result.reason = f"internal error: the found plan fails the independent check: {check.reason}"
     elif tree.size:
-        result.verification = verify_plan(space.problem, space.dfa, tree.branch_controls(search.best), space.start)
-        result.partial = True
+        best = search.best
         if stop in (StopReason.TIME_LIMIT, StopReason.MAX_ITERATIONS):
             result.report = failure_report(space, search, lead)
+            best = result.report.best_vertex
+        result.verification = verify_plan(space.problem, space.dfa, tree.branch_controls(best), space.start)
+        result.partial = True
     result.time_s = time.perf_counter() - start
     return result

@@ -52,6 +52,7 @@ class FailureReport:
     tightest_spread: float | None = None
     start_spread: float | None = None
     vertices: int = 0
+    best_vertex: int = 0
     notes: tuple[str, ...] = field(default=())
 
     @property
@@ -79,7 +80,9 @@ class FailureReport:
 
 
 def failure_report(space: SearchSpace, search, lead) -> FailureReport:
-    """The report of a run that ended without an accepting vertex."""
+    """The report of a run that ended without an accepting vertex. Its best vertex, whose branch is the partial
+    plan, is among the vertices of the DFA state nearest to acceptance the one with the best bound on a literal
+    the next transition needs, or (no bound above 0) the one nearest to that literal's region."""
     tree = search.tree
     if not tree.size:
         return FailureReport(None, None, None)
@@ -92,6 +95,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     p_in, _ = bounds(model, means, covariances, tree.risk[ids] if model.noise_rule == "gated" else None)
     index = {name: i for i, name in enumerate(model.propositions)}
     needed = []
+    best_vertex, best_score = int(search.best), -np.inf
     if nxt >= 0:
         for region in necessary_regions(dfa, space.problem, q, nxt):
             for name, prop in space.problem.propositions.items():
@@ -100,13 +104,20 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     best = int(np.argmax(p_in[:, i]))
                     needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
                                                    tuple(float(x) for x in means[best, space.position])))
+                    if p_in[best, i] <= 0.0:
+                        centre = np.mean([piece.vertices.mean(axis=0) for piece in region.pieces], axis=0)
+                        best = int(np.argmin(np.linalg.norm(means[:, space.position] - centre, axis=1)))
+                    score = float(p_in[best, i])
+                    if score > best_score:
+                        best_vertex, best_score = int(ids[best]), score
     blocked = sorted(search.blocked.values(), key=lambda b: -b.cuts)
     shortfalls = tuple(LiteralShortfall(str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]),
                                         tuple(float(x) for x in b.where), b.cuts) for b in blocked)
     spread = tree.spread[:tree.size]
     return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
                          needed=tuple(needed), blocked=shortfalls, localized=_got_fixes(space, tree),
-                         tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size)
+                         tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
+                         best_vertex=best_vertex)
 
 
 def _got_fixes(space: SearchSpace, tree) -> bool:
