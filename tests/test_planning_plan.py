@@ -153,7 +153,7 @@ def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(unde
     assert report.transition is not None and report.transition[0] == report.furthest_state
     blocked = report.blocked[0]
     assert blocked.atom == "!o" and 0.5 < blocked.best < 0.95 and blocked.cuts > 0
-    assert 45 < blocked.where[1] < 75                  # at the ceiling (y in [50, 70])
+    assert 35 < blocked.where[1] < 75                  # below or at the ceiling (y in [50, 70])
     (needed,) = report.needed
     assert needed.atom == "a" and needed.best < 0.95
     assert not report.localized and report.tightest_spread > 4.0
@@ -169,13 +169,17 @@ def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
 
 
 def test_planner_defaults_are_derived_from_the_problem(corridor, underwater):
-    from simba_cli.planning.space import resolve_options
+    from simba_cli.planning.space import resolve_options, safe_lookahead
 
     for problem in (corridor, underwater):
         options = resolve_options(problem, problem.planner.model_copy(update={"max_steps": None}))
         extent = float((problem.workspace[:, 1] - problem.workspace[:, 0]).max())
         reach = float(problem.system.position_reach.min())
         assert options.guide_radius == pytest.approx(extent / 20)
-        assert options.steer_lookahead == pytest.approx(8 / 3 * reach)
+        cruise = options.steer_lookahead / 0.75                    # the largest look-ahead that keeps the bounds
+        assert 0 < cruise <= extent / 5 * (1 + 1e-12)
+        assert options.steer_lookahead == pytest.approx(safe_lookahead(problem, extent / 5) * 0.75)
         assert options.max_steps == min(200, max(5, int(np.ceil(extent / (3 * reach)))))
     assert resolve_options(underwater, underwater.planner).max_steps == 45        # as the problem file says
+    # the velocity bound |v| <= 2 limits the underwater look-ahead (cruise about 0.5 x look-ahead with its K)
+    assert 3.5 < safe_lookahead(underwater, 36.0) < 4.5

@@ -13,6 +13,7 @@ import numpy as np
 from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, label
 from simba_cli.errors import PlanningError
 from simba_cli.logic.dfa import Dfa, Letters
+from simba_cli.planning.steer import steer
 from simba_cli.planning.task import dfa_task_graph
 from simba_cli.problem.compiled import Problem
 from simba_cli.problem.model import PlannerOptions
@@ -21,9 +22,11 @@ from simba_cli.problem.model import PlannerOptions
 def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions:
     """`options` with every null field derived from the problem: from the workspace's largest side L and the
     position's one-step reach r (`System.position_reach`, its slowest axis), guide_radius L / 20, its growth
-    guide_radius / 700 per guide_radius_every guided samples, steer_lookahead 8/3 r, max_steps L / (3 r) and
-    guide_max_steps L / (8 r) (both within 5..200). For the paper's underwater cave (L = 180, r = 1.125) this
-    gives 9, 0.013, 3.0, 54 and 20, close to the authors' 7, 0.01, -, 45 and 20."""
+    guide_radius / 700 per guide_radius_every guided samples, steer_lookahead 3/4 of the largest look-ahead (up
+    to L / 5) whose steered runs keep the state bounds (`safe_lookahead`: the robot cruises near, not at, its
+    speed limit), max_steps L / (3 r) and guide_max_steps L / (8 r) (both within 5..200). For the paper's
+    underwater cave (L = 180, r = 1.125) this gives 9, 0.013, 2.95, 54 and 20, close to the authors' 7, 0.01,
+    -, 45 and 20."""
     extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
     reach = problem.system.position_reach
     finite = reach[np.isfinite(reach)]
@@ -39,7 +42,8 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     derived = {
         "guide_radius": radius,
         "guide_radius_growth": radius / 700.0 if options.guide_radius_growth is None else options.guide_radius_growth,
-        "steer_lookahead": 8.0 / 3.0 * r if options.steer_lookahead is None else options.steer_lookahead,
+        "steer_lookahead": 0.75 * safe_lookahead(problem, extent / 5.0) if options.steer_lookahead is None
+        else options.steer_lookahead,
         "max_steps": steps(3.0) if options.max_steps is None else options.max_steps,
         "guide_max_steps": steps(8.0) if options.guide_max_steps is None else options.guide_max_steps,
     }
@@ -48,6 +52,42 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
         raise PlanningError(f"planner.min_steps ({resolved.min_steps}) exceeds planner.max_steps "
                             f"({resolved.max_steps})")
     return resolved
+
+
+def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
+    """The largest steering look-ahead up to `longest` (by bisection, to 1 %) at which the steering law's
+    straight runs from the initial mean along every workspace axis and diagonal stay inside the state bounds
+    of the coordinates that are not positions: the look-ahead sets the cruise speed (about look-ahead times
+    K_position / K_velocity per axis for a double integrator), which must not exceed the velocity bounds, or
+    every long extension is cut at the bound."""
+    system = problem.system
+    d = problem.dim
+    position = np.asarray(system.position, dtype=np.intp)
+    bounds = np.array(system.state_bounds, dtype=float)
+    bounds[position] = (-np.inf, np.inf)
+    if np.isinf(bounds).all():
+        return longest
+    eye = np.eye(d)
+    directions = [sign * eye[i] for i in range(d) for sign in (1.0, -1.0)]
+    directions += [(a * eye[i] + b * eye[j]) / np.sqrt(2.0) for i in range(d) for j in range(i + 1, d)
+                   for a in (1.0, -1.0) for b in (1.0, -1.0)]
+    start = np.asarray(problem.initial.mean, dtype=float)
+    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
+    targets = start[position] + extent * np.array(directions)
+    x0 = np.repeat(start[None], len(targets), axis=0)
+
+    def stays(lookahead: float) -> bool:
+        _, lengths = steer(system.A, system.B, system.K, position, x0, targets, steps, lookahead,
+                           system.control_bounds, bounds)
+        return bool(np.all(lengths == steps))
+
+    if stays(longest):
+        return longest
+    low, high = 0.0, longest
+    while high - low > 0.01 * longest:
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if stays(mid) else (low, mid)
+    return max(low, 0.01 * longest)
 
 
 @dataclass(frozen=True, eq=False)

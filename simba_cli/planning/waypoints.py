@@ -41,7 +41,12 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     if len(outside):
         raise SpecError(f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
                         f"{problem.workspace.tolist()}", field="--via")
-    reach = float(system.position_reach.min())
+    finite = system.position_reach[np.isfinite(system.position_reach)]
+    if not len(finite) or finite.min() <= 0.0:
+        raise PlanningError("the system cannot move its position within its state and control bounds (one-step "
+                            f"reach per axis {system.position_reach.tolist()}): set finite state_bounds on the "
+                            "coordinates that move it")
+    reach = float(finite.min())
     tol = reach if tolerance is None else float(tolerance)
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
     pos = np.asarray(system.position, dtype=np.intp)

@@ -234,8 +234,9 @@ class PlannerOptions(_Strict):
                     "workspace.")
     steer_lookahead: float | None = Field(
         default=None, gt=0,
-        description="Distance (workspace units) of the steering reference ahead of the nominal position "
-                    "(default 8/3 r: the reference leads by about three steps of the fastest motion).")
+        description="Distance (workspace units) of the steering reference ahead of the nominal position; it sets "
+                    "the cruise speed (default: 3/4 of the largest look-ahead, up to L / 5, whose straight steered "
+                    "runs keep the state bounds).")
     batch_size: int = Field(
         default=32, ge=1, description="Expansions propagated together in one batched belief call.")
     guide_expansions: int = Field(
