@@ -85,7 +85,8 @@ class SystemSpec(_Strict):
     C: Matrix = Field(description="Measurement matrix (p x n).")
     D: Matrix | None = Field(default=None, description="Feed-through matrix (p x m); default zeros.")
     Q: Matrix = Field(description="Process-noise covariance (n x n, symmetric positive semi-definite).")
-    dt: float = Field(gt=0, description="Seconds per time step (the discretization step when continuous).")
+    dt: float = Field(gt=0, allow_inf_nan=False,
+                      description="Seconds per time step (the discretization step when continuous); finite.")
     position: list[int] = Field(
         min_length=2, max_length=3,
         description="The state indices that map onto the workspace dimensions, in workspace order.")
@@ -202,41 +203,97 @@ class InitialBeliefSpec(_Strict):
         default=None, description="Lambda0, covariance of the estimate (n x n, PSD); default zeros.")
 
 
-class PlannerOptions(_Strict):
-    """Planner defaults for this problem; every field can be overridden from the command line."""
+MAX_SECONDS = 86_400.0
+"""Time bounds (time_limit, guide_time, search_time) are at most a day."""
+MAX_EXTENSION_STEPS = 1_000
+"""An extension (min_steps, max_steps, guide_max_steps) is at most 1,000 steps."""
+MAX_BATCH = 1_024
+MAX_EXPANSIONS = 100_000
+"""Expansions per iteration of a layer (guide_expansions, search_expansions)."""
+BATCH_BUDGET = 1 << 22
+"""batch_size x max(max_steps, guide_max_steps) x n^2 is at most 2^22 (4,194,304): one batched propagation then
+holds at most 32 MiB per covariance array."""
+ABS_CELLS_BUDGET = 100_000
+"""abs_cells^d (the abs-based planner's grid cells) is at most 100,000."""
 
-    time_limit: float = Field(default=60.0, gt=0, description="Overall wall-clock limit in seconds.")
-    guide_time: float = Field(default=1.0, gt=0, description="Guide-layer time bound per iteration (s).")
-    search_time: float = Field(default=4.0, gt=0, description="Belief-search time bound per iteration (s).")
+
+def _seconds(default: float, description: str):
+    return Field(default=default, gt=0, le=MAX_SECONDS, allow_inf_nan=False, description=description)
+
+
+class PlannerOptions(_Strict):
+    """Planner defaults for this problem; every field can be overridden from the command line. Each has a range
+    (docs/problem-format.md, "Limits") so that no setting can make a run allocate without bound."""
+
+    time_limit: float = _seconds(60.0, "Overall wall-clock limit in seconds (at most 86,400).")
+    guide_time: float = _seconds(1.0, "Guide-layer time bound per iteration (s, at most 86,400).")
+    search_time: float = _seconds(4.0, "Belief-search time bound per iteration (s, at most 86,400).")
     bias_probability: float = Field(
         default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
-    guide_radius: float = Field(default=7.0, gt=0, description="Initial half-width d of the guided sampling box.")
+    guide_radius: float = Field(default=7.0, gt=0, allow_inf_nan=False,
+                                description="Initial half-width d of the guided sampling box.")
     guide_radius_growth: float = Field(
-        default=0.01, ge=0, description="Increase of d after every guide_radius_every guided samples.")
-    guide_radius_every: int = Field(default=30, ge=1, description="Guided samples between increases of d.")
-    guide_max_steps: int = Field(default=20, ge=1, description="Maximum steps of one guide-tree extension.")
-    min_steps: int = Field(default=1, ge=1, description="Minimum steps of one belief-tree extension.")
-    max_steps: int = Field(default=45, ge=1, description="Maximum steps of one belief-tree extension.")
+        default=0.01, ge=0, allow_inf_nan=False, description="Increase of d after every guide_radius_every guided "
+                                                             "samples.")
+    guide_radius_every: int = Field(default=30, ge=1, le=1_000_000,
+                                    description="Guided samples between increases of d (at most 1,000,000).")
+    guide_max_steps: int = Field(default=20, ge=1, le=MAX_EXTENSION_STEPS,
+                                 description="Maximum steps of one guide-tree extension (at most 1,000).")
+    min_steps: int = Field(default=1, ge=1, le=MAX_EXTENSION_STEPS,
+                           description="Minimum steps of one belief-tree extension (at most max_steps).")
+    max_steps: int = Field(default=45, ge=1, le=MAX_EXTENSION_STEPS,
+                           description="Maximum steps of one belief-tree extension (at most 1,000).")
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
     small_covariance_probability: float = Field(
         default=0.1, ge=0, le=1, description="Probability that a sample's attached covariance is small.")
     small_sample_variance: float = Field(
-        default=0.01, gt=0, description="Variance s of a small sample covariance s I (position block).")
+        default=0.01, gt=0, allow_inf_nan=False,
+        description="Variance s of a small sample covariance s I (position block).")
     large_sample_variance: float = Field(
-        default=1.0, gt=0, description="Variance s of a large sample covariance s I (position block).")
+        default=1.0, gt=0, allow_inf_nan=False,
+        description="Variance s of a large sample covariance s I (position block).")
     steer_lookahead: float = Field(
-        default=3.0, gt=0,
+        default=3.0, gt=0, allow_inf_nan=False,
         description="Distance (workspace units) of the steering reference ahead of the nominal position.")
     batch_size: int = Field(
-        default=32, ge=1, description="Expansions propagated together in one batched belief call.")
+        default=32, ge=1, le=MAX_BATCH,
+        description="Expansions propagated together in one batched belief call (at most 1,024; with the extension "
+                    "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^22).")
     guide_expansions: int = Field(
-        default=100, ge=1,
-        description="Guide-layer expansions per iteration when --max-iterations replaces time bounds.")
+        default=100, ge=1, le=MAX_EXPANSIONS,
+        description="Guide-layer expansions per iteration when --max-iterations replaces time bounds (at most "
+                    "100,000).")
     search_expansions: int = Field(
-        default=400, ge=1,
-        description="Belief-search expansions per iteration when --max-iterations replaces time bounds.")
+        default=400, ge=1, le=MAX_EXPANSIONS,
+        description="Belief-search expansions per iteration when --max-iterations replaces time bounds (at most "
+                    "100,000).")
     abs_cells: int = Field(
-        default=20, ge=2, description="Grid cells per workspace dimension of the abs-based planner.")
+        default=20, ge=2, le=ABS_CELLS_BUDGET,
+        description="Grid cells per workspace dimension of the abs-based planner (abs_cells^d at most 100,000).")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> PlannerOptions:
+        if self.min_steps > self.max_steps:
+            raise ValueError(f"min_steps ({self.min_steps}) must not exceed max_steps ({self.max_steps})")
+        return self
+
+
+def planner_budget_problems(options: PlannerOptions, n: int, d: int) -> list[tuple[str, str]]:
+    """(option, what is wrong) for the limits that depend on the problem: the batch budget over the state
+    dimension n and the abs-based grid over the workspace dimension d. Empty when the options fit."""
+    out = []
+    steps = max(options.max_steps, options.guide_max_steps)
+    cells = options.batch_size * steps * n * n
+    if cells > BATCH_BUDGET:
+        which = "max_steps" if options.max_steps >= options.guide_max_steps else "guide_max_steps"
+        out.append(("batch_size", f"batch_size x {which} x n^2 = {options.batch_size} x {steps} x {n * n} = "
+                                  f"{cells:,} exceeds the limit {BATCH_BUDGET:,} (one batch's beliefs would need "
+                                  f"more than 32 MiB per array): lower batch_size or {which}"))
+    if options.abs_cells ** d > ABS_CELLS_BUDGET:
+        out.append(("abs_cells", f"abs_cells^{d} = {options.abs_cells ** d:,} grid cells exceeds the limit "
+                                 f"{ABS_CELLS_BUDGET:,}: at most {int(ABS_CELLS_BUDGET ** (1 / d) + 1e-9)} cells per "
+                                 "dimension"))
+    return out
 
 
 class ProblemFile(_Strict):
