@@ -7,20 +7,23 @@ from __future__ import annotations
 
 import difflib
 import hashlib
-import json
 import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ValidationError
 
 from simba_cli.errors import SpecError
+from simba_cli.problem import documents
 from simba_cli.problem.compiled import GATE_SHARE, InitialBelief, NoiseMap, Problem, Proposition, Region, System
-from simba_cli.problem.model import ProblemFile
+from simba_cli.problem.model import ProblemFile, planner_budget_problems
 from simba_cli.problem.shapes import ShapeProblem, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
+
+MAX_DIMENSION = 32
+"""The state, control and measurement dimensions n, m, p are at most 32 (a belief holds two n x n matrices per
+tree vertex; the shipped problems have n = 4 and 6)."""
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
 _FORMULA_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -28,49 +31,13 @@ _FORMULA_KEYWORDS = {"true", "false", "X", "N", "WX", "F", "G", "U", "R", "W", "
 
 
 def read_document(path: str | Path) -> tuple[Any, bytes]:
-    """The parsed YAML/JSON document of `path` and its raw bytes; syntax errors give line and column."""
-    path = Path(path)
-    file = str(path)
-    if not path.exists():
-        raise SpecError("no such file", file=file)
-    if path.is_dir():
-        raise SpecError("is a directory, not a problem file", file=file)
-    raw = path.read_bytes()
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise SpecError(f"not UTF-8 text (byte {err.start})", file=file) from None
-    if not text.strip():
-        raise SpecError("the file is empty", file=file)
-    if path.suffix.lower() == ".json":
-        try:
-            doc = json.loads(text)
-        except json.JSONDecodeError as err:
-            hint = _json_hint(text, err)
-            raise SpecError(f"JSON syntax error at line {err.lineno}, column {err.colno}: {err.msg}{hint}",
-                            file=file) from None
-    else:
-        try:
-            doc = yaml.safe_load(text)
-        except yaml.MarkedYAMLError as err:
-            mark = err.problem_mark or err.context_mark
-            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-            raise SpecError(f"YAML syntax error{where}: {err.problem or err.context}", file=file) from None
-        except yaml.YAMLError as err:
-            raise SpecError(f"YAML error: {err}", file=file) from None
+    """The parsed YAML/JSON document of `path` and its raw bytes; syntax errors give line and column, and the
+    limits of `documents` (size, nesting, duplicate keys, alias expansion) apply."""
+    doc, raw = documents.read_document(path)
     if not isinstance(doc, dict):
         raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got "
-                        f"{type(doc).__name__}", file=file)
+                        f"{type(doc).__name__}", file=str(path))
     return doc, raw
-
-
-def _json_hint(text: str, err: json.JSONDecodeError) -> str:
-    """Name the usual culprit: a comma right before a closing bracket (JSON allows no trailing comma)."""
-    before = text[:err.pos].rstrip()
-    if before.endswith(",") and text[err.pos:err.pos + 1] in ("}", "]"):
-        line = text.count("\n", 0, len(before) - 1) + 1
-        return f" (a trailing comma at line {line}: JSON allows none before '{text[err.pos]}')"
-    return ""
 
 
 def load_problem(path: str | Path) -> Problem:
@@ -167,17 +134,17 @@ class _Builder:
             self.fail(field, f"must be symmetric, but entry [{i}][{j}] = {arr[i, j]:g} differs from "
                              f"[{j}][{i}] = {arr[j, i]:g}")
         arr = 0.5 * (arr + arr.T)
-        low = float(np.min(np.linalg.eigvalsh(arr)))
-        if definite and low <= 1e-12 * scale:
-            self.fail(field, f"must be positive definite, but its smallest eigenvalue is {low:g}")
-        if not definite and low < -1e-9 * scale:
-            self.fail(field, f"must be positive semi-definite, but it has the negative eigenvalue {low:g}")
+        problem = definiteness_problem(arr, definite)
+        if problem:
+            self.fail(field, f"must be positive {'definite' if definite else 'semi-definite'}, but {problem}")
         return arr
 
     def build(self, sha256: str) -> Problem:
         s = self.spec
         workspace = np.asarray(s.workspace.bounds, dtype=float)
         for i, (lo, hi) in enumerate(workspace):
+            if not (np.isfinite(lo) and np.isfinite(hi)):
+                self.fail(f"workspace.bounds[{i}]", f"must be finite (the workspace is bounded), got [{lo:g}, {hi:g}]")
             if not lo < hi:
                 self.fail(f"workspace.bounds[{i}]", f"low {lo:g} must be below high {hi:g}")
         d = workspace.shape[0]
@@ -185,11 +152,13 @@ class _Builder:
         regions = self.regions(workspace)
         propositions = self.propositions(regions)
         noise = self.noise(system.p, regions)
-        initial = self.initial(system.n)
+        initial = self.initial(system, workspace)
         formulas = self.formulas(propositions)
         for name, region in regions.items():
             if region.dim != d:
                 self.fail(f"regions.{name}", f"has {region.dim} dimensions, the workspace {d}")
+        for option, message in planner_budget_problems(s.planner, system.n, d):
+            self.fail(f"planner.{option}", message)
         return Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
                        workspace=workspace, system=system, regions=regions, propositions=propositions,
                        noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
@@ -197,19 +166,23 @@ class _Builder:
 
     def system(self, workspace: np.ndarray) -> tuple[System, list[str]]:
         sys_ = self.spec.system
-        A = np.asarray(sys_.A, dtype=float)
-        n = A.shape[0]
+        n, m, p = len(sys_.A), len(sys_.control_bounds), len(sys_.C)
+        for field, size, what in (("system.A", n, "the state dimension n"), ("system.control_bounds", m,
+                                  "the control dimension m"), ("system.C", p, "the measurement dimension p")):
+            if size > MAX_DIMENSION:
+                self.fail(field, f"{what} is {size}; the limit is {MAX_DIMENSION}")
         A = self.matrix("system.A", sys_.A, (n, n), "n x n")
-        m = len(sys_.control_bounds)
         B = self.matrix("system.B", sys_.B, (n, m), "n x m")
-        C0 = np.asarray(sys_.C, dtype=float)
-        p = C0.shape[0]
         C = self.matrix("system.C", sys_.C, (p, n), "p x n")
         D = (np.zeros((p, m)) if sys_.D is None else self.matrix("system.D", sys_.D, (p, m), "p x m"))
         Q = self.covariance("system.Q", sys_.Q, n, "n x n", definite=False)
         notes = []
         if sys_.continuous:
-            A, B, Q = discretize(A, B, Q, sys_.dt)
+            with np.errstate(all="ignore"):
+                A, B, Q = discretize(A, B, Q, sys_.dt)
+            if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(Q))):
+                self.fail("system.dt", f"discretizing the continuous-time system at dt = {sys_.dt:g} s overflows "
+                                       "(the matrices are not finite): choose a smaller dt")
             notes.append(f"continuous-time A, B, Q discretized with a zero-order hold at dt = {sys_.dt:g} s")
         d = workspace.shape[0]
         position = tuple(sys_.position)
@@ -302,11 +275,24 @@ class _Builder:
         tightest = max((p.probability for p in self.spec.propositions.values()), default=0.95)
         return (1.0 - tightest) / GATE_SHARE
 
-    def initial(self, n: int) -> InitialBelief:
+    def initial(self, system: System, workspace: np.ndarray) -> InitialBelief:
         ib = self.spec.initial_belief
+        n = system.n
         mean = np.asarray(ib.mean, dtype=float)
         if mean.shape != (n,):
             self.fail("initial_belief.mean", f"expected {n} entries (n), got {mean.size}")
+        for i, x in enumerate(mean):
+            if not np.isfinite(x):
+                self.fail(f"initial_belief.mean[{i}]", f"must be a finite number, got {x:g}")
+        for axis, i in enumerate(system.position):
+            lo, hi = workspace[axis]
+            if not lo <= mean[i] <= hi:
+                self.fail(f"initial_belief.mean[{i}]", f"{mean[i]:g} lies outside workspace.bounds[{axis}] "
+                                                       f"[{lo:g}, {hi:g}]: the start must lie in the workspace")
+        for i, (lo, hi) in enumerate(system.state_bounds):
+            if not lo <= mean[i] <= hi:
+                self.fail(f"initial_belief.mean[{i}]", f"{mean[i]:g} lies outside system.state_bounds[{i}] "
+                                                       f"[{lo:g}, {hi:g}]: the start must lie within the state bounds")
         cov = self.covariance("initial_belief.covariance", ib.covariance, n, "n x n", definite=False)
         est = (np.zeros((n, n)) if ib.estimate_covariance is None else
                self.covariance("initial_belief.estimate_covariance", ib.estimate_covariance, n, "n x n",
@@ -323,6 +309,41 @@ class _Builder:
         if default is not None and default not in self.spec.formulas:
             self.fail("default_formula", _unknown("formula", default, self.spec.formulas))
         return dict(self.spec.formulas)
+
+
+def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
+    """What keeps the symmetric matrix `arr` from being positive definite (or semi-definite), None if nothing.
+
+    The test is scale-free: the matrix is scaled to unit diagonal (D^-1/2 arr D^-1/2, a congruence, so
+    definiteness is unchanged) before its eigenvalues are compared with a tolerance, so diag(1e10, 0.01) is as
+    definite as the identity. A zero diagonal entry is allowed in a semi-definite matrix when its row is zero."""
+    diag = np.diag(arr).copy()
+    for i in range(len(diag)):
+        if diag[i] < 0:
+            return (f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (its diagonal entry "
+                    f"[{i}][{i}] is {diag[i]:g})")
+    scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
+    zero = diag <= 1e-300
+    if definite and np.any(zero):
+        i = int(np.flatnonzero(zero)[0])
+        return f"its diagonal entry [{i}][{i}] is 0 (every variance must be positive)"
+    for i in np.flatnonzero(zero):
+        j = int(np.argmax(np.abs(arr[i])))
+        if abs(arr[i, j]) > 1e-12 * scale:
+            return (f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (entry [{i}][{i}] "
+                    f"is 0 but [{i}][{j}] is {arr[i, j]:g})")
+    keep = np.flatnonzero(~zero)
+    if not len(keep):
+        return None
+    root = np.sqrt(diag[keep])
+    unit = arr[np.ix_(keep, keep)] / np.outer(root, root)
+    low = float(np.min(np.linalg.eigvalsh(unit)))
+    if definite and low <= 1e-12:
+        return (f"it is singular or indefinite (smallest eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}, "
+                f"{low:.3g} after scaling to unit diagonal)")
+    if not definite and low < -1e-9:
+        return f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}"
+    return None
 
 
 def _unknown(kind: str, name: str, known) -> str:

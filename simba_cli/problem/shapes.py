@@ -73,6 +73,13 @@ def box_polytope(box: np.ndarray) -> Polytope:
     return Polytope(A=A, b=b, vertices=vertices)
 
 
+def _finite(values: np.ndarray, where: str) -> None:
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        index = "".join(f"[{int(i)}]" for i in bad[0])
+        raise ShapeProblem(f"entries must be finite numbers, but entry {index} is {values[tuple(bad[0])]}", where)
+
+
 def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> Polytope:
     A = np.asarray(A_rows, dtype=float)
     b = np.asarray(b_vals, dtype=float)
@@ -81,6 +88,8 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
                            f"{A.shape[0]}x{A.shape[1] if A.ndim == 2 else 0}", "halfspaces.A")
     if b.shape != (A.shape[0],):
         raise ShapeProblem(f"expected {A.shape[0]} offsets (one per row of A), got {b.size}", "halfspaces.b")
+    _finite(A, "halfspaces.A")
+    _finite(b, "halfspaces.b")
     norms = np.linalg.norm(A, axis=1)
     if np.any(norms < _TOL):
         raise ShapeProblem(f"row {int(np.argmin(norms))} of A is zero", "halfspaces.A")
@@ -101,11 +110,14 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
 
 
 def _from_vertices(points: list[list[float]], d: int) -> Polytope:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != d:
-        width = pts.shape[1] if pts.ndim == 2 else "mixed"
-        raise ShapeProblem(f"expected points with {d} coordinates (the workspace's dimension), got {width}",
+    widths = sorted({len(p) for p in points})
+    if widths != [d]:
+        odd = next(i for i, p in enumerate(points) if len(p) != d) if points else 0
+        got = f"point {odd} has {len(points[odd])}" if points else "no points"
+        raise ShapeProblem(f"expected points with {d} coordinates (the workspace's dimension), but {got}",
                            "vertices")
+    pts = np.asarray(points, dtype=float)
+    _finite(pts, "vertices")
     if len(pts) < d + 1:
         raise ShapeProblem(f"needs at least {d + 1} points, got {len(pts)}", "vertices")
     try:
