@@ -18,6 +18,7 @@ from functools import cached_property
 import networkx as nx
 import numpy as np
 
+from simba_cli.errors import FormulaError
 from simba_cli.logic.formula import Formula, atoms_of, parse, to_nnf
 from simba_cli.problem.compiled import Atom
 
@@ -346,12 +347,27 @@ def _alphabet_bits(atoms: tuple[Atom, ...], alphabet) -> tuple[int, ...]:
     return tuple(sorted(out & allowed))
 
 
+MAX_DFA_ATOMS = 16
+"""A formula mentions at most 16 literals (`a` and `!a` count apart): the transition table has 2^atoms columns."""
+MAX_DFA_STATES = 5_000
+"""The automaton of a formula has at most 5,000 states while it is built (before minimization)."""
+MAX_DFA_CELLS = 1 << 20
+"""states x 2^atoms is at most 2^20 (the transition table then takes at most 8 MiB, and building it a few
+seconds: `F p0 & ... & F p9`, 1,024 states over 10 literals, takes 3.5 s)."""
+
+
 def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None = None) -> Dfa:
     """The minimal complete DFA of an LTLf formula over `alphabet` (sets of atoms; default: every symbol over
-    the formula's atoms that does not hold both `a` and `!a`). Atoms outside the formula are ignored."""
+    the formula's atoms that does not hold both `a` and `!a`). Atoms outside the formula are ignored.
+
+    FormulaError for a formula over more than MAX_DFA_ATOMS literals or whose automaton outgrows MAX_DFA_STATES
+    states or MAX_DFA_CELLS table entries while it is built."""
     f = parse(formula) if isinstance(formula, str) else formula
     nnf = to_nnf(f)
     atoms = atoms_of(nnf)
+    if len(atoms) > MAX_DFA_ATOMS:
+        raise FormulaError(f"the formula has {len(atoms)} distinct literals ({', '.join(map(str, atoms))}); the "
+                           f"limit is {MAX_DFA_ATOMS}", formula=str(formula) if isinstance(formula, str) else "")
     symbols = _alphabet_bits(atoms, alphabet)
     prog = _Progression(atoms)
     root = prog.compile(nnf)
@@ -373,6 +389,10 @@ def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None 
                 j = ids[nxt] = len(states)
                 states.append(nxt)
                 queue.append(nxt)
+                if len(states) > MAX_DFA_STATES or len(states) << len(atoms) > MAX_DFA_CELLS:
+                    raise FormulaError(f"the formula's automaton grows past {len(states) - 1:,} states over "
+                                       f"{len(atoms)} literals (the limits: {MAX_DFA_STATES:,} states, states x "
+                                       f"2^literals <= {MAX_DFA_CELLS:,}); simplify the formula")
             succ.append(j)
         rows.append(np.asarray(succ, dtype=np.int64)[inverse.reshape(-1)])
     accepting = [any(not strong for strong, _ in s) for s in states]

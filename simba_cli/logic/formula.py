@@ -153,13 +153,25 @@ def _split_word(word: str, pos: int, text: str) -> list[Token]:
 
 # ---------------------------------------------------------------------------------------------- parsing
 
+MAX_FORMULA_LENGTH = 2_000
+"""A formula is at most 2,000 characters long."""
+MAX_FORMULA_DEPTH = 64
+"""A formula nests at most 64 levels: prefix operators, binary operators and parentheses each count one (a
+chain `a & b & c` counts one per operator), which keeps every recursive pass over the tree well inside Python's
+stack."""
+
+
 class _Parser:
-    """Recursive descent over the precedence levels; `prev` is the last operator, for error messages."""
+    """Recursive descent over the precedence levels; `prev` is the last operator, for error messages.
+
+    Each method returns the subformula and its depth; `level` counts the constructs currently open (prefix
+    operators, right operands and parentheses), and both are held below MAX_FORMULA_DEPTH."""
 
     def __init__(self, text: str):
         self.text = text
         self.tokens = tokenize(text)
         self.i = 0
+        self.level = 0
 
     @property
     def tok(self) -> Token:
@@ -173,10 +185,25 @@ class _Parser:
     def error(self, message: str, pos: int) -> FormulaError:
         return FormulaError(f"{message} at column {pos + 1}", formula=self.text, position=pos)
 
+    def too_deep(self, tok: Token) -> FormulaError:
+        return self.error(f"the formula nests more than {MAX_FORMULA_DEPTH} levels deep (operators and "
+                          f"parentheses; the limit is {MAX_FORMULA_DEPTH})", tok.pos)
+
+    def enter(self, tok: Token) -> None:
+        self.level += 1
+        if self.level > MAX_FORMULA_DEPTH:
+            raise self.too_deep(tok)
+
+    def node(self, op: str, args: tuple[tuple[Formula, int], ...], tok: Token) -> tuple[Formula, int]:
+        depth = 1 + max(d for _, d in args)
+        if depth > MAX_FORMULA_DEPTH:
+            raise self.too_deep(tok)
+        return Formula(op, tuple(f for f, _ in args)), depth
+
     def parse(self) -> Formula:
         if self.tok.kind == "end":
             raise self.error("expected a formula, found an empty text", 0)
-        f = self.implication(None)
+        f, _ = self.implication(None)
         if self.tok.kind != "end":
             if self.tok.text == ")":
                 raise self.error("unexpected ')' without a matching '('", self.tok.pos)
@@ -184,48 +211,57 @@ class _Parser:
                              self.tok.pos)
         return f
 
-    def implication(self, prev: Token | None) -> Formula:
+    def implication(self, prev: Token | None) -> tuple[Formula, int]:
         left = self.binary_left(0, prev)
         if self.tok.kind == "op" and self.tok.text in ("->", "<->"):
             op = self.take()
+            self.enter(op)
             right = self.implication(op)
-            return Formula("implies" if op.text == "->" else "equiv", (left, right))
+            self.level -= 1
+            return self.node("implies" if op.text == "->" else "equiv", (left, right), op)
         return left
 
     _LEFT_LEVELS = (("|", "or"), ("^", "xor"), ("&", "and"))
 
-    def binary_left(self, level: int, prev: Token | None) -> Formula:
+    def binary_left(self, level: int, prev: Token | None) -> tuple[Formula, int]:
         if level == len(self._LEFT_LEVELS):
             return self.temporal(prev)
         symbol, op = self._LEFT_LEVELS[level]
         left = self.binary_left(level + 1, prev)
         while self.tok.kind == "op" and self.tok.text == symbol:
             tok = self.take()
-            left = Formula(op, (left, self.binary_left(level + 1, tok)))
+            left = self.node(op, (left, self.binary_left(level + 1, tok)), tok)
         return left
 
-    def temporal(self, prev: Token | None) -> Formula:
+    def temporal(self, prev: Token | None) -> tuple[Formula, int]:
         left = self.unary(prev)
         if self.tok.kind == "op" and self.tok.text in _BINARY_WORDS:
             tok = self.take()
-            return Formula(tok.text, (left, self.temporal(tok)))
+            self.enter(tok)
+            right = self.temporal(tok)
+            self.level -= 1
+            return self.node(tok.text, (left, right), tok)
         return left
 
-    def unary(self, prev: Token | None) -> Formula:
+    def unary(self, prev: Token | None) -> tuple[Formula, int]:
         tok = self.tok
         if tok.kind == "op" and (tok.text == "!" or tok.text in _UNARY_WORDS):
             self.take()
-            op = "not" if tok.text == "!" else _UNARY_WORDS[tok.text]
-            return Formula(op, (self.unary(tok),))
+            self.enter(tok)
+            inner = self.unary(tok)
+            self.level -= 1
+            return self.node("not" if tok.text == "!" else _UNARY_WORDS[tok.text], (inner,), tok)
         if tok.kind == "const":
             self.take()
-            return TRUE if tok.text == "true" else FALSE
+            return (TRUE if tok.text == "true" else FALSE), 1
         if tok.kind == "ap":
             self.take()
-            return ap(tok.text)
+            return ap(tok.text), 1
         if tok.kind == "op" and tok.text == "(":
             self.take()
+            self.enter(tok)
             inner = self.implication(tok)
+            self.level -= 1
             if self.tok.kind != "op" or self.tok.text != ")":
                 raise self.error(f"expected ')' to close the '(' of column {tok.pos + 1}, found "
                                  f"{_describe(self.tok)}", self.tok.pos)
@@ -237,7 +273,11 @@ class _Parser:
 
 
 def parse(text: str) -> Formula:
-    """Parse LTLf text (Spot syntax; `X` strong, `N`/`WX` weak next); raises FormulaError with a caret."""
+    """Parse LTLf text (Spot syntax; `X` strong, `N`/`WX` weak next); raises FormulaError with a caret.
+
+    A text longer than MAX_FORMULA_LENGTH or nested deeper than MAX_FORMULA_DEPTH is refused."""
+    if len(text) > MAX_FORMULA_LENGTH:
+        raise FormulaError(f"the formula is {len(text):,} characters long; the limit is {MAX_FORMULA_LENGTH:,}")
     return _Parser(text).parse()
 
 

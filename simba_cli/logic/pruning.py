@@ -9,13 +9,14 @@ which is how the planner runs it.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import asdict, dataclass
 
 from simba_cli.errors import FormulaError
 from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances
-from simba_cli.logic.dfa import Dfa, build_dfa
-from simba_cli.logic.formula import Formula, parse, proposition_positions, propositions_of
+from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
+from simba_cli.logic.formula import Formula, atoms_of, parse, proposition_positions, propositions_of
 from simba_cli.problem.compiled import Problem
 
 DISTANCE_SLACK = 1e-9
@@ -71,16 +72,27 @@ def check_names(problem: Problem, text: str, f: Formula, field: str | None = Non
                            file=problem.path, field=field)
 
 
+def in_context(err: FormulaError, file: str | None, field: str | None) -> FormulaError:
+    """The same error naming `file` and `field` (where the formula came from), unless it names them already."""
+    if err.file is not None or err.field is not None:
+        return err
+    return FormulaError(err.reason, formula=err.formula, position=err.position, file=file, field=field)
+
+
 def check_formulas(problem: Problem) -> None:
-    """Parse every formula of the problem and check that it names only defined propositions."""
+    """Parse every formula of the problem and check that it names only defined propositions and stays within
+    the limits (length, nesting, literals); FormulaError naming the file and `formulas.NAME`."""
     for name, text in problem.formulas.items():
         field = f"formulas.{name}"
         try:
             f = parse(text)
+            atoms = atoms_of(f)
         except FormulaError as err:
-            raise FormulaError(err.reason, formula=err.formula, position=err.position, file=problem.path,
-                               field=field) from None
+            raise in_context(err, problem.path, field) from None
         check_names(problem, text, f, field)
+        if len(atoms) > MAX_DFA_ATOMS:
+            raise FormulaError(f"the formula has {len(atoms)} distinct literals; the limit is {MAX_DFA_ATOMS}",
+                               file=problem.path, field=field)
 
 
 def _edge_count(dfa: Dfa) -> int:
@@ -112,13 +124,43 @@ def prune_transitions(dfa: Dfa, compatible) -> frozenset[tuple[int, int]]:
         removed |= new
 
 
-def problem_dfa(problem: Problem, formula_text: str) -> tuple[Dfa, PruneReport]:
-    """The formula's minimal DFA over the problem's realizable symbols, with impossible transitions removed."""
-    f = parse(formula_text)
-    check_names(problem, formula_text, f)
-    full = build_dfa(f)
-    symbols = realizable_symbols(problem, full.atoms)
-    dfa = build_dfa(f, symbols)
+def problem_dfa(problem: Problem, formula_text: str, *, field: str | None = None) -> tuple[Dfa, PruneReport]:
+    """The formula's minimal DFA over the problem's realizable symbols, with impossible transitions removed.
+
+    FormulaError (naming the problem's file and `field`, where the formula came from) for a formula that does
+    not parse, names an unknown proposition or outgrows the automaton's limits."""
+    _, dfa, report = _problem_dfas(problem, formula_text, field)
+    return dfa, report
+
+
+def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = None) -> str | None:
+    """Why no plan of `problem` can satisfy the formula, as the automaton alone shows it, or None.
+
+    Three reasons, strongest first: no trace at all satisfies the formula (e.g. `false`, `a & !a`); every
+    satisfying trace needs a symbol no belief can hold (realizable symbols); or no accepting state can be
+    reached through the transitions that one-step motion allows (pruning). A None does not promise a plan."""
+    full, dfa, _ = _problem_dfas(problem, formula_text, field)
+    if not full.accepting:
+        return "the formula is unsatisfiable: no trace satisfies it"
+    if not dfa.accepting:
+        return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
+                "belief can hold (regions that would have to overlap do not)")
+    if math.isinf(dfa.dist_to_accepting[dfa.initial]):
+        return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
+                "through the transitions that one-step motion between the regions allows")
+    return None
+
+
+def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tuple[Dfa, Dfa, PruneReport]:
+    """The formula's DFA over every consistent symbol, and over the realizable ones with pruning (its report)."""
+    try:
+        f = parse(formula_text)
+        check_names(problem, formula_text, f, field)
+        full = build_dfa(f)
+        symbols = realizable_symbols(problem, full.atoms)
+        dfa = build_dfa(f, symbols)
+    except FormulaError as err:
+        raise in_context(err, problem.path, field) from None
     edges_alphabet = _edge_count(dfa)
     notes = []
     bound = step_bound(problem.system)
@@ -136,4 +178,4 @@ def problem_dfa(problem: Problem, formula_text: str) -> tuple[Dfa, PruneReport]:
                          states_full=full.num_states, states=dfa.num_states, edges_full=_edge_count(full),
                          edges_alphabet=edges_alphabet, edges=_edge_count(dfa), transitions_removed=len(removed),
                          step_bound=bound, notes=tuple(notes))
-    return dfa, report
+    return full, dfa, report
