@@ -1,14 +1,16 @@
 """The `simba` command line: parse flags, call the library, print. No algorithm lives here.
 
 Exit codes: 0 ok; 1 the job ran but did not succeed (no plan found, a check failed); 2 bad input;
-130 interrupted.
+130 interrupted (SIGINT, Ctrl-C); 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
+import threading
 import traceback
 from pathlib import Path
 from typing import Literal, Optional
@@ -25,19 +27,20 @@ from simba_cli import __version__
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
-from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError
-from simba_cli.io.files import atomic_write_text
+from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError, Terminated
+from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import load_plan, plan_text
-from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa
+from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
 from simba_cli.planning.waypoints import steer_plan
-from simba_cli.problem.loader import load_problem
-from simba_cli.problem.model import PlannerOptions
+from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
+from simba_cli.problem.loader import load_problem as _read_problem
+from simba_cli.problem.model import PlannerOptions, planner_budget_problems
 from simba_cli.problem.schema import problem_json_schema_text
 from simba_cli.problem.summary import problem_summary
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 PlannerName = Literal[PLANNERS]
 
 def _console(stderr: bool) -> Console:
@@ -70,7 +73,7 @@ app = typer.Typer(
     name="simba",
     cls=_WorkflowOrder,
     help="Motion planning under motion and sensing uncertainty for LTLf tasks (Planning with SiMBA).\n\n"
-         "Exit codes: 0 ok; 1 the job ran but did not succeed; 2 bad input; 130 interrupted.",
+         "Exit codes: 0 ok; 1 the job ran but did not succeed; 2 bad input; 130 interrupted; 143 terminated.",
     no_args_is_help=True,
     add_completion=False,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -94,6 +97,27 @@ def _main(
     _State.debug = debug
 
 
+def load_problem(path: Path):
+    """The problem at `path`, read the same way by every command: the file model, the cross-field checks and
+    every formula's syntax and propositions (a malformed formula is bad input even if it is not the one used)."""
+    problem = _read_problem(path)
+    check_formulas(problem)
+    return problem
+
+
+def _writable(path: Optional[Path], option: str) -> None:
+    """Bad input (before any work starts) unless a file can be written at `path`; None and '-' pass."""
+    if path is not None and str(path) != "-":
+        check_writable(path, option)
+
+
+def _formula_field(problem, name: Optional[str], ltlf: Optional[str]) -> str:
+    """Where the planned formula comes from, for error messages: --ltlf or formulas.NAME."""
+    if ltlf is not None:
+        return "--ltlf"
+    return f"formulas.{name or problem.default_formula or next(iter(problem.formulas))}"
+
+
 @app.command()
 def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML or JSON).", show_default=False)
              ) -> None:
@@ -104,7 +128,7 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
     failed = 0
     for path in files:
         try:
-            check_formulas(load_problem(path))
+            load_problem(path)
         except (SpecError, FormulaError) as exc:
             failed += 1
             err.print(f"[red]error[/red] {exc}", highlight=False, markup=True, soft_wrap=True)
@@ -179,6 +203,7 @@ def schema(output: Path = typer.Option(Path("schemas/problem.schema.json"), "-o"
 
     Example: simba schema -o schemas/problem.schema.json
     """
+    _writable(output, "--output")
     text = problem_json_schema_text()
     if str(output) == "-":
         sys.stdout.write(text)
@@ -207,7 +232,8 @@ def dfa(
     if problem_file is not None:
         problem = load_problem(problem_file)
         text = problem.formulas.get(formula, formula)
-        automaton, report = problem_dfa(problem, text)
+        automaton, report = problem_dfa(problem, text,
+                                        field=f"formulas.{formula}" if formula in problem.formulas else "FORMULA")
     else:
         automaton = build_dfa(formula)
     if as_json:
@@ -223,12 +249,10 @@ NoiseRule = Literal["gated", "paper"]
 
 
 def _read_json(path: Path, what: str) -> dict:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SpecError(f"cannot read {what}: {exc.strerror}", file=str(path)) from None
-    except json.JSONDecodeError as exc:
-        raise SpecError(f"{what} is not valid JSON: {exc.msg} at line {exc.lineno}", file=str(path)) from None
+    doc, _ = read_document(path, what=what, limit=MAX_DATA_BYTES, json_only=True)
+    if not isinstance(doc, dict):
+        raise SpecError(f"the {what} must hold a JSON object, got {type(doc).__name__}", file=str(path))
+    return doc
 
 
 @app.command()
@@ -324,15 +348,17 @@ def plot(
     # Imported here: matplotlib costs 0.3 s of start-up that no other command needs.
     from simba_cli.viz import plot_problem
 
+    _writable(output, "--output")
     problem = load_problem(problem_file)
     plan = load_plan(plan_file, problem) if plan_file is not None else None
-    trees = _read_json(tree, "the tree file") if tree is not None else None
+    trees = _read_json(tree, "tree file") if tree is not None else None
     paths = None
     if runs:
         if plan is None:
             raise SpecError("--monte-carlo needs a plan to execute", field="--monte-carlo")
         paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs).paths
     target = output if output is not None else Path("out") / f"{problem.name}.png"
+    _writable(target, "--output")
     written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
     out.print(f"wrote {written}", highlight=False)
 
@@ -377,6 +403,7 @@ def bench(
 
     Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
     """
+    check_writable_dir(out_dir, "--out")
     config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
                          planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
                          max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
@@ -390,8 +417,10 @@ def bench(
     out.print(f"wrote {summary.out / 'trials.csv'}, summary.json, summary.md", highlight=False)
 
 
-def _planner_options(problem_options: PlannerOptions, settings: list[str]) -> PlannerOptions:
-    """The problem's planner defaults with `--set key=value` overrides, validated by the model."""
+def _planner_options(problem, settings: list[str]) -> PlannerOptions:
+    """The problem's planner defaults with `--set key=value` overrides, validated by the model and against the
+    limits that depend on the problem."""
+    problem_options = problem.planner
     update = {}
     for item in settings:
         key, sep, value = item.partition("=")
@@ -399,11 +428,16 @@ def _planner_options(problem_options: PlannerOptions, settings: list[str]) -> Pl
             raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
         update[key.strip()] = value.strip()
     try:
-        return PlannerOptions.model_validate({**problem_options.model_dump(), **update})
+        options = PlannerOptions.model_validate({**problem_options.model_dump(), **update})
     except ValidationError as exc:
         raise SpecError("invalid planner option", field="--set", problems=[
-            ("--set " + ".".join(str(x) for x in e["loc"]), e["msg"].removeprefix("Value error, "))
+            (" ".join(["--set", *(str(x) for x in e["loc"])]), e["msg"].removeprefix("Value error, "))
             for e in exc.errors(include_url=False)]) from None
+    budget = planner_budget_problems(options, problem.system.n, problem.dim)
+    if budget:
+        raise SpecError("invalid planner option", field="--set",
+                        problems=[(f"--set {option}", message) for option, message in budget])
+    return options
 
 
 class _LiveStatus:
@@ -463,11 +497,18 @@ def plan_cmd(
 
     Example: simba plan problems/underwater.yaml --formula phi2 -o out/plan.json
     """
+    _writable(output, "--output")
+    _writable(tree, "--tree")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
     text = ltlf if ltlf is not None else problem.formula(formula)
-    options = _planner_options(problem.planner, settings)
+    options = _planner_options(problem, settings)
+    impossible = unsatisfiable(problem, text, field=_formula_field(problem, formula, ltlf))
+    if impossible:
+        (err if quiet or (output is not None and str(output) == "-") else out).print(
+            f"no plan: {impossible}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
     show_live = not quiet and err.is_terminal
     limit = time_limit if time_limit is not None else (None if max_iterations else options.time_limit)
     live = _LiveStatus(limit) if show_live else None
@@ -535,10 +576,15 @@ def steer_cmd(
 
     Example: simba steer problems/underwater.yaml -f phi1 --via 60,-30 --via 60,-60 --via 87.5,40 --via 10,90
     """
+    _writable(output, "--output")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
     text = ltlf if ltlf is not None else problem.formula(formula)
+    impossible = unsatisfiable(problem, text, field=_formula_field(problem, formula, ltlf))
+    if impossible:
+        out.print(f"[bold red]plan fails[/bold red]: {impossible}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
     result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
     if output is not None:
         atomic_write_text(output, plan_text(result, problem, "json"))
@@ -562,15 +608,18 @@ def main(argv: Optional[list[str]] = None) -> int:
 
     Typer runs in standalone mode, so its own usage errors (an unknown command or option, a bad value) are
     printed by typer and exit 2 whatever its version; our typed errors come out of the command and are
-    turned into one message here."""
+    turned into one message here. SIGTERM raises `Terminated`, handled as Ctrl-C is (every output is
+    written atomically, so nothing is half-written) but exiting 143."""
     _State.debug = False
+    previous = _on_sigterm()
     try:
         app(args=argv, prog_name="simba")
     except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
-        err.print("interrupted")
-        return EXIT_INTERRUPTED
+        code = exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
+        stop = _interrupt_of(exc) if code == EXIT_INTERRUPTED else None
+        return code if stop is None else _stopped(stop)
+    except KeyboardInterrupt as exc:
+        return _stopped(exc)
     except (SpecError, FormulaError) as exc:
         _report(exc)
         return EXIT_BAD_INPUT
@@ -580,7 +629,42 @@ def main(argv: Optional[list[str]] = None) -> int:
     except SimbaError as exc:
         _report(exc)
         return EXIT_BAD_INPUT
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return EXIT_OK
+
+
+def _on_sigterm():
+    """Make SIGTERM raise `Terminated` (main thread only); returns the handler to restore, or None."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def terminate(signum, frame):
+        raise Terminated("SIGTERM")
+
+    return signal.signal(signal.SIGTERM, terminate)
+
+
+def _interrupt_of(exc: BaseException) -> BaseException | None:
+    """The KeyboardInterrupt behind typer's Exit(130), if that is what it is."""
+    seen = 0
+    while exc is not None and seen < 8:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
+    return None
+
+
+def _stopped(exc: BaseException) -> int:
+    """'interrupted' and 130 for Ctrl-C; 'terminated' and 143 for SIGTERM (ours, or the bench's, which raises a
+    KeyboardInterrupt naming it)."""
+    terminated = isinstance(exc, Terminated) or "SIGTERM" in str(exc)
+    if _State.debug:
+        traceback.print_exception(exc)
+    err.print("terminated" if terminated else "interrupted", highlight=False)
+    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
 def _report(exc: BaseException) -> None:

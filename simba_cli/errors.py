@@ -52,3 +52,8 @@ class PlanningError(SimbaError):
 
 class CheckError(SimbaError):
     """A plan failed its independent check (re-propagation, relabelling, DFA run)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived: raised by the CLI's signal handler and handled like Ctrl-C (KeyboardInterrupt), so every
+    cleanup that runs on an interrupt runs on a termination too; the CLI exits 143 instead of 130."""

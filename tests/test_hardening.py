@@ -13,6 +13,7 @@ import yaml
 from helpers import PROBLEMS
 
 from simba_cli.cli import main
+from simba_cli.errors import SpecError
 from simba_cli.problem.documents import MAX_NESTING, MAX_VALUES
 from simba_cli.problem.loader import definiteness_problem, load_problem
 
@@ -180,7 +181,202 @@ def test_oversized_file_is_refused_before_reading(tmp_path, capsys):
     _refused(capsys, path, "", "the limit is 4,194,304")
 
 
+def test_every_command_reads_the_whole_problem(tmp_path, capsys):
+    """A malformed formula that is not the one planned is refused by every command, as `validate` does."""
+    text = CORRIDOR_TEXT.replace("via_beacon: G !wall & F (beacon & F goal)", "via_beacon: G !wall & F (beacon &")
+    path = _write(tmp_path, text)
+    p = str(path)
+    for args in (["validate", p], ["info", p], ["plan", p, "--max-iterations", "1", "-q"],
+                 ["dfa", "reach", "--problem", p], ["steer", p, "--via", "5,5"], ["check", p, "plan.json"],
+                 ["plot", p, "-o", str(tmp_path / "x.png")]):
+        assert main(args) == 2, args
+        message = " ".join(capsys.readouterr().err.split())
+        assert f"{path}: formulas.via_beacon:" in message and "expected a formula" in message, (args, message)
+    assert not (tmp_path / "x.png").exists()
+
+
 def test_shipped_problems_still_load():
     for path in sorted(PROBLEMS.glob("*.yaml")):
         problem = load_problem(path)
         assert problem.system.n <= 32 and copy.copy(problem.planner).max_steps <= 1000
+
+
+# ---------------------------------------------------------------------------------------------- formulas
+
+@pytest.mark.parametrize("text, reason", [
+    ("!" * 5000 + "goal", "characters long; the limit is 2,000"),
+    ("!" * 100 + "goal", "nests more than 64 levels deep"),
+    ("(" * 3000 + "goal" + ")" * 3000, "characters long; the limit is 2,000"),
+    ("(" * 65 + "goal" + ")" * 65, "nests more than 64 levels deep"),
+    (" | ".join(["goal"] * 70), "nests more than 64 levels deep"),
+    (" U ".join(["goal"] * 70), "nests more than 64 levels deep"),
+    ("F " * 70 + "goal", "nests more than 64 levels deep"),
+])
+def test_deep_and_long_formulas_are_refused(tmp_path, capsys, text, reason):
+    path = _write(tmp_path, CORRIDOR_TEXT.replace("reach: G !wall & F goal", f"reach: '{text}'"))
+    _refused(capsys, path, "formulas.reach", reason)
+    assert main(["dfa", text]) == 2
+    assert reason in " ".join(capsys.readouterr().err.split())
+
+
+def test_formulas_at_the_limits_still_parse():
+    from simba_cli.logic import build_dfa, parse
+    from simba_cli.logic.formula import MAX_FORMULA_DEPTH
+
+    assert parse("(" * (MAX_FORMULA_DEPTH - 1) + "a" + ")" * (MAX_FORMULA_DEPTH - 1)).op == "ap"
+    assert build_dfa("!" * (MAX_FORMULA_DEPTH - 1) + "a").num_states == 3
+    assert build_dfa(" | ".join(["a"] * MAX_FORMULA_DEPTH)).num_states == 3
+
+
+def test_automata_that_outgrow_their_limits_are_refused(capsys):
+    assert main(["dfa", "F (a & " + "X " * 30 + "b)"]) == 2
+    assert "grows past 5,000 states" in capsys.readouterr().err
+    assert main(["dfa", " & ".join(f"F p{i}" for i in range(17))]) == 2
+    assert "17 distinct literals" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("formula, planner, reason", [
+    ("false", "sba-simba", "the formula is unsatisfiable"),
+    ("false", "abs-based", "the formula is unsatisfiable"),
+    ("F (goal & !goal)", "simba-free", "the formula is unsatisfiable"),
+    ("F (goal & beacon)", "abs-based", "needs a symbol no belief can hold"),
+    ("F (goal & beacon)", "sba-simba", "needs a symbol no belief can hold"),
+])
+def test_unsatisfiable_formulas_are_a_clean_no_plan(tmp_path, capsys, formula, planner, reason):
+    """`false` crashed the task layer; an unsatisfiable formula is a result (exit 1), told before planning."""
+    out = tmp_path / "plan.json"
+    code = main(["plan", str(CORRIDOR), "--ltlf", formula, "-p", planner, "--max-iterations", "2", "-o", str(out),
+                 "--write-partial"])
+    captured = capsys.readouterr()
+    assert code == 1 and not out.exists() and "Traceback" not in captured.err
+    assert captured.out.startswith("no plan: ") and reason in " ".join(captured.out.split())
+    path = _write(tmp_path, CORRIDOR_TEXT.replace("reach: G !wall & F goal", f"reach: '{formula}'"))
+    assert main(["validate", str(path)]) == 0
+    assert main(["plan", str(path), "-q", "--max-iterations", "2"]) == 1
+    assert reason in " ".join(capsys.readouterr().err.split())
+    assert main(["steer", str(path), "--via", "17,10"]) == 1
+    assert reason in " ".join(capsys.readouterr().out.split())
+
+
+def test_inline_formula_errors_name_file_and_field(capsys):
+    assert main(["plan", str(CORRIDOR), "--ltlf", "F (goal &", "-q"]) == 2
+    message = capsys.readouterr().err
+    assert f"{CORRIDOR}: --ltlf: expected a formula after '&'" in message and "^" in message
+    assert main(["dfa", "via_beacn", "--problem", str(CORRIDOR)]) == 2
+    assert f"{CORRIDOR}: FORMULA: unknown proposition 'via_beacn'" in capsys.readouterr().err
+
+
+def test_set_overrides_honour_the_problem_dependent_limits(capsys):
+    code = main(["plan", str(CORRIDOR), "--set", "batch_size=1024", "--set", "max_steps=1000", "-q"])
+    assert code == 2 and "--set batch_size: batch_size x max_steps x n^2" in capsys.readouterr().err
+    code = main(["plan", str(CORRIDOR), "--set", "min_steps=50", "--set", "max_steps=10", "-q"])
+    assert code == 2 and "min_steps (50) must not exceed max_steps (10)" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------------- outputs
+
+def _plan_args(*extra: str) -> list[str]:
+    return ["plan", str(CORRIDOR), "--max-iterations", "5", "-q", *extra]
+
+
+@pytest.mark.parametrize("make, option, reason", [
+    (lambda d: d.mkdir() or d, "-o", "is a directory"),
+    (lambda d: (d.write_text("x"), d / "plan.json")[1], "-o", "is a file, not a folder"),
+    (lambda d: (d.write_text("x"), d / "deeper" / "plan.json")[1], "--tree", "is a file, not a folder"),
+    (lambda d: Path("/proc/simba-plan.json"), "-o", "no new file can be made in /proc"),
+])
+def test_unwritable_outputs_are_refused_before_planning(tmp_path, capsys, monkeypatch, make, option, reason):
+    import simba_cli.cli as cli
+
+    target = make(tmp_path / "target")
+    monkeypatch.setattr(cli, "run_plan", lambda *a, **k: pytest.fail("planned although the output is unwritable"))
+    assert main(_plan_args(option, str(target))) == 2
+    message = " ".join(capsys.readouterr().err.split())
+    assert f"{target}: {'--output' if option == '-o' else option}: " in message and reason in message
+
+
+@pytest.mark.parametrize("args, reason", [
+    (["steer", str(CORRIDOR), "--via", "5,5", "-o", "{dir}"], "--output: is a directory"),
+    (["plot", str(CORRIDOR), "-o", "{file}/x.png"], "--output: cannot be written"),
+    (["schema", "-o", "{dir}"], "--output: is a directory"),
+    (["bench", str(CORRIDOR), "--out", "{file}", "-q"], "--out: is a file, not a folder"),
+    (["bench", str(CORRIDOR), "--out", "{file}/sub", "-q"], "--out: cannot be written"),
+])
+def test_every_command_checks_its_outputs_first(tmp_path, capsys, args, reason):
+    (tmp_path / "dir").mkdir()
+    (tmp_path / "file").write_text("x")
+    args = [a.format(dir=tmp_path / "dir", file=tmp_path / "file") for a in args]
+    assert main(args) == 2
+    assert reason in " ".join(capsys.readouterr().err.split())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir", "file"] and not list((tmp_path / "dir").iterdir())
+
+
+def test_a_write_that_fails_late_is_still_a_message(tmp_path):
+    from simba_cli.io.files import atomic_write_text
+
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(SpecError, match="cannot write"):
+        atomic_write_text(tmp_path / "file" / "plan.json", "{}")
+
+
+# ---------------------------------------------------------------------------------------------- signals
+
+def test_sigterm_maps_to_143_and_sigint_to_130_in_process(tmp_path, monkeypatch, capsys):
+    import simba_cli.cli as cli
+    from simba_cli.errors import Terminated
+
+    def stop(exc):
+        def raiser(*args, **kwargs):
+            raise exc
+        return raiser
+
+    monkeypatch.setattr(cli, "run_plan", stop(Terminated("SIGTERM")))
+    assert main(_plan_args()) == 143
+    assert capsys.readouterr().err.strip() == "terminated"
+    monkeypatch.setattr(cli, "run_plan", stop(KeyboardInterrupt()))
+    assert main(_plan_args()) == 130
+    assert capsys.readouterr().err.strip() == "interrupted"
+    monkeypatch.setattr(cli, "run_bench", stop(KeyboardInterrupt("SIGTERM")))   # the bench's own handler
+    assert main(["bench", str(CORRIDOR), "--out", str(tmp_path / "bench"), "-q"]) == 143
+
+
+_SIGNALLED = """
+import sys
+import simba_cli.cli as cli
+
+real = cli.run_plan
+
+
+def forever(*args, **kwargs):
+    sys.stderr.write("planning\\n")
+    sys.stderr.flush()
+    while True:
+        real(*args, **kwargs)
+
+
+cli.run_plan = forever
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("sig, code, word", [("SIGTERM", 143, "terminated"), ("SIGINT", 130, "interrupted")])
+def test_signal_during_planning_leaves_nothing_half_written(tmp_path, sig, code, word):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan.json"
+    env = {**os.environ, "PYTHONPATH": str(PROBLEMS.parent)}
+    proc = subprocess.Popen([sys.executable, "-c", _SIGNALLED, *_plan_args("-o", str(out), "--tree",
+                                                                          str(tmp_path / "tree.json"))],
+                            env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stderr.readline() == "planning\n"
+        proc.send_signal(getattr(signal, sig))
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == code, stderr
+    assert stderr.strip() == word and "Traceback" not in stderr
+    assert list(tmp_path.iterdir()) == []
