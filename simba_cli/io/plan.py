@@ -18,12 +18,18 @@ from pathlib import Path
 
 import numpy as np
 
-from simba_cli.errors import SpecError
+from simba_cli.errors import FormulaError, SpecError
 from simba_cli.io.files import atomic_write_text
+from simba_cli.logic.formula import parse
+from simba_cli.logic.pruning import check_names
 from simba_cli.planning import PLANNERS
 from simba_cli.problem.compiled import NOISE_RULES, Atom, Problem
+from simba_cli.problem.documents import MAX_DATA_BYTES, parse_json, read_text
 
 FORMAT_VERSION = 2
+MAX_PLAN_STEPS = 100_000
+"""A plan holds at most 100,000 steps (its control segments expand to at most that many controls); the longest
+plans of the shipped problems have about 1,500."""
 
 
 def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:
@@ -37,16 +43,25 @@ def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:
     return segments
 
 
-def expand_controls(segments, m: int) -> np.ndarray:
+def expand_controls(segments, m: int, limit: int = MAX_PLAN_STEPS) -> np.ndarray:
     """Per-step controls (N x m) from segments [(u_check, steps)] or [{u_check, steps}] (the inverse of
-    `control_segments`); ValueError for a segment of fewer than one step."""
-    rows = []
-    for seg in segments:
+    `control_segments`); ValueError for a segment whose steps are not a whole number of at least one, or for
+    segments that add up to more than `limit` steps (checked before anything is allocated)."""
+    parsed, total = [], 0
+    for i, seg in enumerate(segments):
         u, steps = (seg["u_check"], seg["steps"]) if isinstance(seg, dict) else seg
-        u = np.asarray(u, dtype=float).reshape(m)
-        if int(steps) < 1:
-            raise ValueError(f"a control segment has {steps} steps; each segment needs at least one")
-        rows.append(np.broadcast_to(u, (int(steps), m)))
+        if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)):
+            raise ValueError(f"segment {i}: steps must be a whole number, got {steps!r}")
+        if steps < 1:
+            raise ValueError(f"segment {i} has {steps} steps; each segment needs at least one")
+        total += int(steps)
+        if total > limit:
+            raise ValueError(f"the segments add up to more than {limit:,} steps (the limit of a plan)")
+        try:
+            parsed.append((np.asarray(u, dtype=float).reshape(m), int(steps)))
+        except (TypeError, ValueError):
+            raise ValueError(f"segment {i}: u_check must be {m} numbers, got {u!r}"[:200]) from None
+    rows = [np.broadcast_to(u, (steps, m)) for u, steps in parsed]
     return np.concatenate(rows) if rows else np.zeros((0, m))
 
 
@@ -139,17 +154,14 @@ def write_plan(result, problem, path: str | Path, fmt: str = "json") -> Path:
 
 def read_plan(path: str | Path) -> dict:
     """Read a JSON plan file into the dict of `plan_document`'s fields. A CSV plan is an export without the
-    problem's hash and the formula, so it cannot be checked: bad input, naming the JSON plan instead."""
+    problem's hash and the formula, so it cannot be checked: bad input, naming the JSON plan instead. Binary
+    or garbled content, a file over MAX_DATA_BYTES, deep nesting and duplicate keys are bad input too."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise SpecError(f"cannot read plan: {err.strerror}", file=str(path)) from err
+    text, _ = read_text(path, what="plan", limit=MAX_DATA_BYTES)
     if text.lstrip().startswith("{"):
-        try:
-            doc = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise SpecError(f"not valid JSON: {err.msg} (line {err.lineno})", file=str(path)) from err
+        doc = parse_json(text, str(path))
+        if not isinstance(doc, dict):
+            raise SpecError("a plan must be a JSON object", file=str(path))
         missing = [key for key in plan_schema()["required"] if key not in doc]
         if missing:
             raise SpecError(f"not a simba plan: missing {', '.join(missing)}", file=str(path))
@@ -188,13 +200,30 @@ class StoredPlan:
 
 
 def _array(value, shape: tuple[int, ...], where: str, file: str | None) -> np.ndarray:
+    if isinstance(value, str) or not isinstance(value, list):
+        raise SpecError(f"expected a list of numbers of shape {list(shape)}, got {_short(value)}", file=file,
+                        field=where)
     try:
         out = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise SpecError(f"expected numbers, got {value!r}", file=file, field=where) from exc
+        raise SpecError(f"expected numbers of shape {list(shape)}, got {_short(value)}", file=file,
+                        field=where) from exc
     if out.shape != shape:
         raise SpecError(f"expected shape {list(shape)}, got {list(out.shape)}", file=file, field=where)
+    if not np.all(np.isfinite(out)):
+        raise SpecError("entries must be finite numbers", file=file, field=where)
     return out
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _number(value, where: str, file: str | None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise SpecError(f"expected a finite number, got {_short(value)}", file=file, field=where)
+    return float(value)
 
 
 def load_plan(path: str | Path, problem: Problem) -> StoredPlan:
@@ -220,14 +249,34 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
     for key in ("formula", "success", "controls", "steps"):
         if key not in plan:
             raise SpecError("missing field", file=file, field=key)
-    n, m = problem.system.n, problem.system.m
+    formula = plan["formula"]
+    if not isinstance(formula, str):
+        raise SpecError(f"expected the LTLf text, got {_short(formula)}", file=file, field="formula")
     try:
-        controls = expand_controls(plan["controls"], m)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise SpecError(f"expected a list of {{u_check, steps}} segments: {exc}", file=file, field="controls") from exc
+        check_names(problem, formula, parse(formula), "formula")
+    except FormulaError as err:   # the plan's formula: name the plan file, not the problem's
+        raise FormulaError(err.reason, formula=err.formula, position=err.position, file=file,
+                           field="formula") from None
+    if not isinstance(plan["success"], bool):
+        raise SpecError(f"expected true or false, got {_short(plan['success'])}", file=file, field="success")
+    n, m = problem.system.n, problem.system.m
+    segments = plan["controls"]
+    if not isinstance(segments, list) or not all(isinstance(seg, dict) for seg in segments):
+        raise SpecError("expected a list of {u_check, steps} segments", file=file, field="controls")
+    try:
+        controls = expand_controls(segments, m)
+    except KeyError as exc:
+        raise SpecError(f"a segment misses {exc.args[0]!r}", file=file, field="controls") from None
+    except (TypeError, ValueError) as exc:
+        raise SpecError(str(exc), file=file, field="controls") from None
+    if not np.all(np.isfinite(controls)):
+        raise SpecError("u_check entries must be finite numbers", file=file, field="controls")
     steps = plan["steps"]
     if not isinstance(steps, list) or not steps:
         raise SpecError("expected a non-empty list of steps", file=file, field="steps")
+    if len(steps) > MAX_PLAN_STEPS + 1:
+        raise SpecError(f"the plan has {len(steps):,} steps; the limit is {MAX_PLAN_STEPS + 1:,} (k = 0 .. "
+                        f"{MAX_PLAN_STEPS:,})", file=file, field="steps")
     names = tuple(problem.propositions)
     version = plan.get("format_version", 1)
     rule = plan.get("noise_rule", "paper" if version == 1 else None)
@@ -244,14 +293,24 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             means.append(_array(entry["nominal_state"], (n,), f"{where}.nominal_state", file))
             Sigma.append(_array(entry["Sigma"], (n, n), f"{where}.Sigma", file))
             Lambda.append(_array(entry["Lambda"], (n, n), f"{where}.Lambda", file))
-            risk.append(float(entry["risk"]) if version > 1 else 0.0)
+            risk.append(_number(entry["risk"], f"{where}.risk", file) if version > 1 else 0.0)
             if k < len(steps) - 1:
                 step_controls.append(_array(entry["nominal_control"], (m,), f"{where}.nominal_control", file))
-            labels.append(frozenset(Atom.parse(str(text)) for text in entry["symbol"]))
-            states.append(None if entry["dfa_state"] is None else int(entry["dfa_state"]))
+            if not isinstance(entry["symbol"], list) or not all(isinstance(t, str) for t in entry["symbol"]):
+                raise SpecError("expected a list of atoms such as [\"a\", \"!b\"]", file=file,
+                                field=f"{where}.symbol")
+            labels.append(frozenset(Atom.parse(text) for text in entry["symbol"]))
+            state = entry["dfa_state"]
+            if state is not None and (isinstance(state, bool) or not isinstance(state, int)):
+                raise SpecError(f"expected a whole number or null, got {_short(state)}", file=file,
+                                field=f"{where}.dfa_state")
+            states.append(state)
             stored = entry["bounds"]
-            p_in.append([float(stored[name]["inside"]) for name in names])
-            p_out.append([float(stored[name]["outside"]) for name in names])
+            if not isinstance(stored, dict):
+                raise SpecError("expected {proposition: {inside, outside}}", file=file, field=f"{where}.bounds")
+            p_in.append([_number(stored[name]["inside"], f"{where}.bounds.{name}.inside", file) for name in names])
+            p_out.append([_number(stored[name]["outside"], f"{where}.bounds.{name}.outside", file)
+                          for name in names])
         except KeyError as exc:
             raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
         except (TypeError, ValueError) as exc:

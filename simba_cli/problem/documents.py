@@ -33,7 +33,7 @@ def read_text(path: str | Path, *, what: str = "problem file", limit: int = MAX_
     file = str(path)
     try:
         if not path.exists():
-            raise SpecError("no such file", file=file)
+            raise SpecError(f"cannot read {what}: no such file", file=file)
         if path.is_dir():
             raise SpecError(f"is a directory, not a {what}", file=file)
         size = path.stat().st_size
@@ -42,7 +42,7 @@ def read_text(path: str | Path, *, what: str = "problem file", limit: int = MAX_
         with path.open("rb") as fh:
             raw = fh.read(limit + 1)
     except OSError as err:
-        raise SpecError(f"cannot read the {what}: {err.strerror or err}", file=file) from None
+        raise SpecError(f"cannot read {what}: {err.strerror or err}", file=file) from None
     if len(raw) > limit:  # a file that grew, or a device without a size
         raise SpecError(f"the {what} is larger than the limit of {limit:,} bytes", file=file)
     try:
@@ -77,7 +77,7 @@ def parse_json(text: str, file: str) -> Any:
         doc = json.loads(text, object_pairs_hook=_unique_pairs)
     except json.JSONDecodeError as err:
         hint = _json_hint(text, err)
-        raise SpecError(f"JSON syntax error at line {err.lineno}, column {err.colno}: {err.msg}{hint}",
+        raise SpecError(f"not valid JSON: {err.msg} at line {err.lineno}, column {err.colno}{hint}",
                         file=file) from None
     except _DuplicateKey:
         raise SpecError(_json_duplicate(text), file=file) from None
