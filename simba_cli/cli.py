@@ -29,19 +29,20 @@ from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError, Terminated
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
-from simba_cli.io.plan import load_plan, plan_text
+from simba_cli.io.plan import MAX_PLAN_STEPS, load_plan, plan_text
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
 from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
 from simba_cli.problem.loader import load_problem as _read_problem
-from simba_cli.problem.model import PlannerOptions, planner_budget_problems
+from simba_cli.problem.model import MAX_SECONDS, PlannerOptions, planner_budget_problems
 from simba_cli.problem.schema import problem_json_schema_text
 from simba_cli.problem.summary import problem_summary
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 PlannerName = Literal[PLANNERS]
+MAX_MC_RUNS, MAX_PLOT_RUNS = 10_000_000, 10_000
 
 def _console(stderr: bool) -> Console:
     """Stdout or stderr (looked up when printing, so redirection works); piped output gets 120 columns
@@ -259,9 +260,9 @@ def _read_json(path: Path, what: str) -> dict:
 def check(
     problem_file: Path = typer.Argument(..., help="The problem file the plan was made for.", show_default=False),
     plan_file: Path = typer.Argument(..., help="A plan written by `simba plan -o` (JSON).", show_default=False),
-    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0,
+    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_MC_RUNS,
                              help="Also execute the plan N times in simulation (true state, noisy "
-                                  "measurements, Kalman filter, feedback controller)."),
+                                  "measurements, Kalman filter, feedback controller); at most 10,000,000."),
     seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
     filter_noise: FilterNoise = typer.Option(
         "true", "--filter-noise",
@@ -334,7 +335,8 @@ def plot(
     output: Optional[Path] = typer.Option(None, "-o", "--output",
                                           help="Figure file: .png, .svg or .pdf (default out/<problem>.png)."),
     tree: Optional[Path] = typer.Option(None, "--tree", help="Search trees written by `simba plan --tree`."),
-    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, help="Overlay N simulated executions."),
+    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_PLOT_RUNS,
+                             help="Overlay N simulated executions (at most 10,000)."),
     seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
     view: Literal["auto", "top", "side"] = typer.Option(
         "auto", "--view", help="3D problems: top and side views side by side (auto), or one of them."),
@@ -379,13 +381,14 @@ def bench(
     formulas: Optional[str] = typer.Option(None, "--formulas", help="Comma-separated formula names, or all "
                                                                     "(default: every formula of each problem)."),
     planners: str = typer.Option("all", "--planners", help=f"Comma-separated: {', '.join(PLANNERS)}, or all."),
-    trials: int = typer.Option(10, "--trials", "-n", min=1, help="Trials per problem, formula and planner."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0,
+    trials: int = typer.Option(10, "--trials", "-n", min=1, max=100_000,
+                               help="Trials per problem, formula and planner (at most 100,000)."),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0, max=MAX_SECONDS,
                                                help="Seconds per trial (default: each problem's time_limit)."),
     max_iterations: Optional[int] = typer.Option(None, "--max-iterations", min=1,
                                                  help="Deterministic iteration budget per trial."),
     seed: int = typer.Option(0, "--seed", "-s", help="Bench seed; each trial's seed is spawned from it."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1,
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, max=1024,
                                        help="Worker processes (default: the number of cores)."),
     out_dir: Path = typer.Option(Path("bench"), "--out", "-o", help="Output folder: trials.csv, summary.json, "
                                                                     "summary.md."),
@@ -470,7 +473,7 @@ def plan_cmd(
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
     planner: PlannerName = typer.Option("sba-simba", "--planner", "-p",
                                         help="Which planner (the rows of the paper's Table I)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0,
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0, max=MAX_SECONDS,
                                                help="Overall seconds (default: the problem's planner.time_limit)."),
     max_iterations: Optional[int] = typer.Option(
         None, "--max-iterations", min=1,
@@ -562,7 +565,8 @@ def steer_cmd(
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
     output: Optional[Path] = typer.Option(None, "-o", "--output",
                                           help="Write the plan here, also when it fails (then marked partial)."),
-    hold: int = typer.Option(0, "--hold", min=0, help="Extra steps toward the last waypoint at the end."),
+    hold: int = typer.Option(0, "--hold", min=0, max=MAX_PLAN_STEPS,
+                             help="Extra steps toward the last waypoint at the end (at most 100,000)."),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", min=0.0,
                                               help="Distance at which a waypoint counts as reached (default: two "
                                                    "steps of the position's one-step reach)."),

@@ -480,3 +480,18 @@ def test_garbled_tree_files_are_refused(tmp_path, capsys):
     tree.write_text("[1, 2]")
     assert main(["plot", str(CORRIDOR), "--tree", str(tree), "-o", str(tmp_path / "x.png")]) == 2
     assert "must hold a JSON object" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args", [
+    ["plan", str(CORRIDOR), "--time-limit", "inf"],
+    ["plan", str(CORRIDOR), "--time-limit", "nan"],
+    ["plan", str(CORRIDOR), "--time-limit", "1e9"],
+    ["steer", str(CORRIDOR), "--via", "5,5", "--hold", "1000000000"],
+    ["check", str(CORRIDOR), "plan.json", "--monte-carlo", "100000000000"],
+    ["plot", str(CORRIDOR), "--monte-carlo", "1000000"],
+    ["bench", str(CORRIDOR), "--trials", "1000000000"],
+])
+def test_command_line_numbers_are_bounded(capsys, args):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "Invalid value" in err and "Traceback" not in err
