@@ -100,9 +100,19 @@ def test_continuous_system_that_overflows_is_refused(tmp_path, capsys):
     _refused(capsys, _write(tmp_path, doc), "system.dt", "overflows")
 
 
+def test_huge_numbers_are_refused(tmp_path, capsys):
+    _refused(capsys, _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e308, 0.5, 0.01, 0.01]})),
+             "initial_belief.covariance.diag[0]", "numbers are at most 1e+15 in magnitude")
+    _refused(capsys, _write(tmp_path, _corridor(system__dt=10**18)), "system.dt", "out of range")
+    _refused(capsys, _write(tmp_path, _corridor(system__Q={"identity": 10**9})), "system.Q",
+             "identity takes a size of at most 32")
+    _refused(capsys, _write(tmp_path, _corridor(system__Q={"diag": [[], 0.001, 0.001, 0.001]})), "system.Q",
+             "diag takes a non-empty list of numbers")
+
+
 def test_dimensions_are_bounded(tmp_path, capsys):
     n = 40
-    doc = _corridor(system__A={"identity": n})
+    doc = _corridor(system__A=np.eye(n).tolist())
     _refused(capsys, _write(tmp_path, doc), "system.A", "the state dimension n is 40; the limit is 32")
 
 

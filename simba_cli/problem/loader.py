@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -17,13 +18,9 @@ from pydantic import BaseModel, ValidationError
 from simba_cli.errors import SpecError
 from simba_cli.problem import documents
 from simba_cli.problem.compiled import GATE_SHARE, InitialBelief, NoiseMap, Problem, Proposition, Region, System
-from simba_cli.problem.model import ProblemFile, planner_budget_problems
+from simba_cli.problem.model import MAX_DIMENSION, ProblemFile, planner_budget_problems
 from simba_cli.problem.shapes import ShapeProblem, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
-
-MAX_DIMENSION = 32
-"""The state, control and measurement dimensions n, m, p are at most 32 (a belief holds two n x n matrices per
-tree vertex; the shipped problems have n = 4 and 6)."""
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
 _FORMULA_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -44,11 +41,32 @@ def load_problem(path: str | Path) -> Problem:
     """Read, validate and compile the problem file at `path`."""
     doc, raw = read_document(path)
     file = str(path)
+    _check_magnitudes(doc, file)
     try:
         spec = ProblemFile.model_validate(doc)
     except ValidationError as err:
         raise SpecError("invalid problem file", file=file, problems=_pydantic_problems(err, doc)) from None
     return build_problem(spec, file, hashlib.sha256(raw).hexdigest())
+
+
+MAX_MAGNITUDE = 1e15
+"""Finite numbers in a problem file are at most 1e15 in magnitude (products of a few of them must stay finite in
+the belief recursion; infinity is allowed where a field gives it a meaning, such as an unbounded state)."""
+
+
+def _check_magnitudes(doc: Any, file: str) -> None:
+    """SpecError naming the field of the first finite number beyond MAX_MAGNITUDE (iteratively, any depth)."""
+    stack: list[tuple[Any, tuple]] = [(doc, ())]
+    while stack:
+        value, loc = stack.pop()
+        if isinstance(value, dict):
+            stack.extend((v, loc + (k,)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, loc + (i,)) for i, v in enumerate(value))
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            if math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
+                raise SpecError(f"{value:g} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
+                                file=file, field=_field_path(loc))
 
 
 def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:

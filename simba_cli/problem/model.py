@@ -15,6 +15,11 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+MAX_DIMENSION = 32
+"""The state, control and measurement dimensions n, m, p are at most 32 (a belief holds two n x n matrices per
+tree vertex; the shipped problems have n = 4 and 6); so is the size of a matrix shorthand."""
+
+
 def _expand_matrix(value: Any) -> Any:
     """Matrix shorthand -> nested list: `{diag: [...]}`, `{identity: n}`, `{scaled_identity: [n, s]}`."""
     if isinstance(value, dict):
@@ -22,8 +27,10 @@ def _expand_matrix(value: Any) -> Any:
             raise ValueError("a matrix shorthand has exactly one key: diag, identity or scaled_identity")
         (key, arg), = value.items()
         if key == "diag":
-            if not isinstance(arg, list) or not arg:
+            if not isinstance(arg, list) or not arg or not all(_is_number(x) for x in arg):
                 raise ValueError("diag takes a non-empty list of numbers")
+            if len(arg) > MAX_DIMENSION:
+                raise ValueError(f"diag takes at most {MAX_DIMENSION} numbers (the dimension limit), got {len(arg)}")
             return [[float(arg[i]) if i == j else 0.0 for j in range(len(arg))] for i in range(len(arg))]
         if key == "identity":
             n = _positive_int(arg, "identity")
@@ -31,6 +38,8 @@ def _expand_matrix(value: Any) -> Any:
         if key == "scaled_identity":
             if not isinstance(arg, list) or len(arg) != 2:
                 raise ValueError("scaled_identity takes [n, s]")
+            if not _is_number(arg[1]):
+                raise ValueError(f"scaled_identity takes [n, s] with a number s, got {arg[1]!r}")
             n, s = _positive_int(arg[0], "scaled_identity"), float(arg[1])
             return [[s if i == j else 0.0 for j in range(n)] for i in range(n)]
         raise ValueError(f"unknown matrix shorthand {key!r}: use diag, identity or scaled_identity")
@@ -46,9 +55,26 @@ def _expand_matrix(value: Any) -> Any:
     raise ValueError("expected a matrix: a list of rows, {diag: [...]}, {identity: n} or {scaled_identity: [n, s]}")
 
 
+def _is_number(x: Any) -> bool:
+    """A number a matrix may hold (pydantic's float rules: int, float or numeric text, not bool)."""
+    if isinstance(x, bool):
+        return False
+    if isinstance(x, (int, float)):
+        return True
+    if isinstance(x, str):
+        try:
+            float(x)
+        except ValueError:
+            return False
+        return True
+    return False
+
+
 def _positive_int(arg: Any, key: str) -> int:
     if isinstance(arg, bool) or not isinstance(arg, int) or arg < 1:
         raise ValueError(f"{key} takes a positive whole number, got {arg!r}")
+    if arg > MAX_DIMENSION:
+        raise ValueError(f"{key} takes a size of at most {MAX_DIMENSION} (the dimension limit), got {arg}")
     return arg
 
 
