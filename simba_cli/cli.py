@@ -12,6 +12,7 @@ import signal
 import sys
 import threading
 import traceback
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Literal, Optional
 
@@ -27,7 +28,7 @@ from simba_cli import __version__
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
-from simba_cli.errors import CheckError, FormulaError, SimbaError, SpecError, Terminated
+from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, load_plan, plan_text
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
@@ -110,6 +111,15 @@ def _writable(path: Optional[Path], option: str) -> None:
     """Bad input (before any work starts) unless a file can be written at `path`; None and '-' pass."""
     if path is not None and str(path) != "-":
         check_writable(path, option)
+
+
+@contextmanager
+def _naming_the_problem(problem, field: str):
+    """A PlanningError (the planner cannot run on this problem as asked) becomes bad input naming the file."""
+    try:
+        yield
+    except PlanningError as exc:
+        raise SpecError(str(exc), file=problem.path, field=field) from None
 
 
 def _formula_field(problem, name: Optional[str], ltlf: Optional[str]) -> str:
@@ -515,13 +525,14 @@ def plan_cmd(
     show_live = not quiet and err.is_terminal
     limit = time_limit if time_limit is not None else (None if max_iterations else options.time_limit)
     live = _LiveStatus(limit) if show_live else None
-    if live is not None:
-        with live:
+    with _naming_the_problem(problem, f"--planner {planner}"):
+        if live is not None:
+            with live:
+                result = run_plan(problem, text, planner=planner, options=options, seed=seed,
+                                  max_iterations=max_iterations, time_limit=time_limit, progress=live)
+        else:
             result = run_plan(problem, text, planner=planner, options=options, seed=seed,
-                              max_iterations=max_iterations, time_limit=time_limit, progress=live)
-    else:
-        result = run_plan(problem, text, planner=planner, options=options, seed=seed,
-                          max_iterations=max_iterations, time_limit=time_limit)
+                              max_iterations=max_iterations, time_limit=time_limit)
     to_stdout = output is not None and str(output) == "-"
     say = err if to_stdout else out
     if output is not None and (result.success or (write_partial and result.has_steps)):
@@ -589,7 +600,8 @@ def steer_cmd(
     if impossible:
         out.print(f"[bold red]plan fails[/bold red]: {impossible}", highlight=False)
         raise typer.Exit(EXIT_FAILED)
-    result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
+    with _naming_the_problem(problem, "--via"):
+        result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
     if output is not None:
         atomic_write_text(output, plan_text(result, problem, "json"))
     steps = len(result.nominal_controls)
