@@ -435,6 +435,7 @@ def _step(k, key, value):
     (lambda d: d.__setitem__("formula", "G !wall & F (goal &"), "formula", "expected a formula after '&'"),
     (lambda d: d.__setitem__("formula", "F nowhere"), "formula", "unknown proposition 'nowhere'"),
     (lambda d: d.__setitem__("formula", 3), "formula", "expected the LTLf text"),
+    (lambda d: d.__setitem__("formula", "F (goal & " + "X " * 30 + "wall)"), "formula", "grows past 5,000 states"),
     (lambda d: d.__setitem__("success", "yes"), "success", "expected true or false"),
     (_step(3, "Sigma", [[math.nan] * 4] * 4), "steps[3].Sigma", "finite"),
     (_step(3, "nominal_state", "0, 0, 0, 0"), "steps[3].nominal_state", "expected a list"),

@@ -20,8 +20,7 @@ import numpy as np
 
 from simba_cli.errors import FormulaError, SpecError
 from simba_cli.io.files import atomic_write_text
-from simba_cli.logic.formula import parse
-from simba_cli.logic.pruning import check_names
+from simba_cli.logic.pruning import problem_dfa
 from simba_cli.planning import PLANNERS
 from simba_cli.problem.compiled import NOISE_RULES, Atom, Problem
 from simba_cli.problem.documents import MAX_DATA_BYTES, parse_json, read_text
@@ -252,8 +251,8 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
     formula = plan["formula"]
     if not isinstance(formula, str):
         raise SpecError(f"expected the LTLf text, got {_short(formula)}", file=file, field="formula")
-    try:
-        check_names(problem, formula, parse(formula), "formula")
+    try:   # the check builds this automaton: a formula that does not parse or outgrows the limits is bad input
+        problem_dfa(problem, formula, field="formula")
     except FormulaError as err:   # the plan's formula: name the plan file, not the problem's
         raise FormulaError(err.reason, formula=err.formula, position=err.position, file=file,
                            field="formula") from None
