@@ -24,7 +24,7 @@ MAX_DATA_BYTES = 256 * 1024 * 1024
 MAX_NESTING = 32
 """Lists and mappings nest at most 32 deep (a problem file needs 7 levels, a plan file 5)."""
 MAX_VALUES = 2_000_000
-"""A document holds at most 2,000,000 values after YAML aliases are expanded (a bound on alias bombs)."""
+"""A YAML document holds at most 2,000,000 values after its aliases are expanded (a bound on alias bombs)."""
 
 
 def read_text(path: str | Path, *, what: str = "problem file", limit: int = MAX_PROBLEM_BYTES) -> tuple[str, bytes]:
@@ -209,13 +209,14 @@ def parse_yaml(text: str, file: str) -> Any:
         raise SpecError(_too_deep(None), file=file) from None
     finally:
         loader.dispose()
-    check_shape(doc, file)
+    check_shape(doc, file, MAX_VALUES)
     return doc
 
 
-def check_shape(doc: Any, file: str) -> None:
-    """SpecError if `doc` nests more than MAX_NESTING deep or holds more than MAX_VALUES values (counting what
-    YAML aliases repeat); walks iteratively and stops at the first excess."""
+def check_shape(doc: Any, file: str, max_values: int | None = None) -> None:
+    """SpecError if `doc` nests more than MAX_NESTING deep or holds more than `max_values` values (counting
+    what YAML aliases repeat; JSON has no aliases, so its size limit bounds its values); walks iteratively and
+    stops at the first excess."""
     count = 0
     stack: list[tuple[Any, int, tuple]] = [(doc, 1, ())]   # value, depth, (parent's where, key)
     while stack:
@@ -227,8 +228,8 @@ def check_shape(doc: Any, file: str) -> None:
         else:
             continue
         count += len(value)
-        if count > MAX_VALUES:
-            raise SpecError(f"the document holds more than {MAX_VALUES:,} values (are YAML aliases repeating a "
+        if max_values is not None and count > max_values:
+            raise SpecError(f"the document holds more than {max_values:,} values (are YAML aliases repeating a "
                             "large part of it?)", file=file)
         if depth >= MAX_NESTING and value:
             raise SpecError(_too_deep(None, _where(where)), file=file)
