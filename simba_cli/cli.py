@@ -370,7 +370,8 @@ def plot(
             raise SpecError("--monte-carlo needs a plan to execute", field="--monte-carlo")
         paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs).paths
     target = output if output is not None else Path("out") / f"{problem.name}.png"
-    _writable(target, "--output")
+    if output is None:
+        _writable(target, "--output")
     written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
     out.print(f"wrote {written}", highlight=False)
 
@@ -646,15 +647,19 @@ def main(argv: Optional[list[str]] = None) -> int:
         _report(exc)
         return EXIT_BAD_INPUT
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        if previous is not _NOT_INSTALLED:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
     return EXIT_OK
 
 
+_NOT_INSTALLED = object()
+
+
 def _on_sigterm():
-    """Make SIGTERM raise `Terminated` (main thread only); returns the handler to restore, or None."""
+    """Make SIGTERM raise `Terminated` (main thread only); returns the handler to restore (None: one installed
+    outside Python), or _NOT_INSTALLED."""
     if threading.current_thread() is not threading.main_thread():
-        return None
+        return _NOT_INSTALLED
 
     def terminate(signum, frame):
         raise Terminated("SIGTERM")
