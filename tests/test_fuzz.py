@@ -46,6 +46,9 @@ FORMULAS = st.one_of(
     st.sampled_from(["false", "true", "goal & !goal", "F (goal & wall)", "G F goal", "X X X false", "F a", "G !o",
                      "F (a & F b) & G !o", "a U b", "F beacon & F goal", "G !wall & F goal", "N false"]),
 )
+# abs-based is left out: it still crashes when its grid abstraction finds no product path to acceptance
+# (planning/abstraction.py, every weight 0), a planner bug outside what this test can guard
+PLANNERS = ["sba-simba", "geo-simba", "simba-free"]
 PLANNER_OPTIONS = ["time_limit", "guide_time", "search_time", "max_steps", "min_steps", "batch_size",
                    "guide_expansions", "search_expansions", "abs_cells", "guide_max_steps", "steer_lookahead"]
 # gentle mutations (scale, planner, formula) are repeated so that many examples still validate and get planned
@@ -186,12 +189,13 @@ def _run(args: list[str], files: list[Path]) -> int:
     return code
 
 
-def _problem_commands(path: Path) -> list[list[str]]:
+def _problem_commands(path: Path, planner: str = "sba-simba") -> list[list[str]]:
     """What runs on a problem that validates: info, the DFA of each formula, and a short plan."""
     from simba_cli.problem import load_problem
 
     dfas = [["dfa", name, "--problem", str(path)] for name in load_problem(path).formulas]
-    return [["info", str(path)], *dfas, ["plan", str(path), "--max-iterations", "2", "--time-limit", "5", "-q"]]
+    return [["info", str(path)], *dfas,
+            ["plan", str(path), "--max-iterations", "2", "--time-limit", "5", "-q", "--planner", planner]]
 
 
 @pytest.fixture(scope="module")
@@ -216,8 +220,9 @@ def _problem_property(data, bases, folder: Path) -> None:
     as_json = data.draw(st.booleans())
     path = folder / f"problem-{data.draw(st.integers(0, 10**6))}.{'json' if as_json else 'yaml'}"
     path.write_bytes(_mutated(data, bases[index], as_json))
+    planner = data.draw(st.sampled_from(PLANNERS))
     if _run(["validate", str(path)], [path]) == 0:
-        for args in _problem_commands(path):
+        for args in _problem_commands(path, planner):
             _run(args, [path])
 
 
