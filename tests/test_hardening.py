@@ -198,11 +198,12 @@ def test_every_command_reads_the_whole_problem(tmp_path, capsys):
     p = str(path)
     for args in (["validate", p], ["info", p], ["plan", p, "--max-iterations", "1", "-q"],
                  ["dfa", "reach", "--problem", p], ["steer", p, "--via", "5,5"], ["check", p, "plan.json"],
+                 ["bench", p, "--out", str(tmp_path / "bench"), "-q"],
                  ["plot", p, "-o", str(tmp_path / "x.png")]):
         assert main(args) == 2, args
         message = " ".join(capsys.readouterr().err.split())
         assert f"{path}: formulas.via_beacon:" in message and "expected a formula" in message, (args, message)
-    assert not (tmp_path / "x.png").exists()
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "bench").exists()
 
 
 def test_shipped_problems_still_load():
