@@ -238,7 +238,7 @@ def _peak_rss_bytes() -> int:
 
 # ---------------------------------------------------------------------------------------------- tests
 
-@pytest.mark.parametrize("examples", [pytest.param(150, id="default"),
+@pytest.mark.parametrize("examples", [pytest.param(120, id="default"),
                                       pytest.param(2000, id="long", marks=pytest.mark.slow)])
 def test_mutated_problem_files_never_crash(bases, examples):
     with tempfile.TemporaryDirectory() as folder:
@@ -251,7 +251,7 @@ def test_mutated_problem_files_never_crash(bases, examples):
     assert _peak_rss_bytes() < MEMORY_LIMIT
 
 
-@pytest.mark.parametrize("examples", [pytest.param(100, id="default"),
+@pytest.mark.parametrize("examples", [pytest.param(80, id="default"),
                                       pytest.param(1000, id="long", marks=pytest.mark.slow)])
 def test_mutated_plan_files_never_crash(corridor_plan_text, examples):
     with tempfile.TemporaryDirectory() as folder:
@@ -278,7 +278,7 @@ def _limit_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
 
 
-@pytest.mark.parametrize("examples", [pytest.param(6, id="default"),
+@pytest.mark.parametrize("examples", [pytest.param(5, id="default"),
                                       pytest.param(60, id="long", marks=pytest.mark.slow)])
 def test_mutated_problems_stay_within_memory_and_time_in_a_subprocess(bases, examples):
     """The console script under an address-space limit: a run that tried to allocate without bound would
