@@ -236,9 +236,9 @@ MAX_EXTENSION_STEPS = 1_000
 MAX_BATCH = 1_024
 MAX_EXPANSIONS = 100_000
 """Expansions per iteration of a layer (guide_expansions, search_expansions)."""
-BATCH_BUDGET = 1 << 22
-"""batch_size x max(max_steps, guide_max_steps) x n^2 is at most 2^22 (4,194,304): one batched propagation then
-holds at most 32 MiB per covariance array."""
+BATCH_BUDGET = 1 << 20
+"""batch_size x max(max_steps, guide_max_steps) x n^2 is at most 2^20 (1,048,576): one batched propagation then
+holds at most 8 MiB per covariance array (a drone run at the limit peaked at about 350 MB)."""
 ABS_CELLS_BUDGET = 100_000
 """abs_cells^d (the abs-based planner's grid cells) is at most 100,000."""
 
@@ -284,7 +284,7 @@ class PlannerOptions(_Strict):
     batch_size: int = Field(
         default=32, ge=1, le=MAX_BATCH,
         description="Expansions propagated together in one batched belief call (at most 1,024; with the extension "
-                    "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^22).")
+                    "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^20).")
     guide_expansions: int = Field(
         default=100, ge=1, le=MAX_EXPANSIONS,
         description="Guide-layer expansions per iteration when --max-iterations replaces time bounds (at most "
@@ -314,7 +314,7 @@ def planner_budget_problems(options: PlannerOptions, n: int, d: int) -> list[tup
         which = "max_steps" if options.max_steps >= options.guide_max_steps else "guide_max_steps"
         out.append(("batch_size", f"batch_size x {which} x n^2 = {options.batch_size} x {steps} x {n * n} = "
                                   f"{cells:,} exceeds the limit {BATCH_BUDGET:,} (one batch's beliefs would need "
-                                  f"more than 32 MiB per array): lower batch_size or {which}"))
+                                  f"more than 8 MiB per array): lower batch_size or {which}"))
     if options.abs_cells ** d > ABS_CELLS_BUDGET:
         out.append(("abs_cells", f"abs_cells^{d} = {options.abs_cells ** d:,} grid cells exceeds the limit "
                                  f"{ABS_CELLS_BUDGET:,}: at most {int(ABS_CELLS_BUDGET ** (1 / d) + 1e-9)} cells per "
