@@ -182,3 +182,13 @@ def test_abs_based_planner_solves_the_corridor(corridor):
     assert verify_plan(corridor, corridor.formula("reach"), result.nominal_controls).accepting
     again = plan(corridor, corridor.formula("reach"), planner="abs-based", seed=0, max_iterations=20)
     np.testing.assert_array_equal(again.nominal_controls, result.nominal_controls)
+
+
+def test_abs_based_ends_cleanly_without_a_product_path(corridor):
+    """No product path (goal, then the beacon two steps later, is out of one-step reach of the grid) or no
+    accepting run at all: the abs-based planner ends as a normal failure, never a crash."""
+    result = plan(corridor, "F (goal & X X beacon)", planner="abs-based", seed=0, max_iterations=2)
+    assert not result.success and result.stop == "max_iterations"
+    for formula in ("false", "F (goal & beacon)"):
+        result = plan(corridor, formula, planner="abs-based", seed=0, max_iterations=2)
+        assert not result.success and result.stop == "no_task_plan" and result.iterations == 0

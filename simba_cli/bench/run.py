@@ -27,7 +27,7 @@ from simba_cli.bench.stats import SummaryRow, summarize
 from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
 from simba_cli.bench.workers import run_dask, run_local
-from simba_cli.errors import SpecError
+from simba_cli.errors import SpecError, Terminated
 from simba_cli.io.bench import TrialLog, TrialRecord, ompl_log_text, read_trials, write_trials
 from simba_cli.io.files import atomic_write_text
 
@@ -151,13 +151,14 @@ def _groups(plan: BenchPlan, records: list[TrialRecord]) -> list[tuple[str, str,
 
 @contextmanager
 def _sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt (as Ctrl-C does) while the bench runs, so it stops the same clean way."""
+    """SIGTERM raises `Terminated` (a KeyboardInterrupt, as Ctrl-C) while the bench runs, so it stops the same clean
+    way and the CLI exits 143."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def interrupt(signum, frame):
-        raise KeyboardInterrupt("SIGTERM")
+        raise Terminated("SIGTERM")
 
     previous = signal.signal(signal.SIGTERM, interrupt)
     try:

@@ -62,8 +62,8 @@ class GridLead:
                     good = (q_to >= 0) & (q_to != sink)
                     us.append(c_from[good] * nq + q)
                     vs.append(c_to[good] * nq + q_to[good])
-        self.u = np.concatenate(us)
-        self.v = np.concatenate(vs)
+        self.u = np.concatenate(us) if us else np.zeros(0, dtype=np.intp)
+        self.v = np.concatenate(vs) if vs else np.zeros(0, dtype=np.intp)
         n_nodes = len(grid) * nq
         self.n_nodes = n_nodes
         self.accepting_nodes = np.flatnonzero(dfa.accepting_mask[np.arange(n_nodes) % nq])
@@ -148,6 +148,8 @@ class GridLead:
             lead = held_nodes
             held = list(range(len(held_nodes)))
         w = self.weights()[[lead[i] for i in held]]
+        if not w.sum() > 0.0:                  # no held product state reaches acceptance: draw them uniformly
+            w = np.ones(len(held))
         picks = np.asarray(held)[self.rng.choice(len(held), size=k, p=w / w.sum())]
         points = uniform_in_box(self.rng, self.space.workspace, k)
         levels = sampler.levels(k)

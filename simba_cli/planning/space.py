@@ -11,12 +11,12 @@ import networkx as nx
 import numpy as np
 
 from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, label
-from simba_cli.errors import PlanningError
+from simba_cli.errors import SpecError
 from simba_cli.logic.dfa import Dfa, Letters
 from simba_cli.planning.steer import steer
 from simba_cli.planning.task import dfa_task_graph
 from simba_cli.problem.compiled import Problem
-from simba_cli.problem.model import PlannerOptions
+from simba_cli.problem.model import PlannerOptions, planner_budget_problems
 
 
 def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions:
@@ -26,14 +26,13 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     to L / 5) whose steered runs keep the state bounds (`safe_lookahead`: the robot cruises near, not at, its
     speed limit), max_steps L / (3 r) and guide_max_steps L / (8 r) (both within 5..200). For the paper's
     underwater cave (L = 180, r = 1.125) this gives 9, 0.013, 2.95, 54 and 20, close to the authors' 7, 0.01,
-    -, 45 and 20."""
+    -, 45 and 20. Without a finite, positive reach on any axis (unbounded speeds), r is taken as L / 100.
+
+    Extension lengths derived here are checked against the batch budget (`planner_budget_problems`)."""
     extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
     reach = problem.system.position_reach
-    finite = reach[np.isfinite(reach)]
-    if not len(finite) or finite.min() <= 0.0:
-        raise PlanningError("the system cannot move its position within its state and control bounds "
-                            f"(one-step reach per axis {reach.tolist()})")
-    r = float(finite.min())
+    finite = reach[np.isfinite(reach) & (reach > 0.0)]
+    r = float(finite.min()) if len(finite) else extent / 100.0
 
     def steps(divisor: float) -> int:
         return int(min(200, max(5, math.ceil(extent / (divisor * r)))))
@@ -49,8 +48,12 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     }
     resolved = options.model_copy(update=derived)
     if resolved.min_steps > resolved.max_steps:
-        raise PlanningError(f"planner.min_steps ({resolved.min_steps}) exceeds planner.max_steps "
-                            f"({resolved.max_steps})")
+        raise SpecError(f"min_steps ({resolved.min_steps}) exceeds the derived max_steps ({resolved.max_steps})",
+                        file=problem.path, field="planner.min_steps")
+    problems = planner_budget_problems(resolved, problem.system.n, problem.dim)
+    if problems:
+        field, message = problems[0]
+        raise SpecError(message, file=problem.path, field=f"planner.{field}")
     return resolved
 
 

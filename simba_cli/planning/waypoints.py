@@ -19,8 +19,9 @@ from simba_cli.planning.space import resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
 
-LEG_LIMIT = 100_000
-"""Steps after which a leg that has not reached its waypoint is given up (the steering law stalled)."""
+PLAN_LIMIT = 100_000
+"""Steps after which steering through the waypoints is given up (a stalled steering law, or a plan longer than a
+plan file may hold)."""
 
 
 def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = None,
@@ -53,12 +54,12 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     x = np.asarray(problem.initial.mean, dtype=float)[None]
     chunk = max(16, int(np.ceil(4.0 * ahead / max(reach, 1e-12))))
     parts = []
+    total = 0
     for w, target in enumerate(points):
-        done = 0
         while np.linalg.norm(x[0, pos] - target) > tol:
-            if done >= LEG_LIMIT:
+            if total >= PLAN_LIMIT:
                 raise PlanningError(f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
-                                    f"{LEG_LIMIT} steps (it stalls at {np.round(x[0, pos], 3).tolist()})")
+                                    f"{PLAN_LIMIT:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})")
             controls, _ = steer(system.A, system.B, system.K, pos, x, target[None], chunk, ahead,
                                 system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
             path = _rollout(system, x[0], controls[0])
@@ -66,7 +67,9 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
             length = int(near[0]) + 1 if len(near) else chunk
             parts.append(controls[0, :length])
             x = path[length - 1][None]
-            done += length
+            total += length
+    if total + hold > PLAN_LIMIT:
+        raise PlanningError(f"the plan would have {total + hold:,} steps; a plan may have at most {PLAN_LIMIT:,}")
     if hold > 0:
         controls, _ = steer(system.A, system.B, system.K, pos, x, points[-1][None], hold, ahead,
                             system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))

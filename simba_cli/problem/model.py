@@ -15,6 +15,11 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+MAX_DIMENSION = 32
+"""The state, control and measurement dimensions n, m, p are at most 32 (a belief holds two n x n matrices per
+tree vertex; the shipped problems have n = 4 and 6); so is the size of a matrix shorthand."""
+
+
 def _expand_matrix(value: Any) -> Any:
     """Matrix shorthand -> nested list: `{diag: [...]}`, `{identity: n}`, `{scaled_identity: [n, s]}`."""
     if isinstance(value, dict):
@@ -22,8 +27,10 @@ def _expand_matrix(value: Any) -> Any:
             raise ValueError("a matrix shorthand has exactly one key: diag, identity or scaled_identity")
         (key, arg), = value.items()
         if key == "diag":
-            if not isinstance(arg, list) or not arg:
+            if not isinstance(arg, list) or not arg or not all(_is_number(x) for x in arg):
                 raise ValueError("diag takes a non-empty list of numbers")
+            if len(arg) > MAX_DIMENSION:
+                raise ValueError(f"diag takes at most {MAX_DIMENSION} numbers (the dimension limit), got {len(arg)}")
             return [[float(arg[i]) if i == j else 0.0 for j in range(len(arg))] for i in range(len(arg))]
         if key == "identity":
             n = _positive_int(arg, "identity")
@@ -31,6 +38,8 @@ def _expand_matrix(value: Any) -> Any:
         if key == "scaled_identity":
             if not isinstance(arg, list) or len(arg) != 2:
                 raise ValueError("scaled_identity takes [n, s]")
+            if not _is_number(arg[1]):
+                raise ValueError(f"scaled_identity takes [n, s] with a number s, got {arg[1]!r}")
             n, s = _positive_int(arg[0], "scaled_identity"), float(arg[1])
             return [[s if i == j else 0.0 for j in range(n)] for i in range(n)]
         raise ValueError(f"unknown matrix shorthand {key!r}: use diag, identity or scaled_identity")
@@ -46,9 +55,26 @@ def _expand_matrix(value: Any) -> Any:
     raise ValueError("expected a matrix: a list of rows, {diag: [...]}, {identity: n} or {scaled_identity: [n, s]}")
 
 
+def _is_number(x: Any) -> bool:
+    """A number a matrix may hold (pydantic's float rules: int, float or numeric text, not bool)."""
+    if isinstance(x, bool):
+        return False
+    if isinstance(x, (int, float)):
+        return True
+    if isinstance(x, str):
+        try:
+            float(x)
+        except ValueError:
+            return False
+        return True
+    return False
+
+
 def _positive_int(arg: Any, key: str) -> int:
     if isinstance(arg, bool) or not isinstance(arg, int) or arg < 1:
         raise ValueError(f"{key} takes a positive whole number, got {arg!r}")
+    if arg > MAX_DIMENSION:
+        raise ValueError(f"{key} takes a size of at most {MAX_DIMENSION} (the dimension limit), got {arg}")
     return arg
 
 
@@ -85,7 +111,8 @@ class SystemSpec(_Strict):
     C: Matrix = Field(description="Measurement matrix (p x n).")
     D: Matrix | None = Field(default=None, description="Feed-through matrix (p x m); default zeros.")
     Q: Matrix = Field(description="Process-noise covariance (n x n, symmetric positive semi-definite).")
-    dt: float = Field(gt=0, description="Seconds per time step (the discretization step when continuous).")
+    dt: float = Field(gt=0, allow_inf_nan=False,
+                      description="Seconds per time step (the discretization step when continuous); finite.")
     position: list[int] = Field(
         min_length=2, max_length=3,
         description="The state indices that map onto the workspace dimensions, in workspace order.")
@@ -202,29 +229,53 @@ class InitialBeliefSpec(_Strict):
         default=None, description="Lambda0, covariance of the estimate (n x n, PSD); default zeros.")
 
 
+MAX_SECONDS = 86_400.0
+"""Time bounds (time_limit, guide_time, search_time) are at most a day."""
+MAX_EXTENSION_STEPS = 1_000
+"""An extension (min_steps, max_steps, guide_max_steps) is at most 1,000 steps."""
+MAX_BATCH = 1_024
+MAX_EXPANSIONS = 100_000
+"""Expansions per iteration of a layer (guide_expansions, search_expansions)."""
+BATCH_BUDGET = 1 << 20
+"""batch_size x max(max_steps, guide_max_steps) x n^2 is at most 2^20 (1,048,576): one batched propagation then
+holds at most 8 MiB per covariance array (a drone run at the limit peaked at about 350 MB)."""
+ABS_CELLS_BUDGET = 100_000
+"""abs_cells^d (the abs-based planner's grid cells) is at most 100,000."""
+
+
+def _seconds(default: float, description: str):
+    return Field(default=default, gt=0, le=MAX_SECONDS, allow_inf_nan=False, description=description)
+
+
 class PlannerOptions(_Strict):
-    """Planner defaults for this problem; every field can be overridden from the command line (`--set`).
+    """Planner defaults for this problem; every field can be overridden from the command line (`--set`). Each has
+    a range (docs/problem-format.md, "Limits") so that no setting can make a run allocate without bound.
 
     Options left null are derived from the problem when a run starts (`planning.space.resolve_options`): from
     the workspace's largest side L and the position's one-step reach r (the largest move the state and
     control bounds allow per step, on the slowest axis), so that the defaults scale with the problem."""
 
-    time_limit: float = Field(default=60.0, gt=0, description="Overall wall-clock limit in seconds.")
-    guide_time: float = Field(default=1.0, gt=0, description="Guide-layer time bound per iteration (s).")
-    search_time: float = Field(default=4.0, gt=0, description="Belief-search time bound per iteration (s).")
+    time_limit: float = _seconds(60.0, "Overall wall-clock limit in seconds (at most 86,400).")
+    guide_time: float = _seconds(1.0, "Guide-layer time bound per iteration (s, at most 86,400).")
+    search_time: float = _seconds(4.0, "Belief-search time bound per iteration (s, at most 86,400).")
     bias_probability: float = Field(
         default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
     guide_radius: float | None = Field(
-        default=None, gt=0, description="Initial half-width d of the guided sampling box (default L / 20).")
+        default=None, gt=0, allow_inf_nan=False,
+        description="Initial half-width d of the guided sampling box (default L / 20).")
     guide_radius_growth: float | None = Field(
-        default=None, ge=0,
+        default=None, ge=0, allow_inf_nan=False,
         description="Increase of d after every guide_radius_every guided samples (default d / 700).")
-    guide_radius_every: int = Field(default=30, ge=1, description="Guided samples between increases of d.")
+    guide_radius_every: int = Field(default=30, ge=1, le=1_000_000,
+                                    description="Guided samples between increases of d (at most 1,000,000).")
     guide_max_steps: int | None = Field(
-        default=None, ge=1, description="Maximum steps of one guide-tree extension (default L / (8 r), 5 to 200).")
-    min_steps: int = Field(default=1, ge=1, description="Minimum steps of one belief-tree extension.")
+        default=None, ge=1, le=MAX_EXTENSION_STEPS,
+        description="Maximum steps of one guide-tree extension (default L / (8 r), 5 to 200; at most 1,000).")
+    min_steps: int = Field(default=1, ge=1, le=MAX_EXTENSION_STEPS,
+                           description="Minimum steps of one belief-tree extension (at most max_steps).")
     max_steps: int | None = Field(
-        default=None, ge=1, description="Maximum steps of one belief-tree extension (default L / (3 r), 5 to 200).")
+        default=None, ge=1, le=MAX_EXTENSION_STEPS,
+        description="Maximum steps of one belief-tree extension (default L / (3 r), 5 to 200; at most 1,000).")
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
     covariance_bias: float = Field(
         default=0.5, ge=0, le=1,
@@ -233,20 +284,51 @@ class PlannerOptions(_Strict):
                     "nearest such vertex is extended, so well-localized vertices grow toward every part of the "
                     "workspace.")
     steer_lookahead: float | None = Field(
-        default=None, gt=0,
+        default=None, gt=0, allow_inf_nan=False,
         description="Distance (workspace units) of the steering reference ahead of the nominal position; it sets "
                     "the cruise speed (default: 3/4 of the largest look-ahead, up to L / 5, whose straight steered "
                     "runs keep the state bounds).")
     batch_size: int = Field(
-        default=32, ge=1, description="Expansions propagated together in one batched belief call.")
+        default=32, ge=1, le=MAX_BATCH,
+        description="Expansions propagated together in one batched belief call (at most 1,024; with the extension "
+                    "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^20).")
     guide_expansions: int = Field(
-        default=100, ge=1,
-        description="Guide-layer expansions per iteration when --max-iterations replaces time bounds.")
+        default=100, ge=1, le=MAX_EXPANSIONS,
+        description="Guide-layer expansions per iteration when --max-iterations replaces time bounds (at most "
+                    "100,000).")
     search_expansions: int = Field(
-        default=400, ge=1,
-        description="Belief-search expansions per iteration when --max-iterations replaces time bounds.")
+        default=400, ge=1, le=MAX_EXPANSIONS,
+        description="Belief-search expansions per iteration when --max-iterations replaces time bounds (at most "
+                    "100,000).")
     abs_cells: int = Field(
-        default=20, ge=2, description="Grid cells per workspace dimension of the abs-based planner.")
+        default=20, ge=2, le=ABS_CELLS_BUDGET,
+        description="Grid cells per workspace dimension of the abs-based planner (abs_cells^d at most 100,000).")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> PlannerOptions:
+        if self.max_steps is not None and self.min_steps > self.max_steps:
+            raise ValueError(f"min_steps ({self.min_steps}) must not exceed max_steps ({self.max_steps})")
+        return self
+
+
+def planner_budget_problems(options: PlannerOptions, n: int, d: int) -> list[tuple[str, str]]:
+    """(option, what is wrong) for the limits that depend on the problem: the batch budget over the state
+    dimension n and the abs-based grid over the workspace dimension d. Empty when the options fit. Extension
+    lengths left null (derived when a run starts) are checked then, by `planning.space.resolve_options`."""
+    out = []
+    max_steps, guide_steps = options.max_steps or 0, options.guide_max_steps or 0
+    steps = max(max_steps, guide_steps)
+    cells = options.batch_size * steps * n * n
+    if cells > BATCH_BUDGET:
+        which = "max_steps" if max_steps >= guide_steps else "guide_max_steps"
+        out.append(("batch_size", f"batch_size x {which} x n^2 = {options.batch_size} x {steps} x {n * n} = "
+                                  f"{cells:,} exceeds the limit {BATCH_BUDGET:,} (one batch's beliefs would need "
+                                  f"more than 8 MiB per array): lower batch_size or {which}"))
+    if options.abs_cells ** d > ABS_CELLS_BUDGET:
+        out.append(("abs_cells", f"abs_cells^{d} = {options.abs_cells ** d:,} grid cells exceeds the limit "
+                                 f"{ABS_CELLS_BUDGET:,}: at most {int(ABS_CELLS_BUDGET ** (1 / d) + 1e-9)} cells per "
+                                 "dimension"))
+    return out
 
 
 class ProblemFile(_Strict):

@@ -1,0 +1,511 @@
+"""Regression tests of the hardening issue: each class of bad input the outside fuzz run found gets a clear
+error (exit 2, one message naming the file and the field), and nothing runs away."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from helpers import PROBLEMS
+
+from simba_cli.cli import main
+from simba_cli.errors import SpecError
+from simba_cli.problem.documents import MAX_NESTING, MAX_VALUES
+from simba_cli.problem.loader import definiteness_problem, load_problem
+
+CORRIDOR = PROBLEMS / "corridor.yaml"
+CORRIDOR_TEXT = CORRIDOR.read_text()
+
+
+def _corridor(**changes) -> dict:
+    doc = yaml.safe_load(CORRIDOR_TEXT)
+    for path, value in changes.items():
+        *parents, last = path.split("__")
+        node = doc
+        for key in parents:
+            node = node[key]
+        node[last] = value
+    return doc
+
+
+def _write(tmp_path: Path, doc_or_text, name: str = "problem.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(doc_or_text if isinstance(doc_or_text, str) else yaml.safe_dump(doc_or_text))
+    return path
+
+
+def _refused(capsys, path: Path, field: str, reason: str, command: str = "validate") -> str:
+    """`simba COMMAND path` exits 2 with one message naming the file, the field and the reason."""
+    assert main([command, str(path)]) == 2
+    captured = capsys.readouterr()
+    message = " ".join(captured.err.split())
+    assert "Traceback" not in captured.err
+    assert str(path) in message, message
+    assert f"{field}:" in message if field else True, message
+    assert reason in message, message
+    return message
+
+
+# ---------------------------------------------------------------------------------------------- shapes
+
+@pytest.mark.parametrize("shape, field, reason", [
+    ({"vertices": [[15, 8], [19], [19, 12], [15, 12]]}, "regions.goal.vertices", "point 1 has 1"),
+    ({"vertices": [[15, 8], [19, math.nan], [19, 12], [15, 12]]}, "regions.goal.vertices", "finite"),
+    ({"vertices": []}, "regions.goal.vertices", "no points"),
+    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.nan, -8]}},
+     "regions.goal.halfspaces.b", "entry [2] is nan"),
+    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.inf, -8]}},
+     "regions.goal.halfspaces.b", "entry [2] is inf"),
+    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, math.inf], [0, -1]], "b": [19, -15, 12, -8]}},
+     "regions.goal.halfspaces.A", "finite"),
+    ({"union": [{"box": [[15, 19], [8, 12]]}, {"vertices": [[1, 1], [2, float("nan")], [1, 2]]}]},
+     "regions.goal.union[1].vertices", "finite"),
+])
+def test_malformed_pieces_are_refused(tmp_path, capsys, shape, field, reason):
+    _refused(capsys, _write(tmp_path, _corridor(regions__goal=shape)), field, reason)
+
+
+# ---------------------------------------------------------------------------------------------- cross-field checks
+
+@pytest.mark.parametrize("changes, field, reason", [
+    ({"workspace__bounds": [[0, math.inf], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
+    ({"workspace__bounds": [[-math.inf, 20], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
+    ({"initial_belief__mean": [math.nan, 3, 0, 0]}, "initial_belief.mean[0]", "finite"),
+    ({"initial_belief__mean": [3, math.inf, 0, 0]}, "initial_belief.mean[1]", "finite"),
+    ({"initial_belief__mean": [30, 3, 0, 0]}, "initial_belief.mean[0]", "outside workspace.bounds[0] [0, 20]"),
+    ({"initial_belief__mean": [3, 3, 5, 0]}, "initial_belief.mean[2]", "outside system.state_bounds[2] [-2, 2]"),
+    ({"system__state_bounds": [[5, 20], None, None, None]}, "initial_belief.mean[0]",
+     "outside system.state_bounds[0] [5, 20]"),
+    ({"system__dt": math.inf}, "system.dt", "finite"),
+    ({"system__dt": math.nan}, "system.dt", "finite"),
+    ({"planner__min_steps": 50, "planner__max_steps": 10}, "planner", "min_steps (50) must not exceed max_steps"),
+    ({"planner__max_steps": 10_000_000}, "planner.max_steps", "less than or equal to 1000"),
+    ({"planner__time_limit": math.inf}, "planner.time_limit", "finite"),
+    ({"planner__time_limit": 1e9}, "planner.time_limit", "less than or equal to 86400"),
+    ({"planner__batch_size": 1024, "planner__max_steps": 1000}, "planner.batch_size", "exceeds the limit"),
+    ({"planner__abs_cells": 1000}, "planner.abs_cells", "at most 316 cells per dimension"),
+    ({"planner__steer_lookahead": math.inf}, "planner.steer_lookahead", "finite"),
+])
+def test_wrong_acceptances_are_refused(tmp_path, capsys, changes, field, reason):
+    _refused(capsys, _write(tmp_path, _corridor(**changes)), field, reason)
+
+
+def test_continuous_system_that_overflows_is_refused(tmp_path, capsys):
+    doc = _corridor(system__A=[[0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 800, 0], [0, 0, 0, 800]],
+                    system__B=[[0, 0], [0, 0], [1, 0], [0, 1]], system__continuous=True, system__dt=10.0)
+    _refused(capsys, _write(tmp_path, doc), "system.dt", "overflows")
+
+
+def test_huge_numbers_are_refused(tmp_path, capsys):
+    _refused(capsys, _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e308, 0.5, 0.01, 0.01]})),
+             "initial_belief.covariance.diag[0]", "numbers are at most 1e+15 in magnitude")
+    _refused(capsys, _write(tmp_path, _corridor(system__dt=10**18)), "system.dt", "out of range")
+    _refused(capsys, _write(tmp_path, _corridor(system__Q={"identity": 10**9})), "system.Q",
+             "identity takes a size of at most 32")
+    _refused(capsys, _write(tmp_path, _corridor(system__Q={"diag": [[], 0.001, 0.001, 0.001]})), "system.Q",
+             "diag takes a non-empty list of numbers")
+
+
+def test_dimensions_are_bounded(tmp_path, capsys):
+    n = 40
+    doc = _corridor(system__A=np.eye(n).tolist())
+    _refused(capsys, _write(tmp_path, doc), "system.A", "the state dimension n is 40; the limit is 32")
+
+
+def test_badly_scaled_noise_is_positive_definite(tmp_path, capsys):
+    doc = _corridor(measurement_noise__default={"diag": [1e10, 1e10, 0.01, 0.01]})
+    path = _write(tmp_path, doc)
+    assert main(["validate", str(path)]) == 0
+    assert definiteness_problem(np.diag([1e10, 1e10, 0.01, 0.01]), definite=True) is None
+    assert definiteness_problem(np.diag([1e-8, 1e-9]), definite=True) is None
+    assert "singular" in definiteness_problem(np.array([[1e10, 1e5], [1e5, 1.0]]), definite=True)
+    assert "negative eigenvalue" in definiteness_problem(np.array([[1.0, 2.0], [2.0, 1.0]]), definite=False)
+    assert definiteness_problem(np.diag([1.0, 0.0]), definite=False) is None
+    assert "is 0" in definiteness_problem(np.diag([1.0, 0.0]), definite=True)
+    assert "negative eigenvalue" in definiteness_problem(np.array([[1.0, 0.5], [0.5, 0.0]]), definite=False)
+
+
+# ---------------------------------------------------------------------------------------------- documents
+
+def test_duplicate_yaml_keys_name_the_second_line(tmp_path, capsys):
+    text = CORRIDOR_TEXT.replace("goal: {region: goal, probability: 0.95}",
+                                 "goal: {region: goal, probability: 0.95, probability: 0.6}")
+    line = text.splitlines().index("  goal: {region: goal, probability: 0.95, probability: 0.6}") + 1
+    _refused(capsys, _write(tmp_path, text), "", f"duplicate key 'probability' at line {line}")
+    text = CORRIDOR_TEXT.replace("  beacon: {box: [[0, 6], [0, 6]]}",
+                                 "  beacon: {box: [[0, 6], [0, 6]]}\n  beacon: {box: [[0, 5], [0, 5]]}")
+    line = text.splitlines().index("  beacon: {box: [[0, 5], [0, 5]]}") + 1
+    message = _refused(capsys, _write(tmp_path, text), "", f"duplicate key 'beacon' at line {line}")
+    assert f"the first is at line {line - 1}" in message
+
+
+def test_yaml_merge_keys_are_not_duplicates(tmp_path):
+    """`<<: *anchor` merges a mapping; a key given beside it overrides the merged one by design."""
+    text = CORRIDOR_TEXT.replace("  goal: {region: goal, probability: 0.95}\n  beacon: {region: beacon, probability: "
+                                 "0.95}", "  goal: &p {region: goal, probability: 0.95}\n  beacon: {<<: *p, region: "
+                                          "beacon}")
+    assert "<<: *p" in text
+    problem = load_problem(_write(tmp_path, text))
+    assert problem.propositions["beacon"].region == "beacon" and problem.propositions["beacon"].probability == 0.95
+
+
+def test_duplicate_json_keys_name_the_second_line(tmp_path, capsys):
+    import json
+
+    text = json.dumps(_corridor(), indent=1).replace('"probability": 0.95', '"probability": 0.95, "probability": 0.6',
+                                                     1)
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if row.count('"probability"') == 2)
+    _refused(capsys, _write(tmp_path, text, "problem.json"), "", f"duplicate key 'probability' at line {line}")
+
+
+@pytest.mark.parametrize("name, text, reason", [
+    ("deep.yaml", CORRIDOR_TEXT + "extra: " + "[" * 100_000 + "]" * 100_000 + "\n",
+     f"nest more than {MAX_NESTING} levels deep at line"),
+    ("deep.json", '{"a": ' + "[" * 100_000 + "]" * 100_000 + "}",
+     f"nest more than {MAX_NESTING} levels deep at line 1"),
+    ("medium.json", '{"a": ' + "[" * 500 + "]" * 500 + "}", f"nest more than {MAX_NESTING} levels deep at a"),
+    ("binary.yaml", "\udcff", "not UTF-8 text"),
+    ("nul.yaml", "name: a\x00b\n", "NUL byte"),
+], ids=lambda value: value if isinstance(value, str) and len(value) < 20 else "")
+def test_unreadable_documents_are_refused(tmp_path, capsys, name, text, reason):
+    path = tmp_path / name
+    path.write_bytes(text.encode("utf-8", "surrogateescape"))
+    _refused(capsys, path, "", reason)
+
+
+def test_yaml_alias_bomb_is_refused(tmp_path, capsys):
+    lines = ["  x0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    lines += [f"  x{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 9)]
+    text = CORRIDOR_TEXT.replace("name: corridor", "name: corridor\nbomb:\n" + "\n".join(lines) + "\nbombed: *a8", 1)
+    _refused(capsys, _write(tmp_path, text), "", f"more than {MAX_VALUES:,} values")
+
+
+def test_oversized_file_is_refused_before_reading(tmp_path, capsys):
+    path = tmp_path / "huge.yaml"
+    with path.open("wb") as fh:
+        fh.truncate(5 * 1024 * 1024)
+    _refused(capsys, path, "", "the limit is 4,194,304")
+
+
+def test_every_command_reads_the_whole_problem(tmp_path, capsys):
+    """A malformed formula that is not the one planned is refused by every command, as `validate` does."""
+    text = CORRIDOR_TEXT.replace("via_beacon: G !wall & F (beacon & F goal)", "via_beacon: G !wall & F (beacon &")
+    path = _write(tmp_path, text)
+    p = str(path)
+    for args in (["validate", p], ["info", p], ["plan", p, "--max-iterations", "1", "-q"],
+                 ["dfa", "reach", "--problem", p], ["steer", p, "--via", "5,5"], ["check", p, "plan.json"],
+                 ["bench", p, "--out", str(tmp_path / "bench"), "-q"],
+                 ["plot", p, "-o", str(tmp_path / "x.png")]):
+        assert main(args) == 2, args
+        message = " ".join(capsys.readouterr().err.split())
+        assert f"{path}: formulas.via_beacon:" in message and "expected a formula" in message, (args, message)
+    assert not (tmp_path / "x.png").exists() and not (tmp_path / "bench").exists()
+
+
+def test_shipped_problems_still_load():
+    from simba_cli.planning.space import resolve_options
+
+    for path in sorted(PROBLEMS.glob("*.yaml")):
+        problem = load_problem(path)
+        assert problem.system.n <= 32 and resolve_options(problem, copy.copy(problem.planner)).max_steps <= 1000
+
+
+# ---------------------------------------------------------------------------------------------- formulas
+
+@pytest.mark.parametrize("text, reason", [
+    ("!" * 5000 + "goal", "characters long; the limit is 2,000"),
+    ("!" * 100 + "goal", "nests more than 64 levels deep"),
+    ("(" * 3000 + "goal" + ")" * 3000, "characters long; the limit is 2,000"),
+    ("(" * 65 + "goal" + ")" * 65, "nests more than 64 levels deep"),
+    (" | ".join(["goal"] * 70), "nests more than 64 levels deep"),
+    (" U ".join(["goal"] * 70), "nests more than 64 levels deep"),
+    ("F " * 70 + "goal", "nests more than 64 levels deep"),
+])
+def test_deep_and_long_formulas_are_refused(tmp_path, capsys, text, reason):
+    path = _write(tmp_path, CORRIDOR_TEXT.replace("reach: G !wall & F goal", f"reach: '{text}'"))
+    _refused(capsys, path, "formulas.reach", reason)
+    assert main(["dfa", text]) == 2
+    assert reason in " ".join(capsys.readouterr().err.split())
+
+
+def test_formulas_at_the_limits_still_parse():
+    from simba_cli.logic import build_dfa, parse
+    from simba_cli.logic.formula import MAX_FORMULA_DEPTH
+
+    assert parse("(" * (MAX_FORMULA_DEPTH - 1) + "a" + ")" * (MAX_FORMULA_DEPTH - 1)).op == "ap"
+    assert build_dfa("!" * (MAX_FORMULA_DEPTH - 1) + "a").num_states == 3
+    assert build_dfa(" | ".join(["a"] * MAX_FORMULA_DEPTH)).num_states == 3
+
+
+def test_automata_that_outgrow_their_limits_are_refused(capsys):
+    assert main(["dfa", "F (a & " + "X " * 30 + "b)"]) == 2
+    assert "grows past 5,000 states" in capsys.readouterr().err
+    assert main(["dfa", " & ".join(f"F p{i}" for i in range(17))]) == 2
+    assert "17 distinct literals" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("formula, planner, reason", [
+    ("false", "sba-simba", "the formula is unsatisfiable"),
+    ("false", "abs-based", "the formula is unsatisfiable"),
+    ("F (goal & !goal)", "simba-free", "the formula is unsatisfiable"),
+    ("F (goal & beacon)", "abs-based", "needs a symbol no belief can hold"),
+    ("F (goal & beacon)", "sba-simba", "needs a symbol no belief can hold"),
+])
+def test_unsatisfiable_formulas_are_a_clean_no_plan(tmp_path, capsys, formula, planner, reason):
+    """`false` crashed the task layer; an unsatisfiable formula is a result (exit 1), told before planning."""
+    out = tmp_path / "plan.json"
+    code = main(["plan", str(CORRIDOR), "--ltlf", formula, "-p", planner, "--max-iterations", "2", "-o", str(out),
+                 "--write-partial"])
+    captured = capsys.readouterr()
+    assert code == 1 and not out.exists() and "Traceback" not in captured.err
+    assert captured.out.startswith("no plan: ") and reason in " ".join(captured.out.split())
+    path = _write(tmp_path, CORRIDOR_TEXT.replace("reach: G !wall & F goal", f"reach: '{formula}'"))
+    assert main(["validate", str(path)]) == 0
+    assert main(["plan", str(path), "-q", "--max-iterations", "2"]) == 1
+    assert reason in " ".join(capsys.readouterr().err.split())
+    assert main(["steer", str(path), "--via", "17,10"]) == 1
+    assert reason in " ".join(capsys.readouterr().out.split())
+
+
+def test_inline_formula_errors_name_file_and_field(capsys):
+    assert main(["plan", str(CORRIDOR), "--ltlf", "F (goal &", "-q"]) == 2
+    message = capsys.readouterr().err
+    assert f"{CORRIDOR}: --ltlf: expected a formula after '&'" in message and "^" in message
+    assert main(["dfa", "via_beacn", "--problem", str(CORRIDOR)]) == 2
+    assert f"{CORRIDOR}: FORMULA: unknown proposition 'via_beacn'" in capsys.readouterr().err
+
+
+def test_set_overrides_honour_the_problem_dependent_limits(capsys):
+    code = main(["plan", str(CORRIDOR), "--set", "batch_size=1024", "--set", "max_steps=1000", "-q"])
+    assert code == 2 and "--set batch_size: batch_size x max_steps x n^2" in capsys.readouterr().err
+    code = main(["plan", str(CORRIDOR), "--set", "min_steps=50", "--set", "max_steps=10", "-q"])
+    assert code == 2 and "min_steps (50) must not exceed max_steps (10)" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------------- outputs
+
+def _plan_args(*extra: str) -> list[str]:
+    return ["plan", str(CORRIDOR), "--max-iterations", "5", "-q", *extra]
+
+
+@pytest.mark.parametrize("make, option, reason", [
+    (lambda d: d.mkdir() or d, "-o", "is a directory"),
+    (lambda d: (d.write_text("x"), d / "plan.json")[1], "-o", "is a file, not a folder"),
+    (lambda d: (d.write_text("x"), d / "deeper" / "plan.json")[1], "--tree", "is a file, not a folder"),
+    (lambda d: Path("/proc/simba-plan.json"), "-o", "no new file can be made in /proc"),
+])
+def test_unwritable_outputs_are_refused_before_planning(tmp_path, capsys, monkeypatch, make, option, reason):
+    import simba_cli.cli as cli
+
+    target = make(tmp_path / "target")
+    monkeypatch.setattr(cli, "run_plan", lambda *a, **k: pytest.fail("planned although the output is unwritable"))
+    assert main(_plan_args(option, str(target))) == 2
+    message = " ".join(capsys.readouterr().err.split())
+    assert f"{target}: {'--output' if option == '-o' else option}: " in message and reason in message
+
+
+@pytest.mark.parametrize("args, reason", [
+    (["steer", str(CORRIDOR), "--via", "5,5", "-o", "{dir}"], "--output: is a directory"),
+    (["plot", str(CORRIDOR), "-o", "{file}/x.png"], "--output: cannot be written"),
+    (["schema", "-o", "{dir}"], "--output: is a directory"),
+    (["bench", str(CORRIDOR), "--out", "{file}", "-q"], "--out: is a file, not a folder"),
+    (["bench", str(CORRIDOR), "--out", "{file}/sub", "-q"], "--out: cannot be written"),
+])
+def test_every_command_checks_its_outputs_first(tmp_path, capsys, args, reason):
+    (tmp_path / "dir").mkdir()
+    (tmp_path / "file").write_text("x")
+    args = [a.format(dir=tmp_path / "dir", file=tmp_path / "file") for a in args]
+    assert main(args) == 2
+    assert reason in " ".join(capsys.readouterr().err.split())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir", "file"] and not list((tmp_path / "dir").iterdir())
+
+
+def test_a_write_that_fails_late_is_still_a_message(tmp_path):
+    from simba_cli.io.files import atomic_write_text
+
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(SpecError, match="cannot write"):
+        atomic_write_text(tmp_path / "file" / "plan.json", "{}")
+
+
+# ---------------------------------------------------------------------------------------------- signals
+
+def test_sigterm_maps_to_143_and_sigint_to_130_in_process(tmp_path, monkeypatch, capsys):
+    import simba_cli.cli as cli
+    from simba_cli.errors import Terminated
+
+    def stop(exc):
+        def raiser(*args, **kwargs):
+            raise exc
+        return raiser
+
+    monkeypatch.setattr(cli, "run_plan", stop(Terminated("SIGTERM")))
+    assert main(_plan_args()) == 143
+    assert capsys.readouterr().err.strip() == "terminated"
+    monkeypatch.setattr(cli, "run_plan", stop(KeyboardInterrupt()))
+    assert main(_plan_args()) == 130
+    assert capsys.readouterr().err.strip() == "interrupted"
+    monkeypatch.setattr(cli, "run_bench", stop(KeyboardInterrupt("SIGTERM")))   # the bench's own handler
+    assert main(["bench", str(CORRIDOR), "--out", str(tmp_path / "bench"), "-q"]) == 143
+
+
+_SIGNALLED = """
+import sys
+import simba_cli.cli as cli
+
+real = cli.run_plan
+
+
+def forever(*args, **kwargs):
+    sys.stderr.write("planning\\n")
+    sys.stderr.flush()
+    while True:
+        real(*args, **kwargs)
+
+
+cli.run_plan = forever
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("sig, code, word", [("SIGTERM", 143, "terminated"), ("SIGINT", 130, "interrupted")])
+def test_signal_during_planning_leaves_nothing_half_written(tmp_path, sig, code, word):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan.json"
+    env = {**os.environ, "PYTHONPATH": str(PROBLEMS.parent)}
+    proc = subprocess.Popen([sys.executable, "-c", _SIGNALLED, *_plan_args("-o", str(out), "--tree",
+                                                                          str(tmp_path / "tree.json"))],
+                            env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stderr.readline() == "planning\n"
+        proc.send_signal(getattr(signal, sig))
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == code, stderr
+    assert stderr.strip() == word and "Traceback" not in stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------------------------- plan files
+
+@pytest.fixture
+def plan_file(tmp_path, corridor_plan):
+    """A path and a writer for a tampered copy of a good corridor plan."""
+    import json
+
+    def write(mutate=None, text: str | None = None, name: str = "plan.json") -> Path:
+        path = tmp_path / name
+        if text is None:
+            doc = copy.deepcopy(corridor_plan)
+            if mutate is not None:
+                mutate(doc)
+            text = json.dumps(doc)
+        path.write_bytes(text.encode("utf-8", "surrogateescape"))
+        return path
+
+    return write
+
+
+def _seg_steps(value):
+    def mutate(doc):
+        doc["controls"][0]["steps"] = value
+    return mutate
+
+
+def _step(k, key, value):
+    def mutate(doc):
+        doc["steps"][k][key] = value
+    return mutate
+
+
+@pytest.mark.parametrize("mutate, field, reason", [
+    (_seg_steps(1_000_000_000), "controls", "more than 100,000 steps"),
+    (_seg_steps(1.5), "controls", "steps must be a whole number, got 1.5"),
+    (_seg_steps(True), "controls", "steps must be a whole number, got True"),
+    (_seg_steps("3"), "controls", "steps must be a whole number"),
+    (lambda d: d["controls"][0].__setitem__("u_check", [1.0]), "controls", "u_check must be 2 numbers"),
+    (lambda d: d["controls"][0].__setitem__("u_check", [math.nan, 0.0]), "controls", "finite"),
+    (lambda d: d.__setitem__("controls", {"u_check": [0, 0]}), "controls", "segments"),
+    (lambda d: d.__setitem__("formula", "G !wall & F (goal &"), "formula", "expected a formula after '&'"),
+    (lambda d: d.__setitem__("formula", "F nowhere"), "formula", "unknown proposition 'nowhere'"),
+    (lambda d: d.__setitem__("formula", 3), "formula", "expected the LTLf text"),
+    (lambda d: d.__setitem__("formula", "F (goal & " + "X " * 30 + "wall)"), "formula", "grows past 5,000 states"),
+    (lambda d: d.__setitem__("success", "yes"), "success", "expected true or false"),
+    (_step(3, "Sigma", [[math.nan] * 4] * 4), "steps[3].Sigma", "finite"),
+    (_step(3, "nominal_state", "0, 0, 0, 0"), "steps[3].nominal_state", "expected a list"),
+    (_step(2, "risk", math.inf), "steps[2].risk", "finite"),
+    (_step(2, "risk", [0.1]), "steps[2].risk", "expected a finite number"),
+    (_step(2, "symbol", "goal"), "steps[2].symbol", "expected a list of atoms"),
+    (_step(2, "dfa_state", 1.5), "steps[2].dfa_state", "whole number"),
+    (_step(2, "bounds", [1, 2]), "steps[2].bounds", "expected {proposition"),
+    (_step(2, "bounds", {"goal": 1}), "steps[2]", "malformed step"),
+    (lambda d: d["steps"][1].pop("Lambda"), "steps[1]", "missing field 'Lambda'"),
+])
+def test_tampered_plans_are_refused_with_their_field(capsys, plan_file, mutate, field, reason):
+    path = plan_file(mutate)
+    assert main(["check", str(CORRIDOR), str(path)]) == 2
+    captured = capsys.readouterr()
+    message = " ".join(captured.err.split())
+    assert "Traceback" not in captured.err
+    assert f"{path}: {field}:" in message and reason in message, message
+
+
+@pytest.mark.parametrize("text, reason", [
+    ("\udcff\udcfe{\x00", "not UTF-8 text"),
+    ('{"a": ' + "[" * 100_000 + "]" * 100_000 + "}", "nest more than 32 levels deep"),
+    ('{"problem": 1, "problem": 2}', "duplicate key 'problem' at line 1"),
+    ("k,x0,x1,x2,x3,u0,u1,sigma_00\n0,3.0,3.0,0", "a CSV plan (--format csv) is an export"),
+    ('{"format_version": 2, "problem": "corridor", "steps": [', "not valid JSON"),
+    ("[1, 2, 3]", "not a JSON plan"),
+], ids=["binary", "deep", "duplicate", "truncated-csv", "truncated-json", "a-list"])
+def test_garbled_plan_files_are_refused_naming_the_file(capsys, plan_file, text, reason):
+    path = plan_file(text=text)
+    for command in (["check", str(CORRIDOR), str(path)], ["plot", str(CORRIDOR), str(path), "-o",
+                                                           str(path.with_suffix(".png"))]):
+        assert main(command) == 2
+        captured = capsys.readouterr()
+        assert "Traceback" not in captured.err
+        assert str(path) in captured.err and reason in " ".join(captured.err.split())
+    assert not path.with_suffix(".png").exists()
+
+
+def test_the_plan_steps_limit_is_checked_before_allocating():
+    from simba_cli.io.plan import MAX_PLAN_STEPS, expand_controls
+
+    with pytest.raises(ValueError, match="more than 100,000 steps"):
+        expand_controls([{"u_check": [0.0, 0.0], "steps": MAX_PLAN_STEPS}, {"u_check": [1.0, 0.0], "steps": 1}], 2)
+    assert expand_controls([{"u_check": [0.0, 0.0], "steps": MAX_PLAN_STEPS}], 2).shape == (MAX_PLAN_STEPS, 2)
+
+
+def test_garbled_tree_files_are_refused(tmp_path, capsys):
+    tree = tmp_path / "tree.json"
+    tree.write_bytes(b"\xff\xfe garbage")
+    assert main(["plot", str(CORRIDOR), "--tree", str(tree), "-o", str(tmp_path / "x.png")]) == 2
+    assert f"{tree}: not UTF-8 text" in capsys.readouterr().err
+    tree.write_text("[1, 2]")
+    assert main(["plot", str(CORRIDOR), "--tree", str(tree), "-o", str(tmp_path / "x.png")]) == 2
+    assert "must hold a JSON object" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args", [
+    ["plan", str(CORRIDOR), "--time-limit", "inf"],
+    ["plan", str(CORRIDOR), "--time-limit", "nan"],
+    ["plan", str(CORRIDOR), "--time-limit", "1e9"],
+    ["steer", str(CORRIDOR), "--via", "5,5", "--hold", "1000000000"],
+    ["check", str(CORRIDOR), "plan.json", "--monte-carlo", "100000000000"],
+    ["plot", str(CORRIDOR), "--monte-carlo", "1000000"],
+    ["bench", str(CORRIDOR), "--trials", "1000000000"],
+])
+def test_command_line_numbers_are_bounded(capsys, args):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "Invalid value" in err and "Traceback" not in err
