@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from simba_cli.errors import SpecError
+from simba_cli.logic import check_formulas
 from simba_cli.planning.planner import PLANNERS
 from simba_cli.problem.compiled import Problem
 from simba_cli.problem.loader import load_problem
@@ -112,6 +113,8 @@ def prepare(config: BenchConfig) -> BenchPlan:
     if config.monte_carlo < 0:
         raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
     problems = tuple(load_problem(path).with_noise_rule(config.noise_rule) for path in config.problems)
+    for problem in problems:
+        check_formulas(problem)
     names = [p.name for p in problems]
     if len(set(names)) != len(names):
         raise SpecError(f"two problem files share a name ({', '.join(names)}): trials are keyed by name",
