@@ -618,7 +618,7 @@ def steer_cmd(
     Is the problem feasible at all, and where does it break? Exit 0 when the plan satisfies the formula, 1 with
     the first failing step and the literal it needed, 2 on bad input.
 
-    Example: simba steer problems/underwater.yaml -f phi1 --via 60,-30 --via 60,-60 --via 87.5,40 --via 10,90
+    Example: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json
     """
     _writable(output, "--output")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)

@@ -19,13 +19,13 @@ from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.loader import load_problem
 
 SUITE = PROBLEMS / "suite"
-WITNESS_SUFFIX = ".witness.yaml"
-PROBLEM_FILES = sorted(p for p in SUITE.glob("*.yaml") if not p.name.endswith(WITNESS_SUFFIX))
+WITNESSES = SUITE / "witnesses"
+PROBLEM_FILES = sorted(SUITE.glob("*.yaml"))
 MONTE_CARLO_RUNS = 2000
 
 
 def witness_path(problem_file: Path) -> Path:
-    return problem_file.with_name(problem_file.name[: -len(".yaml")] + WITNESS_SUFFIX)
+    return WITNESSES / problem_file.name
 
 
 def read_witnesses(problem_file: Path) -> dict:
@@ -86,8 +86,8 @@ def test_witnesses_and_formulas_match(path, suite_problems):
 
 def test_no_stray_witness_files():
     problems = {p.name for p in PROBLEM_FILES}
-    for witness in SUITE.glob("*" + WITNESS_SUFFIX):
-        assert witness.name[: -len(WITNESS_SUFFIX)] + ".yaml" in problems, f"{witness.name} has no problem"
+    for witness in WITNESSES.glob("*.yaml"):
+        assert witness.name in problems, f"witnesses/{witness.name} has no problem"
 
 
 @pytest.mark.parametrize("path, name", cases())
