@@ -180,6 +180,7 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
         state[:steps, :, u + 1:] = model.noise_R[entries].reshape(-1)
         margins = noise_margins(model, positions)
         weigh = gated_candidates(model, margins)
+        weighed = weigh.any(axis=0).tolist()
         shift = model.noise_R - model.noise_R[entries]
     Lambda = np.reshape(Lambda, (k, n * n))[:, upper]
     Lambda_out = np.empty((steps, k, u))
@@ -189,7 +190,7 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     for t in range(steps):
         np.matmul(state[t], model.predict_map, out=predicted)
         np.matmul(Lambda, model.spread_map, out=spread)
-        if gated:
+        if gated and weighed[t]:
             rows = np.flatnonzero(weigh[:, t])
             if len(rows):
                 variances = (predicted[rows, :u] + spread[rows]) @ model.noise_quadratic
@@ -260,8 +261,8 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     means = nominal_rollout(model, mean0, controls)
     Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position],
                                                risk=risk0)
-    p_in, p_out = bounds(model, means, Sigma + Lambda, risk_before(risk0, risk) if model.noise_rule == "gated"
-                         else None)
+    before = risk_before(risk0, risk) if model.noise_rule == "gated" else None
+    p_in, p_out = bounds(model, means, Sigma + Lambda, before if before is not None and before.any() else None)
     inside, outside = holds(model, p_in, p_out)
     fields = (controls, means, Sigma, Lambda, risk, p_in, p_out, inside, outside)
     batch = BeliefBatch(*fields, np.full(k, steps))
