@@ -22,7 +22,7 @@ $(TESTING): $(RUNTIME) pyproject.toml
 	touch $(TESTING)
 
 demo: $(RUNTIME)
-	$(BIN)/simba validate problems/*.yaml
+	$(BIN)/simba validate problems/*.yaml problems/suite/*.yaml
 	$(BIN)/simba plan problems/underwater.yaml --formula phi2 --seed 0 -o out/plan.json --tree out/tree.json
 	$(BIN)/simba check problems/underwater.yaml out/plan.json --monte-carlo 2000
 	$(BIN)/simba plot problems/underwater.yaml out/plan.json --tree out/tree.json -o out/plan.png

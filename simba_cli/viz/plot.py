@@ -26,7 +26,7 @@ FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 VIEWS = ("auto", "top", "side")
 AXIS_NAMES = ("x", "y", "z")
 ROLE_STYLE = {
-    "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (G !a)"},
+    "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (always avoided)"},
     "target": {"facecolor": "#2ca02c", "edgecolor": "#1b6e1b", "alpha": 0.35, "label": "target"},
     "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.35, "label": "good measurements"},
     "other": {"facecolor": "none", "edgecolor": "#777777", "alpha": 1.0, "label": "other region"},
