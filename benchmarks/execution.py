@@ -28,7 +28,8 @@ from simba_cli.check import monte_carlo  # noqa: E402
 from simba_cli.planning import plan  # noqa: E402
 from simba_cli.problem import load_problem  # noqa: E402
 
-PROBLEMS = ("corridor", "underwater", "drone")
+PROBLEMS = ("corridor", "underwater", "drone",
+            *(f"suite/{path.stem}" for path in sorted((ROOT / "problems" / "suite").glob("*.yaml"))))
 RULES = ("paper", "gated")
 
 
@@ -59,12 +60,15 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--runs", type=int, default=5000)
     parser.add_argument("--time-limit", type=float, default=60.0)
-    parser.add_argument("--problems", nargs="*", default=list(PROBLEMS))
+    parser.add_argument("--problems", nargs="*", default=list(PROBLEMS),
+                        help="names under problems/ without .yaml (default: every shipped problem)")
     parser.add_argument("--write", type=Path, default=None)
     args = parser.parse_args()
     lines = ["# Plans executed by Monte Carlo, paper rule beside the gated rule", "",
              f"Command: `OMP_NUM_THREADS=1 .venv/bin/python benchmarks/execution.py --seeds {args.seeds} --runs "
-             f"{args.runs} --time-limit {args.time_limit:g}`, on {platform.node() or 'this machine'} "
+             f"{args.runs} --time-limit {args.time_limit:g}"
+             + ("" if args.problems == list(PROBLEMS) else f" --problems {' '.join(args.problems)}")
+             + f"`, on {platform.node() or 'this machine'} "
              f"({os.cpu_count()} cores, Python {platform.python_version()}). sba-simba with each problem's defaults, "
              f"seeds 0..{args.seeds - 1}; each plan executed {args.runs} times with the realistic filter (R of the "
              "measurement received). A cell is the worst claimed formula literal over the plan's steps: its "
