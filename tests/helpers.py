@@ -6,6 +6,7 @@ imports another one."""
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -27,6 +28,13 @@ CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]            # beacon, 
 DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]                             # underwater: straight up the gap
 SURFACE = [(60, -30), (60, -60), (87.5, 40), (87.5, 80), (10, 90)]      # underwater: via the surface c
 DRONE_WAYPOINTS = [(50, 50, 14), (10, 10, 14), (10, 10, 1.5), (75, 90, 1.5)]
+
+
+def interruptible() -> None:
+    """preexec_fn for a child that a test interrupts with SIGINT: a shell that starts the tests in the
+    background (`&` in a script, nohup) makes its children ignore SIGINT, and Python then installs no
+    KeyboardInterrupt handler; the child gets the default disposition back."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def steer_through(model, x0, waypoints, speed: float = 1.5, tol: float = 0.5, dt: float = 0.5) -> np.ndarray:

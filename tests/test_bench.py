@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from bench_trials import crashing_trial, fake_trial, hanging_trial
-from helpers import PROBLEMS, ROOT
+from helpers import PROBLEMS, ROOT, interruptible
 
 from simba_cli.bench import BenchConfig, render_table, run_bench, summary_markdown, trial_seed, workers
 from simba_cli.bench.config import name_key, prepare
@@ -283,7 +283,7 @@ def test_interrupted_bench_keeps_finished_trials_and_resumes_to_the_same_table(t
 
     def start(mode: str) -> subprocess.Popen:
         return subprocess.Popen([sys.executable, "-c", _INTERRUPTED, CORRIDOR, str(out), mode], env=env,
-                                stderr=subprocess.PIPE, text=True)
+                                stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
 
     def interrupt(proc: subprocess.Popen, sig: int, rows: int) -> list[str]:
         deadline = time.monotonic() + 120

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from helpers import PROBLEMS
+from helpers import PROBLEMS, interruptible
 
 from simba_cli.cli import main
 from simba_cli.errors import SpecError
@@ -383,7 +383,7 @@ def test_signal_during_planning_leaves_nothing_half_written(tmp_path, sig, code,
     env = {**os.environ, "PYTHONPATH": str(PROBLEMS.parent)}
     proc = subprocess.Popen([sys.executable, "-c", _SIGNALLED, *_plan_args("-o", str(out), "--tree",
                                                                           str(tmp_path / "tree.json"))],
-                            env=env, stderr=subprocess.PIPE, text=True)
+                            env=env, stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
     try:
         assert proc.stderr.readline() == "planning\n"
         proc.send_signal(getattr(signal, sig))
