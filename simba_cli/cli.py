@@ -430,8 +430,6 @@ def bench(
     Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
     """
     check_writable_dir(out_dir, "--out")
-    for path in problems:   # read whole, as every command reads a problem (the bench then loads its own copy)
-        load_problem(path)
     config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
                          planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
                          max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,

@@ -238,30 +238,28 @@ def _peak_rss_bytes() -> int:
 
 # ---------------------------------------------------------------------------------------------- tests
 
-@pytest.mark.parametrize("examples", [pytest.param(120, id="default"),
-                                      pytest.param(2000, id="long", marks=pytest.mark.slow)])
-def test_mutated_problem_files_never_crash(bases, examples):
+def _holds_for(examples: int, prop, base) -> None:
+    """Run `prop(data, base, folder)` on `examples` drawn mutations in a scratch folder, then check the memory."""
     with tempfile.TemporaryDirectory() as folder:
         @_settings(examples)
         @given(data=st.data())
         def run(data):
-            _problem_property(data, bases, Path(folder))
+            prop(data, base, Path(folder))
 
         run()
     assert _peak_rss_bytes() < MEMORY_LIMIT
+
+
+@pytest.mark.parametrize("examples", [pytest.param(120, id="default"),
+                                      pytest.param(2000, id="long", marks=pytest.mark.slow)])
+def test_mutated_problem_files_never_crash(bases, examples):
+    _holds_for(examples, _problem_property, bases)
 
 
 @pytest.mark.parametrize("examples", [pytest.param(80, id="default"),
                                       pytest.param(1000, id="long", marks=pytest.mark.slow)])
 def test_mutated_plan_files_never_crash(corridor_plan_text, examples):
-    with tempfile.TemporaryDirectory() as folder:
-        @_settings(examples)
-        @given(data=st.data())
-        def run(data):
-            _plan_property(data, corridor_plan_text, Path(folder))
-
-        run()
-    assert _peak_rss_bytes() < MEMORY_LIMIT
+    _holds_for(examples, _plan_property, corridor_plan_text)
 
 
 def _run_subprocess(args: list[str], path: Path, env: dict) -> int:

@@ -166,10 +166,11 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     first, second = np.take_along_axis(rows, order[:, :1], axis=1)[:, 0], np.take_along_axis(rows, order[:, 1:2],
                                                                                               axis=1)[:, 0]
     live = (current < 1.0) & (top[:, 0] + top[:, 1] > current) & (sd[owner, first] > 0.0) & (sd[owner, second] > 0.0)
+    top_pair = model.pair_index[first, second]
     keep = np.flatnonzero(live)
     if len(keep):
-        pair = model.pair_index[first[keep], second[keep]]
-        np.maximum.at(out, (owner[keep], piece[keep]), _pair_unions(model, S_flat, sd, z, v, owner[keep], pair))
+        np.maximum.at(out, (owner[keep], piece[keep]),
+                      _pair_unions(model, S_flat, sd, z, v, owner[keep], top_pair[keep]))
     third = top[:, 2] if top.shape[1] > 2 else np.full(len(owner), -np.inf)
     again = np.flatnonzero((current < 1.0) & (top[:, 0] + third > out[owner, piece]))
     if len(again):
@@ -177,9 +178,10 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
         counts = stop - start
         o = np.repeat(owner[again], counts)
         pair = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        done = np.repeat(np.where(live[again], top_pair[again], -1), counts)
         i, j = model.pair_rows[pair].T
         bound = out[o, model.pair_piece[pair]]
-        chosen = np.flatnonzero((v[o, i] + v[o, j] > bound) & (sd[o, i] > 0.0) & (sd[o, j] > 0.0))
+        chosen = np.flatnonzero((pair != done) & (v[o, i] + v[o, j] > bound) & (sd[o, i] > 0.0) & (sd[o, j] > 0.0))
         if len(chosen):
             o, pair = o[chosen], pair[chosen]
             np.maximum.at(out, (o, model.pair_piece[pair]), _pair_unions(model, S_flat, sd, z, v, o, pair))

@@ -30,10 +30,9 @@ class BeliefModel:
     position indices as a slice when they are contiguous (a view instead of a gather).
     `pair_rows` (pairs, 2) lists every pair i < j of half-spaces of one region piece (global rows),
     `pair_piece` its piece, `pair_opposite` whether a_i = -a_j (faces of a slab: V_i and V_j are then
-    disjoint for every covariance), and `region_pairs` (R, most pairs) the pairs of each region (entries
-    in use marked by `region_pair_mask`), for the pairwise outside bound; `pair_quadratic` (d*d, pairs)
-    gives their covariances a_i^T S a_j as one product, like `region_quadratic`; `pair_index`,
-    `piece_pair_starts` and `piece_row_valid` find a piece's pairs and rows (`_pair_lookup`).
+    disjoint for every covariance), for the pairwise outside bound; `pair_quadratic` (d*d, pairs)
+    gives their covariances a_i^T S a_j as one product, like `region_quadratic`; `piece_pair_starts`
+    (`_piece_pairs`), `pair_index` and `piece_row_valid` (`_pair_lookup`) find a piece's pairs and rows.
     Noise map: `noise_R` (entries + 2, p, p) stacks the listed regions' R, the default R and a Loewner upper
     bound of all of them (`noise.py`'s last resort); `noise_rule` is "gated" or "paper" (eq. (5)) and
     `noise_gate` the gated rule's level. `noise_quadratic` (u, M_noise) maps a covariance's upper triangle to
@@ -73,8 +72,6 @@ class BeliefModel:
     pair_rows: np.ndarray
     pair_piece: np.ndarray
     pair_opposite: np.ndarray
-    region_pairs: np.ndarray
-    region_pair_mask: np.ndarray
     pair_quadratic: np.ndarray
     pair_index: np.ndarray
     piece_pair_starts: np.ndarray
@@ -130,22 +127,16 @@ def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndar
     return A, b, np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
 
 
-def _piece_pairs(piece_starts: np.ndarray, region_starts: np.ndarray, rows: int
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """All pairs i < j of rows within one piece: (pairs, 2) rows, (pairs,) piece, and the pairs of each
-    region as an (R, most pairs) table of pair indices with a mask of the entries in use."""
+def _piece_pairs(piece_starts: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All pairs i < j of rows within one piece, a piece's pairs consecutive: (pairs, 2) rows, (pairs,) piece,
+    and (pieces + 1,) the first pair id of each piece."""
     sizes = np.diff(np.append(piece_starts, rows)).astype(np.intp)
     pairs = [np.stack(np.triu_indices(size, k=1), axis=1) + first
              for first, size in zip(piece_starts, sizes, strict=True)]
     counts = sizes * (sizes - 1) // 2
-    pair_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.intp)
-    bounds = pair_offsets[np.append(region_starts, len(piece_starts)).astype(np.intp)]
-    first, number = bounds[:-1], np.diff(bounds)
-    slots = np.arange(max(int(number.max(initial=0)), 1))
-    mask = slots[None, :] < number[:, None]
     return (np.concatenate(pairs).astype(np.intp) if pairs else np.zeros((0, 2), dtype=np.intp),
             np.repeat(np.arange(len(sizes), dtype=np.intp), counts),
-            np.where(mask, first[:, None] + slots[None, :], 0).astype(np.intp), mask)
+            np.concatenate([[0], np.cumsum(counts)]).astype(np.intp))
 
 
 def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
@@ -185,21 +176,18 @@ def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) 
     }
 
 
-def _pair_lookup(pair_rows: np.ndarray, pair_piece: np.ndarray, piece_starts: np.ndarray, rows: int
-                 ) -> dict[str, np.ndarray]:
+def _pair_lookup(pair_rows: np.ndarray, piece_starts: np.ndarray, rows: int) -> dict[str, np.ndarray]:
     """`pair_index` (M, M): the pair id of rows (i, j) of one piece, either order (-1 for rows of different
-    pieces); `piece_pair_starts` (pieces + 1,): the first pair id of each piece (pairs of a piece are
-    consecutive); `piece_row_valid` (h, pieces): which entries of the `piece_rows` table are real rows (the
+    pieces); `piece_row_valid` (h, pieces): which entries of the `piece_rows` table are real rows (the
     table pads a short piece by repeating its last row)."""
     index = np.full((rows, rows), -1, dtype=np.intp)
     ids = np.arange(len(pair_rows), dtype=np.intp)
     index[pair_rows[:, 0], pair_rows[:, 1]] = ids
     index[pair_rows[:, 1], pair_rows[:, 0]] = ids
-    starts = np.searchsorted(pair_piece, np.arange(len(piece_starts) + 1)).astype(np.intp)
     members = _members(piece_starts, rows)
     valid = np.ones(members.shape, dtype=bool)
     valid[1:] = members[1:] != members[:-1]
-    return {"pair_index": index, "piece_pair_starts": starts, "piece_row_valid": valid}
+    return {"pair_index": index, "piece_row_valid": valid}
 
 
 def _members(starts: np.ndarray, size: int) -> np.ndarray:
@@ -269,8 +257,7 @@ def belief_model(problem: Problem) -> BeliefModel:
     n = A.shape[0]
     noise_state_A = np.zeros((len(noise_b), n))
     noise_state_A[:, list(system.position)] = noise_A
-    pair_rows, pair_piece, region_pairs, region_pair_mask = _piece_pairs(
-        region_piece_starts, region_starts, len(region_b))
+    pair_rows, pair_piece, piece_pair_starts = _piece_pairs(region_piece_starts, len(region_b))
     return BeliefModel(
         A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
         K=np.asarray(system.K, dtype=float), closed_loop=F,
@@ -288,11 +275,10 @@ def belief_model(problem: Problem) -> BeliefModel:
         proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
                                     dtype=np.intp),
         pair_rows=pair_rows, pair_piece=pair_piece,
-        pair_opposite=_opposite(region_A, region_b, pair_rows), region_pairs=region_pairs,
-        region_pair_mask=region_pair_mask,
+        pair_opposite=_opposite(region_A, region_b, pair_rows), piece_pair_starts=piece_pair_starts,
         pair_quadratic=np.einsum("pi,pj->ijp", region_A[pair_rows[:, 0]], region_A[pair_rows[:, 1]]
                                  ).reshape(dim * dim, -1),
-        **_pair_lookup(pair_rows, pair_piece, region_piece_starts, len(region_b)),
+        **_pair_lookup(pair_rows, region_piece_starts, len(region_b)),
         piece_sum=_membership(region_piece_starts, len(region_b)),
         region_sum=_membership(region_starts, len(region_piece_starts)),
         piece_rows=_members(region_piece_starts, len(region_b)),
