@@ -24,11 +24,9 @@ from simba_cli.logic.pruning import problem_dfa
 from simba_cli.planning import PLANNERS
 from simba_cli.problem.compiled import NOISE_RULES, Atom, Problem
 from simba_cli.problem.documents import MAX_DATA_BYTES, parse_json, read_text
+from simba_cli.problem.model import MAX_PLAN_STEPS
 
 FORMAT_VERSION = 2
-MAX_PLAN_STEPS = 100_000
-"""A plan holds at most 100,000 steps (its control segments expand to at most that many controls); the longest
-plans of the shipped problems have about 1,500."""
 
 
 def control_segments(controls: np.ndarray) -> list[tuple[np.ndarray, int]]:

@@ -18,10 +18,7 @@ from simba_cli.planning.planner import PlanResult, StopReason
 from simba_cli.planning.space import resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
-
-PLAN_LIMIT = 100_000
-"""Steps after which steering through the waypoints is given up (a stalled steering law, or a plan longer than a
-plan file may hold)."""
+from simba_cli.problem.model import MAX_PLAN_STEPS
 
 
 def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = None,
@@ -57,9 +54,9 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     total = 0
     for w, target in enumerate(points):
         while np.linalg.norm(x[0, pos] - target) > tol:
-            if total >= PLAN_LIMIT:
+            if total >= MAX_PLAN_STEPS:
                 raise PlanningError(f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
-                                    f"{PLAN_LIMIT:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})")
+                                    f"{MAX_PLAN_STEPS:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})")
             controls, _ = steer(system.A, system.B, system.K, pos, x, target[None], chunk, ahead,
                                 system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
             path = _rollout(system, x[0], controls[0])
@@ -68,8 +65,8 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
             parts.append(controls[0, :length])
             x = path[length - 1][None]
             total += length
-    if total + hold > PLAN_LIMIT:
-        raise PlanningError(f"the plan would have {total + hold:,} steps; a plan may have at most {PLAN_LIMIT:,}")
+    if total + hold > MAX_PLAN_STEPS:
+        raise PlanningError(f"the plan would have {total + hold:,} steps; a plan may have at most {MAX_PLAN_STEPS:,}")
     if hold > 0:
         controls, _ = steer(system.A, system.B, system.K, pos, x, points[-1][None], hold, ahead,
                             system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))

@@ -236,6 +236,9 @@ MAX_EXTENSION_STEPS = 1_000
 MAX_BATCH = 1_024
 MAX_EXPANSIONS = 100_000
 """Expansions per iteration of a layer (guide_expansions, search_expansions)."""
+MAX_PLAN_STEPS = 100_000
+"""A plan holds at most 100,000 steps (a plan file's control segments expand to at most that many controls, and
+`simba steer` gives up past it); the longest plans of the shipped problems have about 1,500."""
 BATCH_BUDGET = 1 << 20
 """batch_size x max(max_steps, guide_max_steps) x n^2 is at most 2^20 (1,048,576): one batched propagation then
 holds at most 8 MiB per covariance array (a drone run at the limit peaked at about 350 MB)."""
