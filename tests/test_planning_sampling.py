@@ -110,6 +110,27 @@ def test_guided_samples_lie_in_the_radius_box_of_the_segment_and_the_radius_grow
     assert sampler.radius == 2.0 and sampler.guided == 0
 
 
+def test_stalled_iterations_shrink_the_guide_bias_and_progress_restores_it():
+    """bias_decay multiplies pr after each stalled iteration: with pr = 1 and decay 1/2, two stalls leave a
+    quarter of the samples guided; progress restores every sample guided; decay 1 keeps pr fixed."""
+    segment = np.array([[5.0, 5.0]])
+    k = 4000
+    sampler = GuidedSampler(np.random.default_rng(10), WORKSPACE,
+                            options(bias_probability=1.0, bias_decay=0.5, guide_radius=1.0, guide_radius_growth=0.0))
+    sampler.stalled()
+    sampler.stalled()
+    assert sampler.bias == 0.25
+    near = np.abs(sampler.sample(k, [segment] * k, [[]] * k) - segment).max(axis=1) <= 1.0
+    assert abs(near.mean() - 0.25) < 0.03                         # the guided quarter, plus uniform ones near it
+    sampler.progressed()
+    near = np.abs(sampler.sample(k, [segment] * k, [[]] * k) - segment).max(axis=1) <= 1.0
+    assert near.all()
+    fixed = GuidedSampler(np.random.default_rng(11), WORKSPACE, options(bias_probability=0.5, bias_decay=1.0))
+    for _ in range(5):
+        fixed.stalled()
+    assert fixed.bias == 0.5
+
+
 def test_guided_samples_are_clipped_to_the_workspace():
     sampler = GuidedSampler(np.random.default_rng(5), WORKSPACE,
                             options(bias_probability=1.0, guide_radius=5.0, guide_radius_growth=0.0))

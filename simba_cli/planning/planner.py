@@ -257,9 +257,14 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
                 guide.rebuild(sampler)
             if not guide.found:
                 guide.grow(layer_budget(options.guide_time, options.guide_expansions), lead, sampler, rng, status)
+        closest = search.closest
         if _search_layer(space, search, lead, guide, sampler, rng,
                          layer_budget(options.search_time, options.search_expansions), status):
             stop = StopReason.SOLVED
+        elif search.closest < closest:
+            sampler.progressed()
+        else:
+            sampler.stalled()
         iteration += 1
         status("iteration")
     return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start)

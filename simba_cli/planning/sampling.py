@@ -44,7 +44,8 @@ def necessary_regions(dfa, problem, q: int, target: int) -> list[Region]:
 
 
 class GuidedSampler:
-    """Draws the samples of one planner run; holds the guided radius d and its growth counter."""
+    """Draws the samples of one planner run; holds the guided radius d and its growth counter, and the trust in
+    the guide: the factor on pr that `stalled` shrinks and `progressed` restores."""
 
     def __init__(self, rng: np.random.Generator, workspace: np.ndarray, options):
         self.rng = rng
@@ -52,6 +53,21 @@ class GuidedSampler:
         self.options = options
         self.radius = options.guide_radius
         self.guided = 0
+        self.trust = 1.0
+
+    @property
+    def bias(self) -> float:
+        """The chance that a sample with a guide segment is drawn near it: pr times the trust in the guide."""
+        return self.options.bias_probability * self.trust
+
+    def stalled(self) -> None:
+        """An iteration's belief search brought no vertex closer to acceptance: trust the guide `bias_decay`
+        times less, so a guide that leads the search astray gives way to uniform samples."""
+        self.trust *= self.options.bias_decay
+
+    def progressed(self) -> None:
+        """A vertex came closer to acceptance: full trust in the guide again."""
+        self.trust = 1.0
 
     def reset_radius(self) -> None:
         """d back to its start (the guide was rebuilt)."""
@@ -73,7 +89,7 @@ class GuidedSampler:
         out = uniform_in_box(rng, self.workspace, k)
         for r in range(k):
             seg = segments[r]
-            if seg is not None and len(seg) and rng.random() < o.bias_probability:
+            if seg is not None and len(seg) and rng.random() < self.bias:
                 centre = seg[int(rng.integers(len(seg)))]
                 box = np.stack([centre - self.radius, centre + self.radius], axis=1)
                 out[r] = np.clip(uniform_in_box(rng, box, 1)[0], self.workspace[:, 0], self.workspace[:, 1])

@@ -44,6 +44,11 @@ class BeliefSearch:
             if space.dfa.accepting_mask[space.q0]:
                 self.solution = 0
 
+    @property
+    def closest(self) -> float:
+        """The best vertex's DFA distance to acceptance (inf for an empty tree)."""
+        return self.space.distance_of(int(self.tree.q[self.best])) if self.tree.size else float("inf")
+
     def extend(self, parents: np.ndarray, points: np.ndarray, horizon: int) -> list[int]:
         """Steer each parent toward its sample for `horizon` steps (one batch), propagate the beliefs, cut each
         row before its first invalid step (the sink, a letter off the alphabet), add the valid prefixes and

@@ -263,6 +263,10 @@ class PlannerOptions(_Strict):
     search_time: float = _seconds(4.0, "Belief-search time bound per iteration (s, at most 86,400).")
     bias_probability: float = Field(
         default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
+    bias_decay: float = Field(
+        default=0.5, ge=0, le=1,
+        description="Factor on pr after each iteration whose belief search brings no vertex closer to acceptance "
+                    "(pr is restored when one comes closer); 1 keeps pr fixed, as in the paper.")
     guide_radius: float | None = Field(
         default=None, gt=0, allow_inf_nan=False,
         description="Initial half-width d of the guided sampling box (default L / 20).")
