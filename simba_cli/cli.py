@@ -192,10 +192,13 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     rule = (f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
             "the rest charged to later labels" if noise_rule == "gated"
             else "paper: the R of the first region containing the nominal mean")
-    noise = Table("where", "R (diagonal)", title="Measurement noise R(x)", title_justify="left")
-    for entry in summary["noise"]["regions"]:
-        noise.add_row(f"in {entry['region']}", _fmt_vec(entry["R_diag"]))
-    noise.add_row("elsewhere", _fmt_vec(summary["noise"]["default"]))
+    matrices = [entry["R"] for entry in summary["noise"]["regions"]] + [summary["noise"]["default"]]
+    diagonal = all(np.count_nonzero(np.asarray(R) - np.diag(np.diag(R))) == 0 for R in matrices)
+    noise = Table("where", "R (diagonal)" if diagonal else "R (rows)", title="Measurement noise R(x)",
+                  title_justify="left")
+    names = [f"in {entry['region']}" for entry in summary["noise"]["regions"]] + ["elsewhere"]
+    for name, R in zip(names, matrices, strict=True):
+        noise.add_row(name, _fmt_vec(np.diag(R)) if diagonal else "; ".join(_fmt_vec(row) for row in R))
     out.print(noise)
     out.print(f"noise rule: {rule}", highlight=False)
 

@@ -165,6 +165,25 @@ def test_info_json(capsys):
     assert doc["controller"]["closed_loop_spectral_radius"] < 1
 
 
+def test_info_shows_a_correlated_measurement_noise_in_full(tmp_path, capsys):
+    """A non-diagonal R is shown by rows (text) and as the full matrix (--json), never cut to its diagonal."""
+    import yaml
+    from helpers import DATA
+
+    doc = yaml.safe_load((DATA / "minimal.yaml").read_text())
+    doc["measurement_noise"]["default"] = [[1, 0.3, 0, 0], [0.3, 2, 0, 0], [0, 0, 0.01, 0], [0, 0, 0, 0.01]]
+    path = tmp_path / "correlated.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["info", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "R (rows)" in text and "[1, 0.3, 0, 0]; [0.3, 2, 0, 0]" in text
+    assert main(["info", str(path), "--json"]) == 0
+    noise = json.loads(capsys.readouterr().out)["noise"]
+    assert noise["default"][0] == [1, 0.3, 0, 0] and noise["regions"][0]["R"][2][2] == 0.01
+    assert main(["info", UNDERWATER]) == 0
+    assert "R (diagonal)" in capsys.readouterr().out
+
+
 def test_atomic_write_uses_the_umask(tmp_path):
     import os
 

@@ -3,6 +3,8 @@ tests check why a run stopped, never how long it took."""
 
 import numpy as np
 import pytest
+import yaml
+from helpers import DATA
 
 from simba_cli.belief import Belief, initial_belief
 from simba_cli.check import verify_plan
@@ -159,6 +161,37 @@ def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(unde
     assert not report.localized and report.tightest_spread > 4.0
     text = report.text
     assert "blocked by !o: P(outside o) reached at most" in text and "never reached a good-measurement" in text
+
+
+def test_failure_report_says_when_no_belief_reached_is_tight_enough_for_the_goal(tmp_path):
+    """A 2 cm mark at 0.95 under the same R everywhere: the belief's position std never falls below the 6 mm
+    the mark's inside bound needs (inscribed radius 0.01 / Phi^-1(0.95)), so the report names the mark first
+    with both numbers, and says that the problem lists no noise regions instead of 'never reached' one."""
+    from scipy.special import ndtri
+
+    from simba_cli.problem.loader import load_problem
+
+    doc = yaml.safe_load((DATA / "minimal.yaml").read_text())
+    doc["measurement_noise"] = {"default": {"diag": [0.04, 0.04, 0.01, 0.01]}}
+    doc["system"]["state_bounds"] = [None, None, [-1, 1], [-1, 1]]
+    doc["regions"]["mark"] = {"box": [[7.99, 8.01], [7.99, 8.01]]}
+    doc["propositions"] = {"mark": {"region": "mark"}, "o": {"region": "o", "probability": 0.9}}
+    doc["formulas"] = {"calibrate": "G !o & F mark"}
+    path = tmp_path / "mark.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    result = plan(load_problem(path), "G !o & F mark", seed=0, max_iterations=3)
+    assert not result.success
+    report = result.report
+    (needed,) = report.needed
+    assert needed.atom == "mark" and needed.best <= 0.0 and needed.too_spread
+    assert needed.inradius == pytest.approx(0.01, rel=1e-6)
+    assert needed.spread_limit == pytest.approx(0.01 / ndtri(0.95), rel=1e-6)
+    assert needed.tightest > 0.05 and needed.tightest <= report.tightest_spread + 1e-12
+    text = report.text
+    assert "needed mark" in text and "no belief the search reached can hold it" in text
+    assert "blocked by" not in text or text.index("needed mark") < text.index("blocked by")
+    assert "measurements are the same everywhere" in text and "never reached" not in text
+    assert report.to_dict()["needed"][0]["spread_limit"] == needed.spread_limit
 
 
 def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):

@@ -192,3 +192,13 @@ def test_check_formulas(underwater):
     assert info.value.field == "formulas.phi9" and "expected a formula after '&'" in str(info.value)
     with pytest.raises(FormulaError):
         problem_dfa(underwater, "F zz")
+
+
+def test_inradius_is_the_largest_inscribed_ball():
+    from simba_cli.geometry.polytopes import inradius
+    from simba_cli.problem.shapes import _from_vertices, box_polytope
+
+    assert inradius(box_polytope(np.array([[0.0, 2.0], [0.0, 1.0]]))) == pytest.approx(0.5)
+    assert inradius(box_polytope(np.array([[0.0, 4.0], [0.0, 6.0], [1.0, 2.0]]))) == pytest.approx(0.5)
+    # the right triangle with legs 3 and 4: r = (3 + 4 - 5) / 2
+    assert inradius(_from_vertices([[0, 0], [3, 0], [0, 4]], 2)) == pytest.approx(1.0)

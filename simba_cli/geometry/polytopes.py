@@ -25,13 +25,25 @@ def hull(region: Region) -> tuple[np.ndarray, np.ndarray]:
     return h.equations[:, :-1], -h.equations[:, -1]
 
 
-def has_interior(A: np.ndarray, b: np.ndarray) -> bool:
-    """Whether {x : A x <= b} contains a ball of radius > INTERIOR_TOL (Chebyshev-centre LP)."""
+def _chebyshev_radius(A: np.ndarray, b: np.ndarray, cap: float | None) -> float:
+    """The radius of the largest ball in {x : A x <= b} (at most `cap`; 0 if the set is empty), by the
+    Chebyshev-centre LP."""
     d = A.shape[1]
     norms = np.linalg.norm(A, axis=1)
     res = linprog(np.r_[np.zeros(d), -1.0], A_ub=np.hstack([A, norms[:, None]]), b_ub=b,
-                  bounds=[(None, None)] * d + [(0, 1)], method="highs")
-    return res.status == 0 and -res.fun > INTERIOR_TOL
+                  bounds=[(None, None)] * d + [(0, cap)], method="highs")
+    return float(-res.fun) if res.status == 0 else 0.0
+
+
+def has_interior(A: np.ndarray, b: np.ndarray) -> bool:
+    """Whether {x : A x <= b} contains a ball of radius > INTERIOR_TOL (Chebyshev-centre LP)."""
+    return _chebyshev_radius(A, b, 1.0) > INTERIOR_TOL
+
+
+def inradius(piece: Polytope) -> float:
+    """The radius of the largest ball inside a convex piece: every point of the piece is at most this far
+    from one of its faces."""
+    return _chebyshev_radius(piece.A, piece.b, None)
 
 
 def difference_has_interior(cell: tuple[np.ndarray, np.ndarray], holes: list[Polytope]) -> bool:

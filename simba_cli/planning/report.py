@@ -7,9 +7,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.special import ndtri
 
 from simba_cli.belief import bounds, gated_choice, noise_index
 from simba_cli.belief.noise import gated_candidates, noise_margins
+from simba_cli.geometry.polytopes import inradius
 from simba_cli.planning.sampling import necessary_regions
 from simba_cli.planning.space import SearchSpace
 
@@ -23,20 +25,51 @@ class LiteralShortfall:
     threshold: float
     where: tuple[float, ...]
     cuts: int = 0
+    inradius: float | None = None
+    spread_limit: float | None = None
+    tightest: float | None = None
+
+    @property
+    def too_spread(self) -> bool:
+        """Whether no belief the search reached could hold this inside literal: even the tightest one is wider,
+        in its narrowest direction, than `spread_limit` (see `spread_limit`)."""
+        return self.spread_limit is not None and self.tightest is not None and self.tightest > self.spread_limit
 
     @property
     def text(self) -> str:
         side = "outside" if self.atom.startswith("!") else "inside"
         what = f"{self.atom}: P({side} {self.atom.lstrip('!')})"
         if self.best <= 0.0:
-            return f"{what} never rose above 0 (threshold {self.threshold:g})"
-        near = ", ".join(f"{x:.1f}" for x in self.where)
-        shown = math.floor(self.best * 1e4) / 1e4
-        return f"{what} reached at most {shown:.4f} < {self.threshold:g}" + (f" near ({near})" if self.where else "")
+            text = f"{what}: its lower bound never rose above 0 (threshold {self.threshold:g})"
+        else:
+            near = ", ".join(f"{x:.1f}" for x in self.where)
+            shown = math.floor(self.best * 1e4) / 1e4
+            text = f"{what} reached at most {shown:.4f} < {self.threshold:g}" + (f" near ({near})" if self.where else "")
+        if self.too_spread:
+            text += (f"; no belief the search reached can hold it: it needs a position std of at most "
+                     f"{self.spread_limit:.3g} in some direction ({self.atom}'s largest inscribed radius "
+                     f"{self.inradius:.3g} over {norm_quantile(self.threshold):.3g}, the threshold's normal "
+                     f"quantile), and the tightest belief had {self.tightest:.3g} in its narrowest direction")
+        return text
 
     def to_dict(self) -> dict:
         return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
-                "cuts": self.cuts}
+                "cuts": self.cuts, "inradius": self.inradius, "spread_limit": self.spread_limit,
+                "tightest": self.tightest}
+
+
+def norm_quantile(p: float) -> float:
+    """Phi^-1(p)."""
+    return float(ndtri(p))
+
+
+def spread_limit(region, threshold: float) -> tuple[float, float]:
+    """(r, r / Phi^-1(p)): the largest inscribed radius r of the region's pieces, and the position std a belief
+    may have at most in its narrowest direction for its inside bound to reach p. In a piece, the mean is within
+    r of some face, whose violation probability is then at least Phi(-r / sigma_min), so the bound 1 - sum_j v_j
+    is at most Phi(r / sigma_min) (a mean outside the piece gives less than 1/2)."""
+    r = max(inradius(piece) for piece in region.pieces)
+    return r, r / norm_quantile(threshold)
 
 
 @dataclass(frozen=True)
@@ -49,6 +82,7 @@ class FailureReport:
     needed: tuple[LiteralShortfall, ...] = ()
     blocked: tuple[LiteralShortfall, ...] = ()
     localized: bool = False
+    noise_regions: bool = True
     tightest_spread: float | None = None
     start_spread: float | None = None
     vertices: int = 0
@@ -63,19 +97,25 @@ class FailureReport:
         parts = [f"furthest DFA state {self.furthest_state} ({self.distance} {steps} from acceptance)"]
         if self.transition is not None:
             parts.append(f"never made the task plan's transition {self.transition[0]} -> {self.transition[1]}")
-        parts += [f"blocked by {s.text}" for s in self.blocked[:1]]
-        parts += [f"needed {s.text}" for s in self.needed]
+        needed = [f"needed {s.text}" for s in self.needed]
+        blocked = [f"blocked by {s.text}" for s in self.blocked[:1]]
+        parts += needed + blocked if any(s.too_spread for s in self.needed) else blocked + needed
         if self.tightest_spread is not None:
-            parts.append(("the belief reached a good-measurement region" if self.localized else
-                          "the belief never reached a good-measurement region")
-                         + f" (position std down to {self.tightest_spread:.3g}, start {self.start_spread:.3g})")
+            if not self.noise_regions:
+                where = "measurements are the same everywhere (the problem lists no noise regions)"
+            elif self.localized:
+                where = "the belief reached a good-measurement region"
+            else:
+                where = "the belief never reached a good-measurement region"
+            parts.append(where + f" (position std down to {self.tightest_spread:.3g}, start {self.start_spread:.3g})")
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
         return {"furthest_state": self.furthest_state, "distance": self.distance,
                 "transition": list(self.transition) if self.transition else None,
                 "needed": [s.to_dict() for s in self.needed], "blocked": [s.to_dict() for s in self.blocked],
-                "localized": self.localized, "tightest_spread": self.tightest_spread,
+                "localized": self.localized, "noise_regions": self.noise_regions,
+                "tightest_spread": self.tightest_spread,
                 "start_spread": self.start_spread, "vertices": self.vertices, "text": self.text}
 
 
@@ -96,14 +136,19 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     index = {name: i for i, name in enumerate(model.propositions)}
     needed = []
     best_vertex, best_score = int(search.best), -np.inf
+    tightest = None
     if nxt >= 0:
         for region in necessary_regions(dfa, space.problem, q, nxt):
             for name, prop in space.problem.propositions.items():
                 if prop.region == region.name and name in index and any(a.name == name and a.inside for a in dfa.atoms):
                     i = index[name]
                     best = int(np.argmax(p_in[:, i]))
+                    if tightest is None:
+                        tightest = _tightest_std(space, tree)
+                    r, limit = spread_limit(region, float(model.thresholds[i]))
                     needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
-                                                   tuple(float(x) for x in means[best, space.position])))
+                                                   tuple(float(x) for x in means[best, space.position]),
+                                                   inradius=r, spread_limit=limit, tightest=tightest))
                     if p_in[best, i] <= 0.0:
                         centre = np.mean([piece.vertices.mean(axis=0) for piece in region.pieces], axis=0)
                         best = int(np.argmin(np.linalg.norm(means[:, space.position] - centre, axis=1)))
@@ -116,8 +161,17 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     spread = tree.spread[:tree.size]
     return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
                          needed=tuple(needed), blocked=shortfalls, localized=_got_fixes(space, tree),
+                         noise_regions=bool(len(model.noise_entry_starts)),
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
+
+
+def _tightest_std(space: SearchSpace, tree) -> float:
+    """The smallest position standard deviation, in any direction, of any vertex's belief: the square root of
+    the least eigenvalue of its position covariance."""
+    pos = np.asarray(space.position)
+    covariances = tree.Sigma[:tree.size, pos[:, None], pos] + tree.Lambda[:tree.size, pos[:, None], pos]
+    return float(np.sqrt(max(np.linalg.eigvalsh(covariances)[:, 0].min(), 0.0)))
 
 
 def _got_fixes(space: SearchSpace, tree) -> bool:

@@ -85,11 +85,18 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
             loc = loc[:-1] + (key,)
         elif e["type"] == "missing":
             msg = "required field is missing"
-        elif e["type"] in ("greater_than", "less_than", "greater_than_equal", "less_than_equal"):
-            msg = f"{msg} (got {e.get('input')!r})"
+        elif e["type"] not in ("value_error", "assertion_error") and isinstance(e.get("input"), str | int | float):
+            # pydantic's own checks (ranges, types: "Input should be a valid boolean") do not echo the value
+            msg = f"{msg} (got {_shown(e['input'])})"
         problems.append((e["type"] != "extra_forbidden", _field_path(loc), msg))
     # An unknown key usually explains a "missing" one next to it (a typo), so it comes first.
     return [(field, msg) for _, field, msg in sorted(problems, key=lambda p: p[0])]
+
+
+def _shown(value: str | int | float) -> str:
+    """A bad scalar as the message quotes it, cut to 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _allowed_keys(loc: tuple) -> list[str]:

@@ -30,11 +30,10 @@ def problem_summary(problem: Problem) -> dict:
         "default_formula": problem.default_formula,
         "controller": {"source": s.gain_source, "K": np.round(s.K, 4).tolist(),
                        "closed_loop_spectral_radius": s.spectral_radius},
-        "noise": {"default": np.diag(problem.noise.default).tolist(), "rule": problem.noise.rule,
+        "noise": {"default": np.asarray(problem.noise.default).tolist(), "rule": problem.noise.rule,
                   "gate": problem.noise.gate,
-                  "regions": [{"region": name, "R_diag": np.diag(R).tolist()}
-                              for name, R in problem.noise.entries]},
+                  "regions": [{"region": name, "R": np.asarray(R).tolist()} for name, R in problem.noise.entries]},
         "initial_belief": {"mean": problem.initial.mean.tolist(),
-                           "covariance_diag": np.diag(problem.initial.covariance).tolist()},
+                           "covariance": np.asarray(problem.initial.covariance).tolist()},
         "planner": problem.planner.model_dump(),
     }
