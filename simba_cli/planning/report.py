@@ -44,7 +44,8 @@ class LiteralShortfall:
         else:
             near = ", ".join(f"{x:.1f}" for x in self.where)
             shown = math.floor(self.best * 1e4) / 1e4
-            text = f"{what} reached at most {shown:.4f} < {self.threshold:g}" + (f" near ({near})" if self.where else "")
+            text = f"{what} reached at most {shown:.4f} < {self.threshold:g}"
+            text += f" near ({near})" if self.where else ""
         if self.too_spread:
             text += (f"; no belief the search reached can hold it: it needs a position std of at most "
                      f"{self.spread_limit:.3g} in some direction ({self.atom}'s largest inscribed radius "
