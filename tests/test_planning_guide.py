@@ -1,5 +1,6 @@
 """The guide's kinematic step (planning.guide.guide_step) and the one-step reach it shares with the pruning bound
-(System.position_reach, geometry.step_bound), by hand on the shipped double integrators and on variants."""
+(System.position_reach, geometry.step_bound), by hand on the shipped double integrators and on variants; where no
+bound limits the speed, the steering law's cruise (planning.space.position_step)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,14 @@ from simba_cli.errors import PlanningError
 from simba_cli.geometry import step_bound
 from simba_cli.planning import plan
 from simba_cli.planning.guide import guide_step
+from simba_cli.planning.space import position_step
+
+LOOKAHEAD = 3.0
+
+
+def step_of(problem, system) -> float:
+    """guide_step of `problem` with its system replaced."""
+    return guide_step(dataclasses.replace(problem, system=system), LOOKAHEAD)
 
 
 def test_corridor_step_by_hand(corridor):
@@ -19,16 +28,18 @@ def test_corridor_step_by_hand(corridor):
     workspace but not moved by themselves (A - I has no position column): 0.5 * 2 + 0.125 * 1 = 1.125."""
     system = corridor.system
     np.testing.assert_array_equal(system.position_reach, [1.125, 1.125])
-    assert guide_step(system) == 1.125
+    assert step_of(corridor, system) == 1.125
     assert step_bound(system) == pytest.approx(1.125 * np.sqrt(2), rel=1e-15)
 
 
 @pytest.mark.parametrize("name", ["corridor", "underwater", "drone"])
 def test_step_is_the_smallest_reach(request, name):
-    system = request.getfixturevalue(name).system
+    problem = request.getfixturevalue(name)
+    system = problem.system
     reach = system.position_reach
     assert reach.shape == (len(system.position),)
-    assert guide_step(system) == reach.min()
+    assert step_of(problem, system) == reach.min()
+    np.testing.assert_array_equal(position_step(problem, LOOKAHEAD), reach)
     assert step_bound(system) == pytest.approx(np.linalg.norm(reach), rel=1e-15)
 
 
@@ -43,28 +54,34 @@ def test_reach_per_axis_on_an_asymmetric_system(corridor):
     controls = np.array([[-0.5, 2.0], [-1.0, 1.0], [-np.inf, np.inf]])
     system = dataclasses.replace(s, A=A, B=B, control_bounds=controls)
     np.testing.assert_allclose(system.position_reach, [3.25, 1.125], rtol=1e-15)
-    assert guide_step(system) == 1.125
+    assert step_of(corridor, system) == 1.125
     assert step_bound(system) == pytest.approx(np.hypot(3.25, 1.125), rel=1e-15)
 
 
-def test_infinite_bounds_that_move_the_position_are_refused(corridor):
+def test_unbounded_speeds_take_the_steering_law_s_cruise(corridor):
+    """Without velocity bounds the bounds give no reach; the step is then the largest one-step move of straight
+    steered runs, the cruise at the look-ahead: about look-ahead x K_position / K_velocity per step dt (here
+    below the 1.125 the velocity bound of the file allows, and growing with the look-ahead)."""
     s = corridor.system
     no_speed_limit = dataclasses.replace(s, state_bounds=np.vstack([s.state_bounds[:2], [[-np.inf, np.inf]] * 2]))
     assert np.isinf(no_speed_limit.position_reach).all()
-    with pytest.raises(PlanningError, match="finite state bounds"):
-        guide_step(no_speed_limit)
     assert step_bound(no_speed_limit) is None
+    problem = dataclasses.replace(corridor, system=no_speed_limit)
+    cruise = position_step(problem, LOOKAHEAD)
+    assert np.all(np.isfinite(cruise)) and cruise[0] == pytest.approx(cruise[1], rel=1e-9)
+    K = s.K
+    speed = LOOKAHEAD * K[0, 0] / K[0, 2] * s.dt                 # the steady tracking speed per step
+    assert 0.5 * speed < cruise[0] <= 1.5 * speed
+    assert guide_step(problem, LOOKAHEAD) == cruise.min()
+    assert position_step(problem, 2 * LOOKAHEAD)[0] > cruise[0]
     # unbounded positions are fine while nothing multiplies them (A - I has no position column) ...
     free = dataclasses.replace(s, state_bounds=np.vstack([[[-np.inf, np.inf]] * 2, s.state_bounds[2:]]))
-    assert guide_step(free) == 1.125
-    # ... but not once the dynamics read them
+    assert step_of(corridor, free) == 1.125
+    # ... and once the dynamics read them, the cruise stands in for the axis they move
     A = s.A.copy()
     A[1, 1] = 0.9
-    with pytest.raises(PlanningError):
-        guide_step(dataclasses.replace(free, A=A))
-    unbounded_thrust = dataclasses.replace(s, control_bounds=np.array([[-np.inf, np.inf], [-1.0, 1.0]]))
-    with pytest.raises(PlanningError):
-        guide_step(unbounded_thrust)
+    damped = dataclasses.replace(free, A=A)
+    assert np.isinf(damped.position_reach[1]) and np.isfinite(step_of(corridor, damped))
 
 
 def test_a_system_that_cannot_move_is_refused(corridor):
@@ -73,7 +90,7 @@ def test_a_system_that_cannot_move_is_refused(corridor):
                                  control_bounds=np.zeros((2, 2)))
     np.testing.assert_array_equal(frozen.position_reach, [0.0, 0.0])
     with pytest.raises(PlanningError, match="cannot move"):
-        guide_step(frozen)
+        step_of(corridor, frozen)
 
 
 def test_the_guide_path_moves_by_at_most_one_step(corridor):
@@ -82,6 +99,6 @@ def test_the_guide_path_moves_by_at_most_one_step(corridor):
     assert result.success and result.guide_found
     path = np.asarray(result.trees["guide_path"])
     moves = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    step = guide_step(corridor.system)
+    step = step_of(corridor, corridor.system)
     assert np.all(moves <= step + 1e-9)
     assert np.isclose(moves, step).mean() > 0.5

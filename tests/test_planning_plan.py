@@ -194,6 +194,18 @@ def test_failure_report_says_when_no_belief_reached_is_tight_enough_for_the_goal
     assert report.to_dict()["needed"][0]["spread_limit"] == needed.spread_limit
 
 
+def test_the_default_planner_plans_a_problem_without_speed_bounds():
+    """tests/data/minimal.yaml bounds no velocity: the guide's step and the extension lengths come from the
+    steering law's cruise, and sba-simba finds a plan that the independent check accepts."""
+    from simba_cli.problem.loader import load_problem
+
+    problem = load_problem(DATA / "minimal.yaml")
+    assert np.isinf(problem.system.position_reach).all()
+    result = plan(problem, problem.formula("reach"), seed=0, max_iterations=20)
+    assert result.success and result.verification.accepting and result.guide_tree_size > 1
+    assert 5 <= result.options.max_steps < 34                    # not L / (3 r) with the old r = L / 100
+
+
 def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
     for formula in ("false", "F goal & G !goal"):
         result = plan(corridor, formula, seed=0, max_iterations=3)

@@ -15,20 +15,17 @@ from simba_cli.errors import PlanningError
 from simba_cli.planning.expand import add_rollouts, dfa_runs
 from simba_cli.planning.lead import TaskLead
 from simba_cli.planning.sampling import GuidedSampler
-from simba_cli.planning.space import SearchSpace
+from simba_cli.planning.space import SearchSpace, position_step
 from simba_cli.planning.tree import HybridTree
-from simba_cli.problem.compiled import System
+from simba_cli.problem.compiled import Problem
 
 
-def guide_step(system: System) -> float:
-    """v_max dt, the kinematic step: the smallest per-axis one-step reach of the position
-    (`System.position_reach`), so that the step is isotropic."""
-    reach = system.position_reach
-    if not np.isfinite(reach).all():
-        raise PlanningError("the guide's kinematic model needs finite state bounds on the coordinates that "
-                            "move the position (set state_bounds in the problem file)")
-    step = float(reach.min())
-    if step <= 0.0:
+def guide_step(problem: Problem, lookahead: float) -> float:
+    """v_max dt, the kinematic step: the smallest per-axis one-step move of the position (`position_step`: the
+    bounds' reach, or the steering law's cruise at `lookahead` where no bound limits the speed), so that the
+    step is isotropic."""
+    step = float(position_step(problem, lookahead).min())
+    if not step > 0.0:
         raise PlanningError("the system cannot move its position: the guide's step length is zero")
     return step
 
@@ -108,7 +105,7 @@ class Guide:
     def __init__(self, space: SearchSpace, sba: bool):
         self.space = space
         self.sba = sba
-        self.step = guide_step(space.problem.system)
+        self.step = guide_step(space.problem, space.options.steer_lookahead)
         self.tree: HybridTree | None = None
         self.numsel: dict[int, int] = {}
         self.found = False

@@ -26,11 +26,13 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     to L / 5) whose steered runs keep the state bounds (`safe_lookahead`: the robot cruises near, not at, its
     speed limit), max_steps L / (3 r) and guide_max_steps L / (8 r) (both within 5..200). For the paper's
     underwater cave (L = 180, r = 1.125) this gives 9, 0.013, 2.95, 54 and 20, close to the authors' 7, 0.01,
-    -, 45 and 20. Without a finite, positive reach on any axis (unbounded speeds), r is taken as L / 100.
+    -, 45 and 20. On axes whose speed no bound limits, r is the steering law's cruise (`position_step`).
 
     Extension lengths derived here are checked against the batch budget (`planner_budget_problems`)."""
     extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
-    reach = problem.system.position_reach
+    lookahead = (0.75 * safe_lookahead(problem, extent / 5.0) if options.steer_lookahead is None
+                 else options.steer_lookahead)
+    reach = position_step(problem, lookahead)
     finite = reach[np.isfinite(reach) & (reach > 0.0)]
     r = float(finite.min()) if len(finite) else extent / 100.0
 
@@ -41,8 +43,7 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     derived = {
         "guide_radius": radius,
         "guide_radius_growth": radius / 700.0 if options.guide_radius_growth is None else options.guide_radius_growth,
-        "steer_lookahead": 0.75 * safe_lookahead(problem, extent / 5.0) if options.steer_lookahead is None
-        else options.steer_lookahead,
+        "steer_lookahead": lookahead,
         "max_steps": steps(3.0) if options.max_steps is None else options.max_steps,
         "guide_max_steps": steps(8.0) if options.guide_max_steps is None else options.guide_max_steps,
     }
@@ -91,6 +92,37 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
         mid = 0.5 * (low + high)
         low, high = (mid, high) if stays(mid) else (low, mid)
     return max(low, 0.01 * longest)
+
+
+def position_step(problem: Problem, lookahead: float, steps: int = 120) -> np.ndarray:
+    """Per workspace axis, how far the nominal position moves in one step: the reach the state and control
+    bounds allow (`System.position_reach`) where it is finite; on the other axes (an unbounded velocity,
+    say) the steering law's cruise at `lookahead`, the largest one-step move along the axis of straight
+    steered runs from the initial mean in both of its directions: the speed the belief search's extensions
+    fly at."""
+    system = problem.system
+    reach = np.array(system.position_reach, dtype=float)
+    axes = np.flatnonzero(~np.isfinite(reach))
+    if not len(axes):
+        return reach
+    position = np.asarray(system.position, dtype=np.intp)
+    bounds = np.array(system.state_bounds, dtype=float)
+    bounds[position] = (-np.inf, np.inf)
+    start = np.asarray(problem.initial.mean, dtype=float)
+    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
+    directions = np.repeat(np.eye(problem.dim)[axes], 2, axis=0) * np.tile([1.0, -1.0], len(axes))[:, None]
+    x = np.repeat(start[None], len(directions), axis=0)
+    controls, _ = steer(system.A, system.B, system.K, position, x, start[position] + extent * directions, steps,
+                        lookahead, system.control_bounds, bounds)
+    moved = np.zeros(len(directions))
+    rows = np.arange(len(directions))
+    along = np.repeat(axes, 2)
+    for t in range(steps):
+        nxt = x @ system.A.T + controls[:, t] @ system.B.T
+        moved = np.maximum(moved, np.abs(nxt[rows, position[along]] - x[rows, position[along]]))
+        x = nxt
+    reach[axes] = moved.reshape(len(axes), 2).max(axis=1)
+    return reach
 
 
 @dataclass(frozen=True, eq=False)

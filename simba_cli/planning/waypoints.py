@@ -15,7 +15,7 @@ from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa
 from simba_cli.planning.planner import PlanResult, StopReason
-from simba_cli.planning.space import resolve_options
+from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
 from simba_cli.problem.model import MAX_PLAN_STEPS
@@ -39,14 +39,13 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     if len(outside):
         raise SpecError(f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
                         f"{problem.workspace.tolist()}", field="--via")
-    finite = system.position_reach[np.isfinite(system.position_reach)]
-    if not len(finite) or finite.min() <= 0.0:
-        raise PlanningError("the system cannot move its position within its state and control bounds (one-step "
-                            f"reach per axis {system.position_reach.tolist()}): set finite state_bounds on the "
-                            "coordinates that move it")
-    reach = float(finite.min())
-    tol = reach if tolerance is None else float(tolerance)
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
+    step = position_step(problem, ahead)
+    if not step.min() > 0.0:
+        raise PlanningError("the system cannot move its position within its state and control bounds (one-step "
+                            f"move per axis {step.tolist()})")
+    reach = float(step.min())
+    tol = reach if tolerance is None else float(tolerance)
     pos = np.asarray(system.position, dtype=np.intp)
     x = np.asarray(problem.initial.mean, dtype=float)[None]
     chunk = max(16, int(np.ceil(4.0 * ahead / max(reach, 1e-12))))
