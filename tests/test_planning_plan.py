@@ -194,6 +194,22 @@ def test_failure_report_says_when_no_belief_reached_is_tight_enough_for_the_goal
     assert report.to_dict()["needed"][0]["spread_limit"] == needed.spread_limit
 
 
+def test_failure_report_names_a_needed_outside_literal():
+    """F (a & X !a) on the 2 m box a with 0.95: one step after a belief is surely inside a it cannot be surely
+    outside (a step moves the mean at most 0.37 m), so the run stalls in the state after a, and the report
+    names the outside literal that transition needs, with its best bound there."""
+    from simba_cli.problem.loader import load_problem
+
+    problem = load_problem(DATA / "minimal.yaml")
+    result = plan(problem, "F (a & X !a)", seed=0, max_iterations=3)
+    assert not result.success
+    report = result.report
+    assert report.transition is not None
+    (needed,) = report.needed
+    assert needed.atom == "!a" and 0.0 <= needed.best < 0.95
+    assert "needed !a: P(outside a)" in report.text
+
+
 def test_the_default_planner_plans_a_problem_without_speed_bounds():
     """tests/data/minimal.yaml bounds no velocity: the guide's step and the extension lengths come from the
     steering law's cruise, and sba-simba finds a plan that the independent check accepts."""

@@ -41,6 +41,9 @@ class LiteralShortfall:
         what = f"{self.atom}: P({side} {self.atom.lstrip('!')})"
         if self.best <= 0.0:
             text = f"{what}: its lower bound never rose above 0 (threshold {self.threshold:g})"
+        elif self.best >= self.threshold:
+            text = (f"{what} reached {math.floor(self.best * 1e4) / 1e4:.4f} (threshold {self.threshold:g}) at "
+                    "some belief, never together with the other literals the transition needs")
         else:
             near = ", ".join(f"{x:.1f}" for x in self.where)
             shown = math.floor(self.best * 1e4) / 1e4
@@ -133,7 +136,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     nxt = int(successor[q]) if q < len(successor) else -1
     ids = tree.state_ids(q)
     means, covariances = tree.mean[ids], tree.Sigma[ids] + tree.Lambda[ids]
-    p_in, _ = bounds(model, means, covariances, tree.risk[ids] if model.noise_rule == "gated" else None)
+    p_in, p_out = bounds(model, means, covariances, tree.risk[ids] if model.noise_rule == "gated" else None)
     index = {name: i for i, name in enumerate(model.propositions)}
     needed = []
     best_vertex, best_score = int(search.best), -np.inf
@@ -156,6 +159,13 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     score = float(p_in[best, i])
                     if score > best_score:
                         best_vertex, best_score = int(ids[best]), score
+        for atom in _forced_outside(dfa, q, nxt):
+            i = index[atom.name]
+            best = int(np.argmax(p_out[:, i]))
+            if p_out[best, i] >= model.thresholds[i]:
+                continue                                    # held somewhere: not what stopped the transition
+            needed.append(LiteralShortfall(str(atom), float(p_out[best, i]), float(model.thresholds[i]),
+                                           tuple(float(x) for x in means[best, space.position])))
     blocked = sorted(search.blocked.values(), key=lambda b: -b.cuts)
     shortfalls = tuple(LiteralShortfall(str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]),
                                         tuple(float(x) for x in b.where), b.cuts) for b in blocked)
@@ -165,6 +175,15 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                          noise_regions=bool(len(model.noise_entry_starts)),
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
+
+
+def _forced_outside(dfa, q: int, target: int) -> list:
+    """The outside atoms (`!a`) held by every letter that moves the DFA from q to `target` (the report names
+    those no belief in q reached)."""
+    letters = np.flatnonzero(np.asarray(dfa.table)[q] == target)
+    if not len(letters):
+        return []
+    return [atom for j, atom in enumerate(dfa.atoms) if not atom.inside and np.all(letters & (1 << j))]
 
 
 def _tightest_std(space: SearchSpace, tree) -> float:
