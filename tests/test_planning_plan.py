@@ -163,30 +163,51 @@ def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(unde
     assert "blocked by !o: P(outside o) reached at most" in text and "never reached a good-measurement" in text
 
 
-def test_failure_report_says_when_no_belief_reached_is_tight_enough_for_the_goal(tmp_path):
-    """A 2 cm mark at 0.95 under the same R everywhere: the belief's position std never falls below the 6 mm
-    the mark's inside bound needs (inscribed radius 0.01 / Phi^-1(0.95)), so the report names the mark first
-    with both numbers, and says that the problem lists no noise regions instead of 'never reached' one."""
-    from scipy.special import ndtri
-
+def mark_problem(tmp_path, half_width: float):
+    """tests/data/minimal.yaml with the same R everywhere (position 0.2 m) and a square mark of the given
+    half-width at (8, 8) to reach with 0.95: `G !o & F mark`."""
     from simba_cli.problem.loader import load_problem
 
     doc = yaml.safe_load((DATA / "minimal.yaml").read_text())
     doc["measurement_noise"] = {"default": {"diag": [0.04, 0.04, 0.01, 0.01]}}
     doc["system"]["state_bounds"] = [None, None, [-1, 1], [-1, 1]]
-    doc["regions"]["mark"] = {"box": [[7.99, 8.01], [7.99, 8.01]]}
+    w = half_width
+    doc["regions"]["mark"] = {"box": [[8 - w, 8 + w], [8 - w, 8 + w]]}
     doc["propositions"] = {"mark": {"region": "mark"}, "o": {"region": "o", "probability": 0.9}}
     doc["formulas"] = {"calibrate": "G !o & F mark"}
     path = tmp_path / "mark.yaml"
     path.write_text(yaml.safe_dump(doc))
-    result = plan(load_problem(path), "G !o & F mark", seed=0, max_iterations=3)
+    return load_problem(path)
+
+
+def test_a_region_too_small_for_any_belief_is_refused_before_planning(tmp_path):
+    """A 2 cm mark needs a position std of at most 0.01 / Phi^-1(0.95) = 6 mm, and no belief of this filter
+    gets below 0.11 m (geometry.tightest_spread): the formula is unsatisfiable in the problem, said at once."""
+    from scipy.special import ndtri
+
+    from simba_cli.geometry import spread_limit, tightest_spread
+
+    problem = mark_problem(tmp_path, 0.01)
+    r, limit = spread_limit(problem.regions["mark"], 0.95)
+    assert r == pytest.approx(0.01, rel=1e-6) and limit == pytest.approx(0.01 / ndtri(0.95), rel=1e-6)
+    assert tightest_spread(problem) > 0.1
+    result = plan(problem, "G !o & F mark", seed=0, max_iterations=3)
+    assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+    assert "mark needs a position std of at most 0.00608" in result.reason
+    assert "no belief gets below 0.111" in result.reason
+
+
+def test_failure_report_says_when_no_belief_reached_is_tight_enough_for_the_goal(tmp_path):
+    """A 40 cm mark at 0.95 needs a std of at most 0.122, which the filter could reach (its floor is 0.111), but
+    the search's beliefs stay at 0.148 or more in 3 iterations: the report names the mark first with both
+    numbers, and says that the problem lists no noise regions instead of 'never reached' one."""
+    result = plan(mark_problem(tmp_path, 0.2), "G !o & F mark", seed=0, max_iterations=3)
     assert not result.success
     report = result.report
     (needed,) = report.needed
-    assert needed.atom == "mark" and needed.best <= 0.0 and needed.too_spread
-    assert needed.inradius == pytest.approx(0.01, rel=1e-6)
-    assert needed.spread_limit == pytest.approx(0.01 / ndtri(0.95), rel=1e-6)
-    assert needed.tightest > 0.05 and needed.tightest <= report.tightest_spread + 1e-12
+    assert needed.atom == "mark" and needed.best < 0.95 and needed.too_spread
+    assert needed.inradius == pytest.approx(0.2, rel=1e-6) and 0.11 < needed.spread_limit < needed.tightest
+    assert needed.tightest <= report.tightest_spread + 1e-12
     text = report.text
     assert "needed mark" in text and "no belief the search reached can hold it" in text
     assert "blocked by" not in text or text.index("needed mark") < text.index("blocked by")
@@ -226,7 +247,7 @@ def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
     for formula in ("false", "F goal & G !goal"):
         result = plan(corridor, formula, seed=0, max_iterations=3)
         assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
-        assert "no accepting run" in result.reason and result.report is None
+        assert "unsatisfiable" in result.reason and result.report is None
 
 
 def test_planner_defaults_are_derived_from_the_problem(corridor, underwater):

@@ -202,3 +202,41 @@ def test_inradius_is_the_largest_inscribed_ball():
     assert inradius(box_polytope(np.array([[0.0, 4.0], [0.0, 6.0], [1.0, 2.0]]))) == pytest.approx(0.5)
     # the right triangle with legs 3 and 4: r = (3 + 4 - 5) / 2
     assert inradius(_from_vertices([[0, 0], [3, 0], [0, 4]], 2)) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", ["corridor", "underwater", "drone"])
+@pytest.mark.parametrize("rule", ["gated", "paper"])
+def test_the_covariance_floor_is_below_every_propagated_belief(request, name, rule):
+    """system.covariance_floor with the map's smallest R bounds Sigma_t + Lambda_t from below at every step of
+    random steered runs (the bound of step t, and its converged last value afterwards), under both rules: the
+    premise of dropping literals whose region is too small for any belief."""
+    from simba_cli.belief import belief_model, initial_belief, propagate_batch
+    from simba_cli.system import covariance_floor, noise_floor
+
+    problem = request.getfixturevalue(name).with_noise_rule(rule)
+    model, b0 = belief_model(problem), initial_belief(problem)
+    rng = np.random.default_rng(3)
+    low, high = problem.system.control_bounds[:, 0], problem.system.control_bounds[:, 1]
+    controls = rng.uniform(low, high, size=(16, 1, model.m)).repeat(300, axis=1)
+    batch = propagate_batch(model, b0, controls)
+    R_floor = noise_floor([problem.noise.default] + [R for _, R in problem.noise.entries])
+    floors = list(covariance_floor(problem.system.A, problem.system.Q, problem.system.C, R_floor, b0.Sigma))
+    floors += [floors[-1]] * (300 - len(floors))
+    gap = batch.covariances - np.array(floors[:300])[None]
+    scale = np.abs(batch.covariances).max()
+    assert np.linalg.eigvalsh(gap).min() >= -1e-9 * scale
+    # and the floor is not trivial: within a factor 10 of the tightest belief seen, in the position block
+    pos = np.asarray(problem.system.position)
+    least = np.linalg.eigvalsh(batch.covariances[..., pos[:, None], pos])[..., 0].min()
+    assert np.linalg.eigvalsh(np.array(floors)[:, pos[:, None], pos])[:, 0].min() > 0.01 * least
+
+
+def test_noise_floor_is_below_every_R():
+    from simba_cli.system import noise_floor
+
+    diagonal = [np.diag([1.0, 4.0]), np.diag([2.0, 0.5])]
+    np.testing.assert_array_equal(noise_floor(diagonal), np.diag([1.0, 0.5]))
+    full = [np.array([[4.0, 1.2], [1.2, 2.5]]), np.diag([0.5, 3.0])]
+    floor = noise_floor(full)
+    for R in full:
+        assert np.linalg.eigvalsh(R - floor).min() >= -1e-12

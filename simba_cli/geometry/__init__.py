@@ -1,7 +1,13 @@
 """Region geometry: realizable symbols, region adjacency, one-step reach of the nominal mean."""
 
 from simba_cli.geometry.adjacency import FREE, mean_set, region_adjacency, step_bound, symbol_distances
-from simba_cli.geometry.realizable import realizable_symbols, symbol_has_interior
+from simba_cli.geometry.realizable import (
+    realizable_symbols,
+    spread_limit,
+    symbol_has_interior,
+    tightest_spread,
+    unholdable_atoms,
+)
 
-__all__ = ["FREE", "mean_set", "realizable_symbols", "region_adjacency", "step_bound", "symbol_distances",
-           "symbol_has_interior"]
+__all__ = ["FREE", "mean_set", "realizable_symbols", "region_adjacency", "spread_limit", "step_bound",
+           "symbol_distances", "symbol_has_interior", "tightest_spread", "unholdable_atoms"]

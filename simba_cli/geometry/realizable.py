@@ -5,6 +5,7 @@ A symbol with inside atoms S and outside atoms T is dropped only when (intersect
 atom puts mass at least 1 - sum(1 - p) on that set, which a non-degenerate Gaussian cannot do when the set has
 no interior and the bound is positive. Supersets of dropped symbols are dropped; everything else is kept.
 Regions are not clipped to the workspace (a belief's mass may lie outside it), so the test is conservative.
+An inside atom is dropped altogether when its region is too small for any belief (`unholdable_atoms`).
 """
 
 from __future__ import annotations
@@ -13,9 +14,15 @@ import itertools
 from collections.abc import Iterable
 
 import numpy as np
+from scipy.special import ndtri
 
-from simba_cli.geometry.polytopes import difference_has_interior, polygon
+from simba_cli.geometry.polytopes import difference_has_interior, inradius, polygon
 from simba_cli.problem.compiled import Atom, Problem, Region
+from simba_cli.system import covariance_floor, noise_floor
+
+FLOOR_MARGIN = 1e-6
+"""An atom is called unholdable only when the tightest possible spread exceeds its limit by this fraction, so
+that rounding in the floor's computation cannot drop an atom a belief could hold."""
 
 
 def _regions(problem: Problem, symbol: Iterable[Atom], inside: bool) -> list[Region]:
@@ -53,12 +60,57 @@ def symbol_has_interior_lp(problem: Problem, symbol: Iterable[Atom]) -> bool:
     return False
 
 
+def spread_limit(region: Region, threshold: float) -> tuple[float, float]:
+    """(r, r / Phi^-1(p)): the largest inscribed radius r of the region's pieces, and the position std a belief
+    may have at most in its narrowest direction for its inside bound to reach p. In a piece, the mean is within
+    r of some face, whose violation probability is then at least Phi(-r / sigma_min), so the bound 1 - sum_j v_j
+    is at most Phi(r / sigma_min) (a mean outside the piece gives less than 1/2)."""
+    r = max(inradius(piece) for piece in region.pieces)
+    return r, r / float(ndtri(threshold))
+
+
+def tightest_spread(problem: Problem) -> float:
+    """A lower bound on the position std, in its narrowest direction, of every belief the model can reach: the
+    start's own, and after each step the square root of the least eigenvalue of the position block of the
+    state's covariance floor (`system.covariance_floor`) with the smallest R of the noise map
+    (`system.noise_floor`)."""
+    system, pos = problem.system, np.asarray(problem.system.position)
+    start = np.asarray(problem.initial.covariance, dtype=float) + np.asarray(problem.initial.estimate_covariance,
+                                                                             dtype=float)
+    least = np.linalg.eigvalsh(start[np.ix_(pos, pos)])[0]
+    R_floor = noise_floor([problem.noise.default] + [R for _, R in problem.noise.entries])
+    for Y in covariance_floor(system.A, system.Q, system.C, R_floor, problem.initial.covariance):
+        least = min(least, np.linalg.eigvalsh(Y[np.ix_(pos, pos)])[0])
+    return float(np.sqrt(max(least, 0.0)))
+
+
+def unholdable_atoms(problem: Problem, atoms: Iterable[Atom]) -> dict[Atom, str]:
+    """The inside atoms among `atoms` that no belief can hold, each with why: its region needs a narrower
+    position spread (`spread_limit`) than any belief has (`tightest_spread`)."""
+    inside = [a for a in atoms if a.inside]
+    if not inside:
+        return {}
+    tightest = tightest_spread(problem)
+    out = {}
+    for atom in inside:
+        prop = problem.propositions[atom.name]
+        r, limit = spread_limit(problem.regions[prop.region], prop.probability)
+        if tightest > limit * (1.0 + FLOOR_MARGIN):
+            out[atom] = (f"{atom.name} needs a position std of at most {limit:.3g} in some direction (its region's "
+                         f"largest inscribed radius {r:.3g} over {float(ndtri(prop.probability)):.3g}, the normal "
+                         f"quantile of {prop.probability:g}), and no belief gets below {tightest:.3g} (the start's "
+                         "spread, or the filter's with the smallest R of the noise map at every step)")
+    return out
+
+
 def realizable_symbols(problem: Problem, atoms: Iterable[Atom]) -> frozenset[frozenset[Atom]]:
-    """Every symbol over `atoms` that a belief may satisfy (never both `a` and `!a`: each p > 0.5).
+    """Every symbol over `atoms` that a belief may satisfy (never both `a` and `!a`: each p > 0.5, and no
+    `unholdable_atoms`).
 
     Built level by level from the empty symbol, extending only realizable symbols (the set is closed under
     removing atoms)."""
-    atoms = tuple(atoms)
+    never = unholdable_atoms(problem, atoms)
+    atoms = tuple(a for a in atoms if a not in never)
     slack = {a: 1.0 - problem.propositions[a.name].probability for a in atoms}
     kept: set[frozenset[Atom]] = {frozenset()}
     level = [frozenset()]

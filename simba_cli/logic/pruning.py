@@ -14,7 +14,7 @@ from collections import deque
 from dataclasses import asdict, dataclass
 
 from simba_cli.errors import FormulaError
-from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances
+from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances, unholdable_atoms
 from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
 from simba_cli.logic.formula import Formula, atoms_of, parse, proposition_positions, propositions_of
 from simba_cli.problem.compiled import Problem
@@ -137,17 +137,20 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
     """Why no plan of `problem` can satisfy the formula, as the automaton alone shows it, or None.
 
     Three reasons, strongest first: no trace at all satisfies the formula (e.g. `false`, `a & !a`); every
-    satisfying trace needs a symbol no belief can hold (realizable symbols); or no accepting state can be
+    satisfying trace needs a symbol no belief can hold (realizable symbols, among them literals whose region
+    is too small for any belief's spread, which the message explains); or no accepting state can be
     reached through the transitions that one-step motion allows (pruning). A None does not promise a plan."""
     full, dfa, _ = _problem_dfas(problem, formula_text, field)
     if not full.accepting:
         return "the formula is unsatisfiable: no trace satisfies it"
+    never = "; ".join(unholdable_atoms(problem, full.atoms).values())
     if not dfa.accepting:
         return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
-                "belief can hold (regions that would have to overlap do not)")
+                "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not)"))
     if math.isinf(dfa.dist_to_accepting[dfa.initial]):
         return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
-                "through the transitions that one-step motion between the regions allows")
+                "through the transitions that one-step motion between the regions allows"
+                + (f" (and {never})" if never else ""))
     return None
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError
-from simba_cli.logic import problem_dfa
+from simba_cli.logic import problem_dfa, unsatisfiable
 from simba_cli.planning.grid import GridLead
 from simba_cli.planning.guide import Guide
 from simba_cli.planning.lead import TaskLead
@@ -236,8 +236,9 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
 
     stop, reason = None, ""
     if space.dfa.dist_to_accepting[space.dfa.initial] == math.inf:
-        stop, reason = StopReason.NO_TASK_PLAN, ("the formula has no accepting run: it is unsatisfiable, or every "
-                                                 "accepting run needs a region change no robot can make")
+        stop, reason = StopReason.NO_TASK_PLAN, (unsatisfiable(problem, formula_text) or "the formula has no "
+                                                 "accepting run: every accepting run needs a region change no robot "
+                                                 "can make")
     elif space.q0 is None:
         stop, reason = StopReason.INFEASIBLE_START, "the initial belief's label already violates the formula"
     elif space.distance_of(space.q0) == math.inf:

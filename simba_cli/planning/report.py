@@ -11,7 +11,7 @@ from scipy.special import ndtri
 
 from simba_cli.belief import bounds, gated_choice, noise_index
 from simba_cli.belief.noise import gated_candidates, noise_margins
-from simba_cli.geometry.polytopes import inradius
+from simba_cli.geometry import spread_limit
 from simba_cli.planning.sampling import necessary_regions
 from simba_cli.planning.space import SearchSpace
 
@@ -65,15 +65,6 @@ class LiteralShortfall:
 def norm_quantile(p: float) -> float:
     """Phi^-1(p)."""
     return float(ndtri(p))
-
-
-def spread_limit(region, threshold: float) -> tuple[float, float]:
-    """(r, r / Phi^-1(p)): the largest inscribed radius r of the region's pieces, and the position std a belief
-    may have at most in its narrowest direction for its inside bound to reach p. In a piece, the mean is within
-    r of some face, whose violation probability is then at least Phi(-r / sigma_min), so the bound 1 - sum_j v_j
-    is at most Phi(r / sigma_min) (a mean outside the piece gives less than 1/2)."""
-    r = max(inradius(piece) for piece in region.pieces)
-    return r, r / norm_quantile(threshold)
 
 
 @dataclass(frozen=True)
