@@ -29,6 +29,7 @@ from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
+from simba_cli.geometry import spread_limit, tightest_spread
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, load_plan, plan_text, run_summary
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
@@ -160,6 +161,9 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     problem = load_problem(file)
     summary = problem_summary(problem)
     summary["planner"] = resolve_options(problem, problem.planner).model_dump()
+    summary["tightest_spread"] = tightest_spread(problem)
+    for prop in summary["propositions"]:
+        prop["spread_limit"] = spread_limit(problem.regions[prop["region"]], prop["probability"])[1]
     if as_json:
         out.print_json(json.dumps(summary))
         return
@@ -183,10 +187,15 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
         regions.add_row(r["name"], r["kind"], str(r["pieces"]), f"{r[measure]:g}")
     out.print(regions)
 
-    props = Table("proposition", "region", "probability", title="Propositions", title_justify="left")
+    props = Table("proposition", "region", "probability", "inside needs std <=", title="Propositions",
+                  title_justify="left")
+    tightest = summary["tightest_spread"]
     for p in summary["propositions"]:
-        props.add_row(p["name"], p["region"], f"{p['probability']:g}")
+        never = " (no belief is that tight)" if tightest > p["spread_limit"] else ""
+        props.add_row(p["name"], p["region"], f"{p['probability']:g}", f"{p['spread_limit']:.3g}{never}")
     out.print(props)
+    out.print(f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
+              "with the map's smallest R everywhere)", highlight=False)
 
     noise_rule = summary["noise"]["rule"]
     rule = (f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "

@@ -163,6 +163,10 @@ def test_info_json(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["dimensions"] == {"n": 4, "m": 2, "p": 4, "workspace": 2}
     assert doc["controller"]["closed_loop_spectral_radius"] < 1
+    # the spread a belief needs for each inside literal, beside the tightest any belief gets
+    a = next(p for p in doc["propositions"] if p["name"] == "a")
+    assert a["spread_limit"] == pytest.approx(10.0 / 1.6448536, rel=1e-6)        # a: a 20 m box at 0.95
+    assert 0 < doc["tightest_spread"] < min(p["spread_limit"] for p in doc["propositions"])
 
 
 def test_info_shows_a_correlated_measurement_noise_in_full(tmp_path, capsys):
