@@ -1,6 +1,11 @@
-"""Problems written from docs/problem-format.md alone after the planner's defaults were settled (an orchard
-robot with position fixes in one lane and at a base; a 3D single integrator in a mine shaft): planned with
-the defaults, every plan must hold when executed (no VIOLATION in the realistic Monte Carlo)."""
+"""Problems written from docs/problem-format.md alone after the planner's defaults were settled, by people who
+had not read the planner or the shipped problems: an orchard robot with position fixes in one lane and at a
+base; a 3D single integrator in a mine shaft; a damped boat in continuous time with a correlated R and Until
+formulas; a 2 m tabletop single integrator with 0.99 thresholds; a 5 km sea survey with a jammed GPS zone; a
+3D diver-propulsion vehicle with fixes only near the surface and hull and half-space obstacles; a ground
+robot with a D matrix and a given Lambda0; a motion-capture lab with one R everywhere and a four-visit patrol.
+Planned with the defaults, every plan must hold when executed (no VIOLATION in the realistic Monte Carlo);
+a calibration mark smaller than any belief can be is refused before planning."""
 
 from __future__ import annotations
 
@@ -15,8 +20,13 @@ from simba_cli.problem import load_problem
 UNSEEN = ROOT / "tests" / "data" / "unseen"
 
 
-@pytest.mark.parametrize("name, formula", [("orchard", "deliver"), ("orchard", "inspect"), ("shaft", "reach"),
-                                           ("shaft", "via")])
+@pytest.mark.parametrize("name, formula", [
+    ("orchard", "deliver"), ("orchard", "inspect"), ("shaft", "reach"), ("shaft", "via"),
+    ("harbour_boat", "dock_then_any"), ("harbour_boat", "charge_first"), ("tabletop", "seq"), ("tabletop", "strict"),
+    ("sea_survey", "unordered"), ("sea_survey", "two_surveys"), ("dpv", "survey"), ("dpv", "sequence"),
+    ("warehouse_robot", "charge_then_exit"), ("warehouse_robot", "inspect_recharge"), ("mocap_lab", "patrol"),
+    ("mocap_lab", "patrol_guarded"),
+])
 def test_plans_on_unseen_problems_hold_in_execution(name, formula):
     problem = load_problem(UNSEEN / f"{name}.yaml")
     result = plan(problem, problem.formula(formula), seed=0, max_iterations=40)
@@ -24,3 +34,13 @@ def test_plans_on_unseen_problems_hold_in_execution(name, formula):
     report = monte_carlo(problem, result, 2000, np.random.default_rng(0))
     assert not report.violations
     assert report.satisfaction > 0.8
+
+
+def test_a_mark_smaller_than_any_belief_is_refused_before_planning():
+    from simba_cli.logic import unsatisfiable
+
+    problem = load_problem(UNSEEN / "mocap_infeasible.yaml")
+    why = unsatisfiable(problem, problem.formula("calibrate"))
+    assert why is not None and "mark needs a position std of at most 0.0043" in why
+    result = plan(problem, problem.formula("calibrate"), seed=0, max_iterations=3)
+    assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
