@@ -143,15 +143,15 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
     full, dfa, _ = _problem_dfas(problem, formula_text, field)
     if not full.accepting:
         return "the formula is unsatisfiable: no trace satisfies it"
+    if dfa.accepting and not math.isinf(dfa.dist_to_accepting[dfa.initial]):
+        return None
     never = "; ".join(unholdable_atoms(problem, full.atoms).values())
     if not dfa.accepting:
         return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
                 "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not)"))
-    if math.isinf(dfa.dist_to_accepting[dfa.initial]):
-        return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
-                "through the transitions that one-step motion between the regions allows"
-                + (f" (and {never})" if never else ""))
-    return None
+    return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
+            "through the transitions that one-step motion between the regions allows"
+            + (f" (and {never})" if never else ""))
 
 
 def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tuple[Dfa, Dfa, PruneReport]:

@@ -58,6 +58,23 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     return resolved
 
 
+def _straight_runs(problem: Problem, directions: np.ndarray, lookahead: float, steps: int
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The steering law's straight runs from the initial mean toward points a workspace extent away along
+    `directions` (k, d), positions unbounded, the other coordinates within their state bounds: the start
+    states (k, n), the per-step controls (k, steps, m) and each run's length inside the bounds (`steer`)."""
+    system = problem.system
+    position = np.asarray(system.position, dtype=np.intp)
+    bounds = np.array(system.state_bounds, dtype=float)
+    bounds[position] = (-np.inf, np.inf)
+    start = np.asarray(problem.initial.mean, dtype=float)
+    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
+    x0 = np.repeat(start[None], len(directions), axis=0)
+    controls, lengths = steer(system.A, system.B, system.K, position, x0, start[position] + extent * directions,
+                              steps, lookahead, system.control_bounds, bounds)
+    return x0, controls, lengths
+
+
 def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
     """The largest steering look-ahead up to `longest` (by bisection, to 1 %) at which the steering law's
     straight runs from the initial mean along every workspace axis and diagonal stay inside the state bounds
@@ -66,24 +83,16 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
     every long extension is cut at the bound."""
     system = problem.system
     d = problem.dim
-    position = np.asarray(system.position, dtype=np.intp)
-    bounds = np.array(system.state_bounds, dtype=float)
-    bounds[position] = (-np.inf, np.inf)
-    if np.isinf(bounds).all():
+    if np.isinf(np.delete(np.asarray(system.state_bounds, dtype=float), system.position, axis=0)).all():
         return longest
     eye = np.eye(d)
     directions = [sign * eye[i] for i in range(d) for sign in (1.0, -1.0)]
     directions += [(a * eye[i] + b * eye[j]) / np.sqrt(2.0) for i in range(d) for j in range(i + 1, d)
                    for a in (1.0, -1.0) for b in (1.0, -1.0)]
-    start = np.asarray(problem.initial.mean, dtype=float)
-    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
-    targets = start[position] + extent * np.array(directions)
-    x0 = np.repeat(start[None], len(targets), axis=0)
+    directions = np.array(directions)
 
     def stays(lookahead: float) -> bool:
-        _, lengths = steer(system.A, system.B, system.K, position, x0, targets, steps, lookahead,
-                           system.control_bounds, bounds)
-        return bool(np.all(lengths == steps))
+        return bool(np.all(_straight_runs(problem, directions, lookahead, steps)[2] == steps))
 
     if stays(longest):
         return longest
@@ -105,21 +114,14 @@ def position_step(problem: Problem, lookahead: float, steps: int = 120) -> np.nd
     axes = np.flatnonzero(~np.isfinite(reach))
     if not len(axes):
         return reach
-    position = np.asarray(system.position, dtype=np.intp)
-    bounds = np.array(system.state_bounds, dtype=float)
-    bounds[position] = (-np.inf, np.inf)
-    start = np.asarray(problem.initial.mean, dtype=float)
-    extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
     directions = np.repeat(np.eye(problem.dim)[axes], 2, axis=0) * np.tile([1.0, -1.0], len(axes))[:, None]
-    x = np.repeat(start[None], len(directions), axis=0)
-    controls, _ = steer(system.A, system.B, system.K, position, x, start[position] + extent * directions, steps,
-                        lookahead, system.control_bounds, bounds)
-    moved = np.zeros(len(directions))
+    x, controls, _ = _straight_runs(problem, directions, lookahead, steps)
+    coordinate = np.asarray(system.position, dtype=np.intp)[np.repeat(axes, 2)]
     rows = np.arange(len(directions))
-    along = np.repeat(axes, 2)
+    moved = np.zeros(len(directions))
     for t in range(steps):
         nxt = x @ system.A.T + controls[:, t] @ system.B.T
-        moved = np.maximum(moved, np.abs(nxt[rows, position[along]] - x[rows, position[along]]))
+        moved = np.maximum(moved, np.abs(nxt[rows, coordinate] - x[rows, coordinate]))
         x = nxt
     reach[axes] = moved.reshape(len(axes), 2).max(axis=1)
     return reach
