@@ -168,12 +168,14 @@ def test_paper_rule_is_r_at_the_nominal_mean_with_no_risk(underwater):
 
 # The beliefs, bounds and labels under the paper's rule of hand-steered plans (tests/helpers.py waypoints), as the
 # code before noise rules existed computed them (on today's problem files): sha256 (first 16 hex digits) of each
-# array of the re-check.
+# array of the re-check. Since uncorrelated face pairs take their joint violation as v_i v_j instead of Owen's
+# formula, 11 of the drone's p_out entries differ from that code's by one unit in the last place (2.2e-16), its
+# p_out digest is of today's values; everything else is as before.
 PAPER_BELIEFS = {
     "corridor": {"means": "2eb660de8d9634b9", "Sigma": "212981470b0ec9ee", "Lambda": "dfa1273cfea759ff",
                  "p_in": "12f0734e68bd0510", "p_out": "7105fb250055a09a", "symbols": "9f809f1bd1670848"},
     "drone": {"means": "97d615c94028296d", "Sigma": "1e56cff345c2c552", "Lambda": "d5dab00f25b45f02",
-              "p_in": "655594b3bdc98219", "p_out": "5b3b5cd668849ce7", "symbols": "36354309336b42bf"},
+              "p_in": "655594b3bdc98219", "p_out": "759e7377f7899fc8", "symbols": "36354309336b42bf"},
 }
 
 

@@ -126,9 +126,14 @@ def _pair_unions(model: BeliefModel, S_flat: np.ndarray, sd: np.ndarray, z: np.n
     both = np.maximum(v_i + v_j - 1.0, 0.0)
     general = np.flatnonzero(~model.pair_opposite[pair])
     if len(general):
-        o, g = owner[general], pair[general]
-        rho = np.einsum("ek,ke->e", S_flat[o], model.pair_quadratic[:, g]) / (sd[o, i[general]] * sd[o, j[general]])
-        both[general] = bivariate_normal_cdf(-z[o, i[general]], -z[o, j[general]], rho)
+        o, g, i, j = owner[general], pair[general], i[general], j[general]
+        rho = np.einsum("ek,ke->e", S_flat[o], model.pair_quadratic[:, g]) / (sd[o, i] * sd[o, j])
+        joint = v_i[general] * v_j[general]
+        correlated = np.flatnonzero(rho != 0.0)
+        if len(correlated):
+            o, i, j = o[correlated], i[correlated], j[correlated]
+            joint[correlated] = bivariate_normal_cdf(-z[o, i], -z[o, j], rho[correlated])
+        both[general] = joint
     return np.minimum(v_i + v_j - both - PAIR_ROUNDING, 1.0)
 
 
@@ -140,7 +145,8 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
 
     P(x not in piece) = P(V_1 or ... or V_m) >= P(V_i or V_j) = v_i + v_j - P(V_i and V_j) for every pair,
     V_j = {a_j^T x > b_j}. With z_j = (b_j - a_j^T mu) / sigma_j and rho_ij = a_i^T S a_j / (sigma_i
-    sigma_j), P(V_i and V_j) = Phi2(-z_i, -z_j; rho_ij) exactly (0 for opposite faces of a slab). Each
+    sigma_j), P(V_i and V_j) = Phi2(-z_i, -z_j; rho_ij) exactly (v_i v_j when rho_ij = 0, which spares Owen's T
+    for orthogonal faces under an axis-aligned covariance; 0 for opposite faces of a slab). Each
     pair value loses PAIR_ROUNDING, pairs with a zero-variance half-space are left to the single bound
     (their union probability is then max(v_i, v_j)), the max with the single bound is kept, and pieces
     combine as in `region_bounds`.
@@ -162,9 +168,9 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     rows = model.piece_rows.T[piece]                                         # (E, h)
     values = np.where(model.piece_row_valid.T[piece], v[owner[:, None], rows], -np.inf)
     order = np.argsort(-values, axis=1)[:, :3]
-    top = np.take_along_axis(values, order, axis=1)
-    first, second = np.take_along_axis(rows, order[:, :1], axis=1)[:, 0], np.take_along_axis(rows, order[:, 1:2],
-                                                                                              axis=1)[:, 0]
+    entry = np.arange(len(owner))[:, None]
+    top = values[entry, order]
+    first, second = rows[entry[:, 0], order[:, 0]], rows[entry[:, 0], order[:, 1]]
     live = (current < 1.0) & (top[:, 0] + top[:, 1] > current) & (sd[owner, first] > 0.0) & (sd[owner, second] > 0.0)
     top_pair = model.pair_index[first, second]
     keep = np.flatnonzero(live)

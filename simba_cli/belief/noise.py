@@ -79,10 +79,12 @@ def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray)
         inside_up = np.minimum(np.add.reduceat(piece_up, model.noise_entry_starts, axis=-1), 1.0)
         unsafe += inside_up @ model.noise_unsafe_entries.T.astype(float)
     usable = unsafe <= model.noise_gate
-    found = usable.any(axis=-1)
-    first = usable.argmax(axis=-1)
-    choice = np.where(found, first, entries + 1)
-    risk = np.where(found, np.take_along_axis(unsafe, first[..., None], axis=-1)[..., 0], 0.0)
+    choice = usable.argmax(axis=-1)
+    rows = np.arange(len(choice))
+    risk = unsafe[rows, choice]
+    if model.noise_unsafe_entries[-1].any():
+        found = usable[rows, choice]
+        choice, risk = np.where(found, choice, entries + 1), np.where(found, risk, 0.0)
     return choice, risk
 
 
