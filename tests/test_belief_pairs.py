@@ -194,8 +194,8 @@ def test_uncorrelated_faces_give_owen_s_value_without_owen_s_t():
     """Orthogonal faces of axis-aligned boxes under a diagonal covariance have rho = 0, where the pair's joint
     violation is taken as v_i v_j; the bound equals Owen's formula for every pair (the reference loop)."""
     rng = np.random.default_rng(5)
-    model = model_for({"a": (box([0, 0, 0], [3, 3, 2]),), "o": (box([5, 5, 0], [6, 9, 4]), box([-4, 1, 0], [-1, 2, 6]))},
-                      3, (0, 1, 2), probability=0.9)
+    regions = {"a": (box([0, 0, 0], [3, 3, 2]),), "o": (box([5, 5, 0], [6, 9, 4]), box([-4, 1, 0], [-1, 2, 6]))}
+    model = model_for(regions, 3, (0, 1, 2), probability=0.9)
     for _ in range(60):
         mu = rng.normal(size=3) * 4
         S = np.diag(rng.uniform(0.05, 6.0, size=3))
