@@ -45,19 +45,29 @@ from simba_cli.problem.loader import load_problem  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def rate(run, steps_per_call: int, min_time: float) -> tuple[float, float]:
-    """Belief steps per wall-clock second and per CPU second of `run` (best of 3 rounds of at least
-    min_time / 3 s each). The CPU rate is the one-core figure on a shared machine: with one BLAS thread
-    the process uses one core, and the CPU clock does not count time spent waiting for it."""
-    best_wall = best_cpu = 0.0
-    for _ in range(3):
-        calls, start, cpu = 0, time.perf_counter(), time.process_time()
-        while (elapsed := time.perf_counter() - start) < min_time / 3 or calls == 0:
-            run()
-            calls += 1
-        best_wall = max(best_wall, calls * steps_per_call / elapsed)
-        best_cpu = max(best_cpu, calls * steps_per_call / (time.process_time() - cpu))
-    return best_wall, best_cpu
+def span(run, steps_per_call: int, min_time: float) -> tuple[float, float]:
+    """Belief steps per wall-clock second and per CPU second of `run`, repeated for at least min_time s.
+    The CPU rate is the one-core figure on a shared machine: with one BLAS thread the process uses one core,
+    and the CPU clock does not count time spent waiting for it."""
+    calls, start, cpu = 0, time.perf_counter(), time.process_time()
+    while (elapsed := time.perf_counter() - start) < min_time or calls == 0:
+        run()
+        calls += 1
+    return calls * steps_per_call / elapsed, calls * steps_per_call / (time.process_time() - cpu)
+
+
+def rates(variants: list[tuple[str, object, int]], min_time: float, rounds: int) -> list[tuple[str, tuple]]:
+    """(name, (wall rate, CPU rate, ratio)) per variant: the best rates over `rounds` rounds of min_time / rounds
+    s each, and the CPU rate over the first variant's (the filterpy reference) in the same round, median over
+    rounds, after one warm-up call of each. Each round measures every variant in turn, so a shared machine
+    whose speed drifts moves the reference and the variants together instead of biasing the ratio of
+    whichever ran in a slow spell."""
+    for _, run, _ in variants:
+        run()
+    measured = np.array([[span(run, steps, min_time / rounds) for _, run, steps in variants] for _ in range(rounds)])
+    best = measured.max(axis=0)
+    ratio = np.median(measured[:, :, 1] / measured[:, :1, 1], axis=0)
+    return [(name, (wall, cpu, r)) for (name, _, _), (wall, cpu), r in zip(variants, best, ratio, strict=True)]
 
 
 def filterpy_loop(model, b0, control, steps: int):
@@ -78,12 +88,11 @@ def filterpy_loop(model, b0, control, steps: int):
     return run
 
 
-def table(results: list[tuple[str, tuple[float, float]]]) -> list[str]:
-    """Markdown rows with the ratio to the first (filterpy) row's CPU rate."""
-    reference = results[0][1][1]
-    return ["| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU) |",
+def table(results: list[tuple[str, tuple[float, float, float]]]) -> list[str]:
+    """Markdown rows: best rates and the median per-round ratio to the first (filterpy) row's CPU rate."""
+    return ["| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU, median of rounds) |",
             "|---|---:|---:|---:|",
-            *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {cpu / reference:.1f}x |" for name, (wall, cpu) in results)]
+            *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {ratio:.1f}x |" for name, (wall, cpu, ratio) in results)]
 
 
 def describe(name: str, model, steps: int) -> str:
@@ -95,7 +104,8 @@ def describe(name: str, model, steps: int) -> str:
 def main(argv: list[str] | None = None) -> str:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20, help="steps per control (an extension's duration)")
-    parser.add_argument("--time", type=float, default=3.0, help="seconds measured per variant")
+    parser.add_argument("--time", type=float, default=3.0, help="seconds measured per variant, over all rounds")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds, each measuring every variant in turn")
     parser.add_argument("--write", type=Path, help="also write the table to this markdown file")
     args = parser.parse_args(argv)
 
@@ -141,7 +151,7 @@ def main(argv: list[str] | None = None) -> str:
         ("labels only (32 x 20 beliefs): pairwise outside bound everywhere",
          lambda: outside_pairwise(model, means, covariances), 32),
     ]
-    results = [(name, rate(run, steps * k, args.time)) for name, run, k in variants]
+    results = rates([(name, run, steps * k) for name, run, k in variants], args.time, args.rounds)
 
     drone = load_problem(ROOT / "problems" / "drone.yaml")
     drone_model = belief_model(drone)
@@ -160,11 +170,13 @@ def main(argv: list[str] | None = None) -> str:
         ("`propagate_batch`, 32 controls, paper's noise rule",
          lambda: propagate_batch(drone_paper, d0, drone_controls[32]), 32),
     ]
-    drone_results = [(name, rate(run, steps * k, args.time)) for name, run, k in drone_variants]
+    drone_results = rates([(name, run, steps * k) for name, run, k in drone_variants], args.time, args.rounds)
     lines = [
         f"{describe('Underwater', model, steps)}; {platform.python_implementation()} {platform.python_version()}, "
         f"numpy {np.__version__}, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, load average "
-        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.",
+        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores. {args.rounds} rounds, each measuring every variant "
+        f"for {args.time / args.rounds:.2g} s in turn; rates are the best round's, ratios the median of the rounds' "
+        "ratios to the filterpy row of the same round.",
         "",
         *table(results),
         "",
