@@ -9,13 +9,21 @@ SECTIONS = [
     ("dfa.md", "benchmarks/dfa.py", ""),
     ("belief.md", "benchmarks/belief.py", """\
 Against the goal of 20x filterpy per CPU second under the default (gated) rule: underwater reaches
-18.9x with 32 controls and 25.8x with 256; the drone 8.1x and 9.2x, **short of the goal**. Where the drone's
-time goes (pyinstrument, 256 controls): 56 % in the labels, 37 % of the total in the pairwise outside bound
-of its 3D boxes (a bivariate normal CDF through Owen's T per pair that can change a label), and 40 % in the
-covariance recursion, whose batched Cholesky factors a 12 x 12 joint array per belief (p + n = 12). The
-filterpy loop it is measured against updates a 6 x 6 covariance and computes no labels. The drone's 256-batch
-is now faster per step than its 32-batch (209,000 against 184,000 steps/s; the code before the gated rule had it
-the other way round, 146,000 against 205,000)."""),
+19.3x with 32 controls and 26.8x with 256; the drone 9.6x and 9.5x, **short of the goal**. The ratios are
+medians over five interleaved rounds; on this shared VM the filterpy row alone has read from 16,600 to
+24,400 steps/s on different runs, so the underwater 32-batch reads 19x to 21x from run to run.
+
+Where the drone's time goes (pyinstrument, 32 controls): 58 % in the covariance recursion and 36 % in the
+labels. The recursion's cost is a batched Cholesky of the 12 x 12 joint array per belief (p + n = 12), plus the
+gated rule's choice at the 14 of 20 steps where some nominal is in the GPS layer. The labels' cost is `ndtr`
+for every half-space of a nearby piece, plus the pairwise outside bound, which changes a label for 229 of
+the 252 beliefs it is evaluated for.
+
+Orthogonal faces under the drone's axis-aligned covariance are uncorrelated, so a pair's joint violation is
+v_i v_j, with no Owen's T; that cut the labels from 1.42 to 0.96 ms per 32 x 20 batch. What is left is
+numpy's cost per call: at 32 beliefs a step is about ten array operations of a few microseconds each,
+whatever their size. The filterpy loop it is measured against updates one 6 x 6 covariance and computes no
+labels. The drone's 256-batch runs as fast per step as its 32-batch (220,000 steps/s each)."""),
     ("montecarlo.md", "benchmarks/montecarlo.py", ""),
 ]
 HEAD = """# Benchmarks
