@@ -64,6 +64,10 @@ def _refused(capsys, path: Path, field: str, reason: str, command: str = "valida
      "regions.goal.halfspaces.A", "finite"),
     ({"union": [{"box": [[15, 19], [8, 12]]}, {"vertices": [[1, 1], [2, float("nan")], [1, 2]]}]},
      "regions.goal.union[1].vertices", "finite"),
+    ({"halfspaces": {"A": [[0, 1], [0, -1]], "b": [12, -8]}}, "regions.goal.halfspaces",
+     "do not bound a finite region: coordinate 0 grows without bound"),
+    ({"halfspaces": {"A": [[0, 1], [0, -1], [1, 0]], "b": [12, -8, 19]}}, "regions.goal.halfspaces",
+     "coordinate 0 grows without bound downwards"),
 ])
 def test_malformed_pieces_are_refused(tmp_path, capsys, shape, field, reason):
     _refused(capsys, _write(tmp_path, _corridor(regions__goal=shape)), field, reason)

@@ -101,12 +101,32 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
         raise ShapeProblem("the half-spaces do not bound a finite region", "halfspaces")
     if res.status != 0 or res.x[-1] <= 1e-7:
         raise ShapeProblem("the half-spaces describe an empty or degenerate (flat) region", "halfspaces")
+    open_side = _unbounded_direction(A, b)
+    if open_side is not None:
+        axis, sign = open_side
+        raise ShapeProblem(f"the half-spaces do not bound a finite region: coordinate {axis} grows without bound "
+                           f"{'upwards' if sign > 0 else 'downwards'} (add a half-space that closes it)", "halfspaces")
     try:
         hs = HalfspaceIntersection(np.c_[A, -b], res.x[:d])
     except QhullError as err:
         raise ShapeProblem(f"cannot intersect the half-spaces ({err.__class__.__name__})", "halfspaces") from None
     vertices = np.unique(np.round(hs.intersections, 12), axis=0)
     return Polytope(A=A, b=b, vertices=vertices)
+
+
+def _unbounded_direction(A: np.ndarray, b: np.ndarray) -> tuple[int, int] | None:
+    """A coordinate axis and sign along which the non-empty {x: A x <= b} is unbounded, or None if it is
+    bounded. Bounded iff A has full column rank and some lambda >= 1 has A^T lambda = 0 (Gordan: then no
+    y != 0 has A y <= 0); only an unbounded piece pays for the per-axis programs that name a direction."""
+    m, d = A.shape
+    if np.linalg.matrix_rank(A) == d and linprog(np.zeros(m), A_eq=A.T, b_eq=np.zeros(d), bounds=[(1, None)] * m,
+                                                 method="highs").status == 0:
+        return None
+    for axis in range(d):
+        for sign in (1, -1):
+            if linprog(-sign * np.eye(d)[axis], A_ub=A, b_ub=b, bounds=[(None, None)] * d, method="highs").status == 3:
+                return axis, sign
+    return None
 
 
 def _from_vertices(points: list[list[float]], d: int) -> Polytope:
