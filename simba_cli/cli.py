@@ -39,6 +39,7 @@ from simba_cli.planning.space import resolve_options
 from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
 from simba_cli.problem.loader import load_problem as _read_problem
+from simba_cli.problem.loader import unknown_key
 from simba_cli.problem.model import MAX_SECONDS, PlannerOptions, planner_budget_problems
 from simba_cli.problem.schema import problem_json_schema_text
 from simba_cli.problem.summary import problem_summary
@@ -442,6 +443,7 @@ def bench(
     Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
     """
     check_writable_dir(out_dir, "--out")
+    _positive(time_limit, "--time-limit")
     config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
                          planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
                          max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
@@ -456,6 +458,12 @@ def bench(
     out.print(f"wrote {summary.out / 'trials.csv'}, summary.json, summary.md", highlight=False)
 
 
+def _positive(seconds: float | None, option: str) -> None:
+    """A time limit must be above 0 (typer's min= admits 0 itself)."""
+    if seconds is not None and not seconds > 0:
+        raise SpecError(f"must be above 0 s (got {seconds:g})", field=option)
+
+
 def _planner_options(problem, settings: list[str]) -> PlannerOptions:
     """The problem's planner defaults with `--set key=value` overrides, validated by the model and against the
     limits that depend on the problem."""
@@ -466,6 +474,11 @@ def _planner_options(problem, settings: list[str]) -> PlannerOptions:
         if not sep:
             raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
         update[key.strip()] = value.strip()
+    allowed = list(PlannerOptions.model_fields)
+    unknown = [key for key in update if key not in allowed]
+    if unknown:
+        raise SpecError("invalid planner option", field="--set",
+                        problems=[(f"--set {key}", unknown_key(key, allowed)) for key in unknown])
     try:
         options = PlannerOptions.model_validate({**problem_options.model_dump(), **update})
     except ValidationError as exc:
@@ -540,6 +553,7 @@ def plan_cmd(
     """
     _writable(output, "--output")
     _writable(tree, "--tree")
+    _positive(time_limit, "--time-limit")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")

@@ -513,3 +513,56 @@ def test_command_line_numbers_are_bounded(capsys, args):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "Invalid value" in err and "Traceback" not in err
+
+
+def _fixes_in(box) -> dict:
+    """The corridor with its beacon's fixes given by a region `sky` (no proposition uses it) of this box."""
+    doc = _corridor(initial_belief__mean=[0.8, 0.8, 0, 0],
+                    initial_belief__covariance={"diag": [0.05, 0.05, 0.01, 0.01]})
+    doc["regions"]["sky"] = {"box": box}
+    doc["measurement_noise"]["regions"][0]["region"] = "sky"
+    return doc
+
+
+def test_only_noise_map_regions_may_leave_the_workspace(tmp_path, capsys):
+    """A region only the measurement-noise map uses may reach past the workspace (the sensor covers wherever the
+    true state can be); a proposition's region may not."""
+    _refused(capsys, _write(tmp_path, _corridor(regions__goal={"box": [[15, 25], [8, 12]]})), "regions.goal",
+             "only a region that no proposition uses, only the measurement-noise map, may")
+    beyond = _write(tmp_path, _fixes_in([[-5, 6], [-5, 6]]), "beyond.yaml")
+    assert main(["validate", str(beyond)]) == 0
+    assert load_problem(beyond).regions["sky"].pieces[0].vertices.min() == -5.0
+
+
+def test_a_noise_region_past_the_workspace_edge_stops_the_edge_s_risk(tmp_path):
+    """Held at the workspace corner in the good-fix region, a belief's tail beyond the edge is charged every step
+    when the region ends at the edge, and hardly at all when it reaches past it."""
+    from simba_cli.belief import belief_model, initial_belief, propagate
+
+    risks = []
+    for box in ([[0, 6], [0, 6]], [[-5, 6], [-5, 6]]):
+        problem = load_problem(_write(tmp_path, _fixes_in(box)))
+        path = propagate(belief_model(problem), initial_belief(problem), np.zeros(2), steps=40)
+        risks.append(float(path.risk[-1]))
+    edge, beyond = risks
+    assert edge > 10 * beyond and edge > 1e-3
+
+
+def test_a_start_inside_an_obstacle_names_the_literal_it_breaks(tmp_path, capsys):
+    path = _write(tmp_path, _corridor(initial_belief__mean=[10.0, 4.0, 0, 0]))
+    assert main(["plan", str(path)]) == 1
+    message = " ".join(capsys.readouterr().out.split())
+    assert "the initial belief's label already violates the formula" in message, message
+    assert "it needed !wall (P(outside wall) >= 0.95, bound 0" in message, message
+
+
+@pytest.mark.parametrize("args, reason", [
+    (["plan", str(CORRIDOR), "--set", "max_step=10"], "--set max_step: unknown key 'max_step' (did you mean "
+                                                       "'max_steps'?)"),
+    (["plan", str(CORRIDOR), "--time-limit", "0"], "--time-limit: must be above 0 s (got 0)"),
+    (["bench", str(CORRIDOR), "--time-limit", "0", "--out", "unused"], "--time-limit: must be above 0 s"),
+])
+def test_bad_command_line_options_are_refused(capsys, args, reason):
+    assert main(args) == 2
+    message = " ".join(capsys.readouterr().err.split())
+    assert reason in message and "Traceback" not in message, message

@@ -108,16 +108,27 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         if q == dfa.sink:
             needed = _needed(dfa, previous, bits, lambda r: r >= 0 and r != dfa.sink)
             return Verification(False, f"step {k}: the label {shown} sends the DFA to its rejecting sink"
-                                + _explain(needed, model, p_in[k], p_out[k]), k, dfa_states=states,
+                                + _explain(needed, model, p_in, p_out, before, [k]), k, dfa_states=states,
                                 blocking=needed, **result)
         states.append(int(q))
     if q not in dfa.accepting:
         k = len(labels) - 1
-        needed = _needed(dfa, states[-2] if len(states) > 1 else dfa.initial, dfa.bits(labels[k] & alphabet),
-                         lambda r: r in dfa.accepting)
+        previous = states[-2] if len(states) > 1 else dfa.initial
+        needed = _needed(dfa, previous, dfa.bits(labels[k] & alphabet), lambda r: r in dfa.accepting)
+        steps = [k]
+        if not needed:
+            # No single literal at the last step would finish the task: name those that would have moved the
+            # run on from the state it stayed in, with their best bound over the steps it stayed there.
+            stay = len(states)
+            while stay and states[stay - 1] == q:
+                stay -= 1
+            closer = dfa.dist_to_accepting
+            needed = _needed(dfa, q, dfa.bits(labels[k] & alphabet),
+                             lambda r: r >= 0 and r != dfa.sink and closer[r] < closer[q])
+            steps = list(range(stay, len(labels)))
         return Verification(False, f"the run ends in DFA state {q}, which is not accepting"
-                            + _explain(needed, model, p_in[k], p_out[k]), k, dfa_states=states, blocking=needed,
-                            **result)
+                            + _explain(needed, model, p_in, p_out, before, steps), k, dfa_states=states,
+                            blocking=needed, **result)
     if not satisfies(formula, labels):
         return Verification(False, "internal error: the DFA accepts the label trace but the direct LTLf "
                                    "evaluation of the formula rejects it", len(labels) - 1,
@@ -136,15 +147,23 @@ def _needed(dfa, q: int, bits: int, good) -> tuple[Atom, ...]:
     return tuple(out)
 
 
-def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray) -> str:
-    """'; it needed !o (P(outside o) >= 0.95, bound 0.912)' for the blocking literals of a failed step."""
+def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray, before: np.ndarray | None,
+             steps: list[int]) -> str:
+    """'; it needed !o (P(outside o) >= 0.95, bound 0.912)' for the blocking literals of a failed step, or with
+    several `steps` the best bound among them and its step; where the gated rule's risk was subtracted from
+    that bound, the risk too (it is often what broke the literal)."""
     if not needed:
         return ""
     index = {name: i for i, name in enumerate(model.propositions)}
     parts = []
     for atom in needed:
         i = index[atom.name]
-        bound = p_in[i] if atom.inside else p_out[i]
+        values = (p_in if atom.inside else p_out)[steps, i]
+        best = int(np.argmax(values))
+        k = steps[best]
         where = "inside" if atom.inside else "outside"
-        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {bound:.4g})")
+        at = f" at step {k}, its best from step {steps[0]} on" if len(steps) > 1 else ""
+        risk = "" if before is None or before[k] <= 0.0 else f", after subtracting the risk {before[k]:.3g} so far"
+        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {values[best]:.4g}{at}"
+                     f"{risk})")
     return "; it needed " + " or ".join(parts)

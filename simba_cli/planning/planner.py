@@ -240,7 +240,9 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
                                                  "accepting run: every accepting run needs a region change no robot "
                                                  "can make")
     elif space.q0 is None:
-        stop, reason = StopReason.INFEASIBLE_START, "the initial belief's label already violates the formula"
+        first = verify_plan(problem, space.dfa, np.zeros((0, problem.system.m)), space.start)
+        stop, reason = StopReason.INFEASIBLE_START, ("the initial belief's label already violates the formula ("
+                                                     + first.reason.removeprefix("step 0: ") + ")")
     elif space.distance_of(space.q0) == math.inf:
         stop, reason = StopReason.NO_TASK_PLAN, "the pruned DFA has no accepting run from the initial belief's state"
     elif search.solution is not None:

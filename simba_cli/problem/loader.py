@@ -77,11 +77,7 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             key = loc[-1]
-            allowed = _allowed_keys(loc[:-1])
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            msg = f"unknown key {key!r}" + (f" (did you mean {close[0]!r}?)" if close else "")
-            if allowed:
-                msg += f"; allowed keys: {', '.join(allowed)}"
+            msg = unknown_key(key, _allowed_keys(loc[:-1]))
             loc = loc[:-1] + (key,)
         elif e["type"] == "missing":
             msg = "required field is missing"
@@ -261,11 +257,16 @@ class _Builder:
         out = {}
         if not self.spec.regions:
             self.fail("regions", "at least one region is needed")
+        # The sensor's map covers wherever the true state can be, so a region only the noise map uses may reach
+        # past the workspace (a good-measurement region whose face is the workspace's edge would otherwise
+        # charge the gated rule's risk at every step a belief spends near that edge).
+        noise_only = ({entry.region for entry in self.spec.measurement_noise.regions}
+                      - {prop.region for prop in self.spec.propositions.values()})
         for name, shape in self.spec.regions.items():
             if not _NAME.match(name):
                 self.fail(f"regions.{name}", "region names are lower-case identifiers ([a-z_][a-z0-9_]*)")
             try:
-                pieces, kind = compile_shape(shape, workspace)
+                pieces, kind = compile_shape(shape, workspace, inside=name not in noise_only)
             except ShapeProblem as err:
                 self.fail(f"regions.{name}" + (f".{err.where}" if err.where else ""), str(err))
             out[name] = Region(name=name, pieces=pieces, kind=kind)
@@ -369,6 +370,13 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     if not definite and low < -1e-9:
         return f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}"
     return None
+
+
+def unknown_key(key, allowed: list[str]) -> str:
+    """"unknown key 'x' (did you mean 'y'?); allowed keys: ..." for a key the model does not have."""
+    close = difflib.get_close_matches(str(key), allowed, n=1)
+    return (f"unknown key {key!r}" + (f" (did you mean {close[0]!r}?)" if close else "")
+            + (f"; allowed keys: {', '.join(allowed)}" if allowed else ""))
 
 
 def _unknown(kind: str, name: str, known) -> str:

@@ -26,20 +26,22 @@ class ShapeProblem(ValueError):
         super().__init__(message)
 
 
-def compile_shape(shape: ShapeSpec, workspace: np.ndarray) -> tuple[tuple[Polytope, ...], str]:
-    """The convex pieces of `shape` and its kind ("box", "polytope" or "union")."""
+def compile_shape(shape: ShapeSpec, workspace: np.ndarray, *, inside: bool = True
+                  ) -> tuple[tuple[Polytope, ...], str]:
+    """The convex pieces of `shape` and its kind ("box", "polytope" or "union"); with `inside`, every piece
+    must lie in the workspace."""
     if shape.union is not None:
         pieces = []
         for i, piece in enumerate(shape.union):
             try:
-                pieces.append(_compile_convex(piece, workspace))
+                pieces.append(_compile_convex(piece, workspace, inside))
             except ShapeProblem as err:
                 raise ShapeProblem(str(err), f"union[{i}]" + (f".{err.where}" if err.where else "")) from None
         return tuple(pieces), "union"
-    return (_compile_convex(shape, workspace),), "box" if shape.box is not None else "polytope"
+    return (_compile_convex(shape, workspace, inside),), "box" if shape.box is not None else "polytope"
 
 
-def _compile_convex(shape: ShapeSpec, workspace: np.ndarray) -> Polytope:
+def _compile_convex(shape: ShapeSpec, workspace: np.ndarray, inside: bool) -> Polytope:
     d = workspace.shape[0]
     if shape.box is not None:
         piece = box_polytope(_as_box(shape.box, d))
@@ -47,7 +49,8 @@ def _compile_convex(shape: ShapeSpec, workspace: np.ndarray) -> Polytope:
         piece = _from_halfspaces(shape.halfspaces.A, shape.halfspaces.b, d)
     else:
         piece = _from_vertices(shape.vertices, d)
-    _check_inside(piece, workspace)
+    if inside:
+        _check_inside(piece, workspace)
     return piece
 
 
@@ -180,7 +183,8 @@ def _check_inside(piece: Polytope, workspace: np.ndarray) -> None:
     out = np.any((piece.vertices < lo - 1e-9) | (piece.vertices > hi + 1e-9), axis=1)
     if np.any(out):
         raise ShapeProblem(f"the piece extends outside the workspace (a corner at "
-                           f"{np.round(piece.vertices[np.argmax(out)], 6).tolist()})")
+                           f"{np.round(piece.vertices[np.argmax(out)], 6).tolist()}); only a region that no "
+                           "proposition uses, only the measurement-noise map, may")
 
 
 def measure(pieces: tuple[Polytope, ...]) -> float:
