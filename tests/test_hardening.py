@@ -566,3 +566,9 @@ def test_bad_command_line_options_are_refused(capsys, args, reason):
     assert main(args) == 2
     message = " ".join(capsys.readouterr().err.split())
     assert reason in message and "Traceback" not in message, message
+
+
+def test_an_impossible_overlap_names_the_regions(capsys):
+    assert main(["plan", str(CORRIDOR), "--ltlf", "G !wall & F (goal & beacon)"]) == 1
+    message = " ".join(capsys.readouterr().out.split())
+    assert "regions that would have to overlap do not; among them beacon and goal" in message, message

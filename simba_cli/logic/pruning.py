@@ -9,12 +9,19 @@ which is how the planner runs it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import deque
 from dataclasses import asdict, dataclass
 
 from simba_cli.errors import FormulaError
-from simba_cli.geometry import realizable_symbols, step_bound, symbol_distances, unholdable_atoms
+from simba_cli.geometry import (
+    realizable_symbols,
+    step_bound,
+    symbol_distances,
+    symbol_has_interior,
+    unholdable_atoms,
+)
 from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
 from simba_cli.logic.formula import Formula, atoms_of, parse, proposition_positions, propositions_of
 from simba_cli.problem.compiled import Problem
@@ -133,6 +140,27 @@ def problem_dfa(problem: Problem, formula_text: str, *, field: str | None = None
     return dfa, report
 
 
+def _disjoint_pairs(problem: Problem, dfa: Dfa) -> list[tuple[str, str]]:
+    """Pairs of propositions that a step towards acceptance of `dfa` (over every symbol) needs inside at once,
+    but whose regions share no interior."""
+    dist = dfa.dist_to_accepting
+    inside = [j for j, atom in enumerate(dfa.atoms) if atom.inside]
+    known: dict[tuple[int, int], bool] = {}
+    pairs = set()
+    for q in range(len(dist)):
+        for bits in dfa.alphabet:
+            r = int(dfa.table[q, bits])
+            if math.isinf(dist[q]) or r < 0 or not dist[r] < dist[q]:
+                continue
+            held = [j for j in inside if bits >> j & 1]
+            for i, j in itertools.combinations(held, 2):
+                if (i, j) not in known:
+                    known[i, j] = not symbol_has_interior(problem, (dfa.atoms[i], dfa.atoms[j]))
+                if known[i, j]:
+                    pairs.add((dfa.atoms[i].name, dfa.atoms[j].name))
+    return sorted(pairs)
+
+
 def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = None) -> str | None:
     """Why no plan of `problem` can satisfy the formula, as the automaton alone shows it, or None.
 
@@ -147,8 +175,10 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
         return None
     never = "; ".join(unholdable_atoms(problem, full.atoms).values())
     if not dfa.accepting:
+        disjoint = ", ".join(f"{a} and {b}" for a, b in _disjoint_pairs(problem, full))
         return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
-                "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not)"))
+                "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not"
+                                     + (f"; among them {disjoint}" if disjoint else "") + ")"))
     return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
             "through the transitions that one-step motion between the regions allows"
             + (f" (and {never})" if never else ""))
