@@ -135,19 +135,22 @@ def _formula_field(problem, name: Optional[str], ltlf: Optional[str]) -> str:
 @app.command()
 def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML or JSON).", show_default=False)
              ) -> None:
-    """Check problem files: prints "ok" per file or each error with its file, field and reason.
+    """Check problem files: prints "ok" per file (with any notes about it) or each error with its file, field
+    and reason.
 
     Example: simba validate problems/*.yaml
     """
     failed = 0
     for path in files:
         try:
-            load_problem(path)
+            problem = load_problem(path)
         except (SpecError, FormulaError) as exc:
             failed += 1
             err.print(f"[red]error[/red] {exc}", highlight=False, markup=True, soft_wrap=True)
             continue
         out.print(f"ok  {path}", highlight=False)
+        for note in problem.notes:
+            out.print(f"    note: {note}", highlight=False)
     if failed:
         raise typer.Exit(EXIT_BAD_INPUT)
 

@@ -572,3 +572,14 @@ def test_an_impossible_overlap_names_the_regions(capsys):
     assert main(["plan", str(CORRIDOR), "--ltlf", "G !wall & F (goal & beacon)"]) == 1
     message = " ".join(capsys.readouterr().out.split())
     assert "regions that would have to overlap do not; among them beacon and goal" in message, message
+
+
+def test_a_noise_region_inside_an_earlier_one_is_noted(tmp_path, capsys):
+    doc = _corridor()
+    doc["regions"]["desk"] = {"box": [[1, 2], [1, 2]]}
+    doc["measurement_noise"]["regions"].append({"region": "desk", "R": {"diag": [0.001, 0.001, 0.01, 0.01]}})
+    path = _write(tmp_path, doc)
+    assert main(["validate", str(path)]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "note: measurement_noise.regions[1] (desk) lies inside beacon, listed before it" in out, out
+    assert not load_problem(CORRIDOR).notes

@@ -180,6 +180,7 @@ class _Builder:
                 self.fail(f"regions.{name}", f"has {region.dim} dimensions, the workspace {d}")
         for option, message in planner_budget_problems(s.planner, system.n, d):
             self.fail(f"planner.{option}", message)
+        notes += _shadowed_noise_regions(noise, regions)
         return Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
                        workspace=workspace, system=system, regions=regions, propositions=propositions,
                        noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
@@ -370,6 +371,26 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     if not definite and low < -1e-9:
         return f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}"
     return None
+
+
+def _shadowed_noise_regions(noise: NoiseMap, regions: dict[str, Region]) -> list[str]:
+    """Notes for listed noise regions whose every piece lies inside one piece of the regions listed before them:
+    the first listed region containing a point wins, so their R never applies."""
+    notes = []
+    for i, (name, _) in enumerate(noise.entries):
+        earlier = [(other, piece) for other, _ in noise.entries[:i] for piece in regions[other].pieces]
+        covering = []
+        for piece in regions[name].pieces:
+            cover = next((other for other, q in earlier if q.contains(piece.vertices, tol=1e-9).all()), None)
+            if cover is None:
+                break
+            covering.append(cover)
+        else:
+            if covering:
+                listed = ", ".join(dict.fromkeys(covering))
+                notes.append(f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
+                             f"first listed region that contains a point gives its R, so {name}'s R never applies")
+    return notes
 
 
 def unknown_key(key, allowed: list[str]) -> str:
