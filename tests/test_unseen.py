@@ -4,6 +4,12 @@ base; a 3D single integrator in a mine shaft; a damped boat in continuous time w
 formulas; a 2 m tabletop single integrator with 0.99 thresholds; a 5 km sea survey with a jammed GPS zone; a
 3D diver-propulsion vehicle with fixes only near the surface and hull and half-space obstacles; a ground
 robot with a D matrix and a given Lambda0; a motion-capture lab with one R everywhere and a four-visit patrol.
+A second round added: a velocity-controlled workshop robot with rotated polygons and correlated covariances;
+a 50 mm micro-positioning stage in continuous time with a microscope; a 40 km survey UAV past a GPS jammer
+(worse measurements); a hospital robot with Until, next, release and weak until over six propositions; a
+0.3 m gap at dt = 0.04 s; a 3D triple integrator with a position-only sensor and overlapping noise regions; a
+harbour patrol in any order and a -> b -> a; a rail cart; and a shuttle along a wall whose GPS region is drawn
+past the workspace's edge.
 Planned with the defaults, every plan must hold when executed (no VIOLATION in the realistic Monte Carlo);
 a calibration mark smaller than any belief can be is refused before planning."""
 
@@ -26,6 +32,10 @@ UNSEEN = ROOT / "tests" / "data" / "unseen"
     ("sea_survey", "unordered"), ("sea_survey", "two_surveys"), ("dpv", "survey"), ("dpv", "sequence"),
     ("warehouse_robot", "charge_then_exit"), ("warehouse_robot", "inspect_recharge"), ("mocap_lab", "patrol"),
     ("mocap_lab", "patrol_guarded"),
+    ("uwb_workshop", "tour"), ("uwb_workshop", "tour_rev"), ("microstage", "assemble"), ("uav_survey", "mission"),
+    ("uav_survey", "through_jam"), ("hospital", "deliver"), ("hospital", "implies"), ("aisle_tight", "to_dock"),
+    ("drone_triple", "pick"), ("drone_triple", "round_trip"), ("harbour_patrol", "any_order"),
+    ("harbour_patrol", "a_b_a"), ("rail_cart", "inspect"), ("wall_run", "shuttle"),
 ])
 def test_plans_on_unseen_problems_hold_in_execution(name, formula):
     problem = load_problem(UNSEEN / f"{name}.yaml")
