@@ -8,12 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import DRONE_WAYPOINTS, waypoint_plan
+from helpers import DRONE_WAYPOINTS, ROOT, waypoint_plan
 from matplotlib.image import imread
 
 from simba_cli.check import monte_carlo
 from simba_cli.errors import SpecError
 from simba_cli.io.plan import load_plan, plan_document, stored_plan
+from simba_cli.problem import load_problem
 from simba_cli.viz import draw_problem, formula_roles, plot_problem, region_roles
 
 
@@ -50,6 +51,8 @@ def test_roles_from_the_formula(corridor, drone):
     roles = region_roles(drone, drone.formula("phi6"))
     assert roles == {"a": "target", "b": "target", "c": "measurement", "o": "obstacle"}
     assert region_roles(corridor, corridor.formula("reach"))["beacon"] == "measurement"
+    jammed = load_problem(ROOT / "tests" / "data" / "unseen" / "uav_survey.yaml")
+    assert region_roles(jammed, "G !nofly & F survey")["jammer"] == "degraded"
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg"])

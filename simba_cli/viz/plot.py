@@ -6,6 +6,7 @@ Figure rendered by the Agg (or SVG/PDF) canvas into bytes, then written atomical
 from __future__ import annotations
 
 import io
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Ellipse, Patch, Polygon, Rectangle
+from matplotlib.patheffects import withStroke
 from scipy.spatial import ConvexHull
 from scipy.stats import chi2
 
@@ -29,9 +31,12 @@ ROLE_STYLE = {
     "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (always avoided)"},
     "target": {"facecolor": "#2ca02c", "edgecolor": "#1b6e1b", "alpha": 0.35, "label": "target"},
     "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.35, "label": "good measurements"},
+    "degraded": {"facecolor": "none", "edgecolor": "#b2182b", "alpha": 0.8, "hatch": "//",
+                 "label": "worse measurements"},
     "other": {"facecolor": "none", "edgecolor": "#777777", "alpha": 1.0, "label": "other region"},
 }
-ROLE_ORDER = ("measurement", "other", "target", "obstacle")
+ROLE_ORDER = ("measurement", "degraded", "other", "target", "obstacle")
+LABEL_HALO = [withStroke(linewidth=2.5, foreground="white")]
 STATE_COLORS = ("#1f77b4", "#ff7f0e", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
 
 
@@ -59,16 +64,17 @@ def formula_roles(formula_text: str) -> tuple[set[str], set[str]]:
 
 
 def region_roles(problem: Problem, formula_text: str | None) -> dict[str, str]:
-    """The role that decides each region's fill: obstacle, else target, else good measurements (a noise-map
-    region whose R has a smaller trace than the default), else other."""
+    """The role that decides each region's fill: obstacle, else target, else good or worse measurements (a
+    noise-map region whose R has a smaller or larger trace than the default), else other."""
     targets, obstacles = formula_roles(formula_text) if formula_text else (set(), set())
     default = np.trace(problem.noise.default)
     good = {name for name, R in problem.noise.entries if np.trace(R) < default}
+    worse = {name for name, R in problem.noise.entries if np.trace(R) > default}
     roles = {}
     for name in problem.regions:
         props = {p.name for p in problem.propositions.values() if p.region == name}
         roles[name] = ("obstacle" if props & obstacles else "target" if props & targets
-                       else "measurement" if name in good else "other")
+                       else "measurement" if name in good else "degraded" if name in worse else "other")
     return roles
 
 
@@ -118,10 +124,11 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
                 size = ConvexHull(corners).volume
                 if size > area:
                     largest, area = corners, size
-            low, high = largest.min(axis=0), largest.max(axis=0)
-            corner = (low[0] + 0.03 * (high[0] - low[0]), high[1] - 0.03 * (high[1] - low[1]))
-            ax.annotate(name, corner, ha="left", va="top", fontsize=9, zorder=6,
-                        color="white" if role == "obstacle" else "black", weight="bold")
+            # Inside the largest piece (convex): part of the way from its centroid to its topmost corner.
+            centre = largest.mean(axis=0)
+            top = largest[np.argmax(largest[:, 1])]
+            ax.annotate(name, tuple(centre + 0.6 * (top - centre)), ha="center", va="top", fontsize=9, zorder=6,
+                        color="black", weight="bold", path_effects=LABEL_HALO)
     radius = float(np.sqrt(chi2.ppf(level, df=2)))
     init = problem.initial
     pos = np.asarray(problem.system.position)
@@ -167,9 +174,7 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
 
 def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths,
             level: float) -> list:
-    handles = [Patch(facecolor=ROLE_STYLE[r]["facecolor"], edgecolor=ROLE_STYLE[r]["edgecolor"],
-                     alpha=ROLE_STYLE[r]["alpha"], label=ROLE_STYLE[r]["label"])
-               for r in ROLE_ORDER[::-1] if r in roles.values()]
+    handles = [Patch(**{k: v for k, v in ROLE_STYLE[r].items()}) for r in ROLE_ORDER[::-1] if r in roles.values()]
     handles.append(Line2D([], [], marker="o", color="black", linestyle="--",
                           label=f"start belief ({level:.0%} ellipse)"))
     if plan is not None:
@@ -216,7 +221,7 @@ def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict
     title = f"{problem.name}: {formula}" if formula else problem.name
     if plan is not None:
         title += f"  ({len(plan)} steps, {'satisfying' if plan.success else 'not satisfying'})"
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle("\n".join(textwrap.wrap(title, width=int(62 * len(views)))), fontsize=11, x=0.02, ha="left")
     return fig
 
 
