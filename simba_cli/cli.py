@@ -661,12 +661,13 @@ def steer_cmd(
     if output is not None:
         atomic_write_text(output, plan_text(result, problem, "json"))
     steps = len(result.nominal_controls)
+    through = f"through {len(via)} waypoint{'s' if len(via) != 1 else ''}"
     if result.success:
-        out.print(f"[green]plan holds[/green]: {steps} steps through {len(via)} waypoints, the DFA accepts in state "
+        out.print(f"[green]plan holds[/green]: {steps} steps {through}, the DFA accepts in state "
                   f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
                   highlight=False)
     else:
-        out.print(f"[bold red]plan fails[/bold red] ({steps} steps through {len(via)} waypoints): {result.reason}",
+        out.print(f"[bold red]plan fails[/bold red] ({steps} steps {through}): {result.reason}",
                   highlight=False, soft_wrap=True)
     if output is not None:
         out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),

@@ -64,7 +64,9 @@ class CheckReport:
     def summary(self) -> str:
         """One line for the terminal."""
         if self.ok:
-            return f"plan holds: {self.steps} steps, the DFA accepts in state {self.final_dfa_state}"
+            risk = self.verification.risk[-1] if len(self.verification.risk) else 0.0
+            return (f"plan holds: {self.steps - 1} steps, the DFA accepts in state {self.final_dfa_state}, risk "
+                    f"{risk:.3g} ({self.verification.noise_rule} noise rule)")
         first = self.first_difference
         if first is not None and (self.failed_step is None or first.k <= self.failed_step):
             return f"plan does not hold: step {first.k}: {first.message}"

@@ -102,10 +102,11 @@ class MonteCarloReport:
         return not self.violations
 
     def worst(self) -> list[LiteralCheck]:
-        """Per claimed atom, the step where its empirical probability is lowest (the rows of a short table)."""
+        """Per claimed atom, the step where its empirical probability is lowest (the rows of a short table); among
+        steps where it is equally low (e.g. 1 everywhere), the one with the lowest bound, the tightest claim."""
         best: dict[str, LiteralCheck] = {}
         for c in self.literals:
-            if c.atom not in best or c.probability - c.threshold < best[c.atom].probability - best[c.atom].threshold:
+            if c.atom not in best or (c.probability, c.bound) < (best[c.atom].probability, best[c.atom].bound):
                 best[c.atom] = c
         return sorted(best.values(), key=lambda c: c.atom)
 

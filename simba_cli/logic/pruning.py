@@ -62,7 +62,8 @@ class PruneReport:
     def __str__(self) -> str:
         lines = [f"pruning: {self.symbols_removed} of {self.symbols_total} symbols unrealizable; "
                  f"states {self.states_full} -> {self.states}; edges {self.edges_full} -> {self.edges_alphabet} "
-                 f"(alphabet) -> {self.edges} (adjacency, {self.transitions_removed} transitions removed)"]
+                 f"(alphabet) -> {self.edges} (adjacency, {self.transitions_removed} transitions removed; an edge "
+                 "goes only with all of its transitions)"]
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)
 
