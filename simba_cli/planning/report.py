@@ -28,6 +28,8 @@ class LiteralShortfall:
     inradius: float | None = None
     spread_limit: float | None = None
     tightest: float | None = None
+    spread_there: float | None = None
+    risk_there: float = 0.0
 
     @property
     def too_spread(self) -> bool:
@@ -49,6 +51,11 @@ class LiteralShortfall:
             shown = math.floor(self.best * 1e4) / 1e4
             text = f"{what} reached at most {shown:.4f} < {self.threshold:g}"
             text += f" near ({near})" if self.where else ""
+            if self.spread_there is not None and not self.too_spread:
+                text += f", where the belief's position std was {self.spread_there:.3g} in its narrowest direction"
+                text += f" (it needs at most {self.spread_limit:.3g})" if self.spread_limit is not None else ""
+            if self.risk_there > 0.0:
+                text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
         if self.too_spread:
             text += (f"; no belief the search reached can hold it: it needs a position std of at most "
                      f"{self.spread_limit:.3g} in some direction ({self.atom}'s largest inscribed radius "
@@ -59,7 +66,7 @@ class LiteralShortfall:
     def to_dict(self) -> dict:
         return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
                 "cuts": self.cuts, "inradius": self.inradius, "spread_limit": self.spread_limit,
-                "tightest": self.tightest}
+                "tightest": self.tightest, "spread_there": self.spread_there, "risk_there": self.risk_there}
 
 
 def norm_quantile(p: float) -> float:
@@ -94,7 +101,8 @@ class FailureReport:
             parts.append(f"never made the task plan's transition {self.transition[0]} -> {self.transition[1]}")
         needed = [f"needed {s.text}" for s in self.needed]
         blocked = [f"blocked by {s.text}" for s in self.blocked[:1]]
-        parts += needed + blocked if any(s.too_spread for s in self.needed) else blocked + needed
+        # What the next transition needs leads when no belief reached it; else what cut the search.
+        parts += needed + blocked if any(s.best < s.threshold for s in self.needed) else blocked + needed
         if self.tightest_spread is not None:
             if not self.noise_regions:
                 where = "measurements are the same everywhere (the problem lists no noise regions)"
@@ -127,7 +135,8 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     nxt = int(successor[q]) if q < len(successor) else -1
     ids = tree.state_ids(q)
     means, covariances = tree.mean[ids], tree.Sigma[ids] + tree.Lambda[ids]
-    p_in, p_out = bounds(model, means, covariances, tree.risk[ids] if model.noise_rule == "gated" else None)
+    risk = tree.risk[ids] if model.noise_rule == "gated" else None
+    p_in, p_out = bounds(model, means, covariances, risk)
     index = {name: i for i, name in enumerate(model.propositions)}
     needed = []
     best_vertex, best_score = int(search.best), -np.inf
@@ -143,7 +152,9 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     r, limit = spread_limit(region, float(model.thresholds[i]))
                     needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
                                                    tuple(float(x) for x in means[best, space.position]),
-                                                   inradius=r, spread_limit=limit, tightest=tightest))
+                                                   inradius=r, spread_limit=limit, tightest=tightest,
+                                                   spread_there=float(_narrowest_std(space, covariances[best])),
+                                                   risk_there=float(risk[best]) if risk is not None else 0.0))
                     if p_in[best, i] <= 0.0:
                         centre = np.mean([piece.vertices.mean(axis=0) for piece in region.pieces], axis=0)
                         best = int(np.argmin(np.linalg.norm(means[:, space.position] - centre, axis=1)))
@@ -177,12 +188,16 @@ def _forced_outside(dfa, q: int, target: int) -> list:
     return [atom for j, atom in enumerate(dfa.atoms) if not atom.inside and np.all(letters & (1 << j))]
 
 
-def _tightest_std(space: SearchSpace, tree) -> float:
-    """The smallest position standard deviation, in any direction, of any vertex's belief: the square root of
-    the least eigenvalue of its position covariance."""
+def _narrowest_std(space: SearchSpace, covariances: np.ndarray) -> np.ndarray:
+    """Position standard deviations in the narrowest direction of beliefs (..., n, n) -> (...): the square root
+    of the least eigenvalue of each position covariance."""
     pos = np.asarray(space.position)
-    covariances = tree.Sigma[:tree.size, pos[:, None], pos] + tree.Lambda[:tree.size, pos[:, None], pos]
-    return float(np.sqrt(max(np.linalg.eigvalsh(covariances)[:, 0].min(), 0.0)))
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(covariances[..., pos[:, None], pos])[..., 0], 0.0))
+
+
+def _tightest_std(space: SearchSpace, tree) -> float:
+    """The smallest position standard deviation, in any direction, of any vertex's belief."""
+    return float(_narrowest_std(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size]).min())
 
 
 def _got_fixes(space: SearchSpace, tree) -> bool:
