@@ -583,3 +583,9 @@ def test_a_noise_region_inside_an_earlier_one_is_noted(tmp_path, capsys):
     out = " ".join(capsys.readouterr().out.split())
     assert "note: measurement_noise.regions[1] (desk) lies inside beacon, listed before it" in out, out
     assert not load_problem(CORRIDOR).notes
+
+
+def test_a_one_dimensional_workspace_is_refused_in_plain_words(tmp_path, capsys):
+    doc = _corridor(workspace__bounds=[[0, 20]])
+    _refused(capsys, _write(tmp_path, doc), "workspace.bounds",
+             "needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces only), got 1")

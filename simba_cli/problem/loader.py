@@ -81,6 +81,9 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
             loc = loc[:-1] + (key,)
         elif e["type"] == "missing":
             msg = "required field is missing"
+        elif e["type"] in ("too_short", "too_long") and loc in (("workspace", "bounds"), ("system", "position")):
+            msg = (f"needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces "
+                   f"only), got {len(e['input'])}")
         elif e["type"] not in ("value_error", "assertion_error") and isinstance(e.get("input"), str | int | float):
             # pydantic's own checks (ranges, types: "Input should be a valid boolean") do not echo the value
             msg = f"{msg} (got {_shown(e['input'])})"
