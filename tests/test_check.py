@@ -308,3 +308,20 @@ def test_nominal_filter_noise_follows_the_planners_noise_rule(corridor):
         else:
             good = assumed < 1
             assert good.any() and np.all(at_nominal[good] < 1) and (at_nominal < 1).sum() > good.sum()
+
+
+def test_a_run_two_literals_short_names_the_next_one_with_its_best_bound(corridor):
+    """Steered only to the goal, a plan for `F (goal & F beacon)` ends one visit short: no single literal at
+    its last step accepts, so the message names the literal that would have moved the run on (beacon) with its
+    best bound since the run reached its final DFA state, and the step of that bound."""
+    from simba_cli.check import verify_plan
+
+    controls = steer_through(belief_model(corridor), corridor.initial.mean, CORRIDOR_WAYPOINTS)
+    result = verify_plan(corridor, "G !wall & F (goal & F beacon)", controls)
+    assert not result.accepting
+    q = result.dfa_states[-1]
+    stay = len(result.dfa_states) - next(i for i, s in enumerate(reversed(result.dfa_states)) if s != q)
+    best = int(np.argmax(result.p_in[stay:, list(result.propositions).index("beacon")])) + stay
+    assert (f"it needed beacon (P(inside beacon) >= 0.95, bound "
+            f"{result.p_in[best, list(result.propositions).index('beacon')]:.4g} at step {best}, its best from "
+            f"step {stay} on") in result.reason, result.reason
