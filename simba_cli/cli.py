@@ -21,6 +21,7 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 from rich.live import Live
+from rich.markup import escape
 from rich.table import Table
 from typer.core import TyperGroup
 
@@ -31,7 +32,7 @@ from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
 from simba_cli.geometry import spread_limit, tightest_spread
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
-from simba_cli.io.plan import MAX_PLAN_STEPS, load_plan, plan_text, run_summary
+from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
 from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
@@ -116,6 +117,21 @@ def _writable(path: Optional[Path], option: str) -> None:
         check_writable(path, option)
 
 
+def _distinct(inputs: dict[str, Optional[Path]], outputs: dict[str, Optional[Path]]) -> None:
+    """Bad input when an output file is also an input file, or two outputs are one file (the second write would
+    replace the first)."""
+    def files(given: dict[str, Optional[Path]]) -> list[tuple[str, Path]]:
+        return [(option, path.resolve()) for option, path in given.items()
+                if path is not None and str(path) != "-" and (path.is_file() or not path.exists())]
+
+    seen = dict((path, option) for option, path in files(inputs))
+    for option, path in files(outputs):
+        if path in seen:
+            raise SpecError(f"is also given as {seen[path]}; give each output its own file", file=str(path),
+                            field=option)
+        seen[path] = option
+
+
 @contextmanager
 def _naming_the_problem(problem, field: str):
     """A PlanningError (the planner cannot run on this problem as asked) becomes bad input naming the file."""
@@ -146,7 +162,7 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
             problem = load_problem(path)
         except (SpecError, FormulaError) as exc:
             failed += 1
-            err.print(f"[red]error[/red] {exc}", highlight=False, markup=True, soft_wrap=True)
+            err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, markup=True, soft_wrap=True)
             continue
         out.print(f"ok  {path}", highlight=False)
         for note in problem.notes:
@@ -172,7 +188,7 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
         out.print_json(json.dumps(summary))
         return
     dims = summary["dimensions"]
-    out.print(f"[bold]{summary['name']}[/bold]  {summary['file']}")
+    out.print(f"[bold]{escape(summary['name'])}[/bold]  {escape(str(summary['file']))}")
     if summary["description"]:
         out.print(summary["description"], highlight=False)
     out.print(f"state n={dims['n']}, control m={dims['m']}, measurement p={dims['p']}, "
@@ -296,7 +312,7 @@ def check(
     runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_MC_RUNS,
                              help="Also execute the plan N times in simulation (true state, noisy "
                                   "measurements, Kalman filter, feedback controller); at most 10,000,000."),
-    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
+    seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the Monte Carlo generator."),
     filter_noise: FilterNoise = typer.Option(
         "true", "--filter-noise",
         help="R the simulated filter uses: at the true state (what a real sensor reports; default); plan, the "
@@ -370,7 +386,7 @@ def plot(
     tree: Optional[Path] = typer.Option(None, "--tree", help="Search trees written by `simba plan --tree`."),
     runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_PLOT_RUNS,
                              help="Overlay N simulated executions (at most 10,000)."),
-    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the Monte Carlo generator."),
+    seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the Monte Carlo generator."),
     view: Literal["auto", "top", "side"] = typer.Option(
         "auto", "--view", help="3D problems: top and side views side by side (auto), or one of them."),
 ) -> None:
@@ -384,9 +400,10 @@ def plot(
     from simba_cli.viz import plot_problem
 
     _writable(output, "--output")
+    _distinct({"the problem file": problem_file, "the plan file": plan_file, "--tree": tree}, {"--output": output})
     problem = load_problem(problem_file)
     plan = load_plan(plan_file, problem) if plan_file is not None else None
-    trees = _read_json(tree, "tree file") if tree is not None else None
+    trees = check_trees(_read_json(tree, "tree file"), problem, str(tree)) if tree is not None else None
     paths = None
     if runs:
         if plan is None:
@@ -417,11 +434,12 @@ def bench(
     planners: str = typer.Option("all", "--planners", help=f"Comma-separated: {', '.join(PLANNERS)}, or all."),
     trials: int = typer.Option(10, "--trials", "-n", min=1, max=100_000,
                                help="Trials per problem, formula and planner (at most 100,000)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0, max=MAX_SECONDS,
-                                               help="Seconds per trial (default: each problem's time_limit)."),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", max=MAX_SECONDS,
+                                               help="Seconds per trial, above 0 (default: each problem's "
+                                                    "time_limit)."),
     max_iterations: Optional[int] = typer.Option(None, "--max-iterations", min=1,
                                                  help="Deterministic iteration budget per trial."),
-    seed: int = typer.Option(0, "--seed", "-s", help="Bench seed; each trial's seed is spawned from it."),
+    seed: int = typer.Option(0, "--seed", "-s", min=0, help="Bench seed; each trial's seed is spawned from it."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, max=1024,
                                        help="Worker processes (default: the number of cores)."),
     out_dir: Path = typer.Option(Path("bench"), "--out", "-o", help="Output folder: trials.csv, summary.json, "
@@ -433,9 +451,10 @@ def bench(
     ompl_log: bool = typer.Option(False, "--ompl-log", help="Also write OMPL benchmark logs (Planner Arena)."),
     noise_rule: Optional[NoiseRule] = typer.Option(
         None, "--noise-rule", help="Belief model's noise rule for every problem (default: each problem's own)."),
-    mc_runs: int = typer.Option(0, "--monte-carlo", min=0,
+    mc_runs: int = typer.Option(0, "--monte-carlo", min=0, max=MAX_MC_RUNS,
                                 help="Execute each found plan N times on the realistic closed loop and add the "
-                                     "fraction of runs whose trace satisfies the formula (a 'traces' column)."),
+                                     "fraction of runs whose trace satisfies the formula (a 'traces' column); at "
+                                     "most 10,000,000."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run many planner trials and print a success/time table like the paper's Table I.
@@ -525,13 +544,14 @@ def plan_cmd(
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
     planner: PlannerName = typer.Option("sba-simba", "--planner", "-p",
                                         help="Which planner (the rows of the paper's Table I)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", min=0.0, max=MAX_SECONDS,
-                                               help="Overall seconds (default: the problem's planner.time_limit)."),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", max=MAX_SECONDS,
+                                               help="Overall seconds, above 0 (default: the problem's "
+                                                    "planner.time_limit)."),
     max_iterations: Optional[int] = typer.Option(
         None, "--max-iterations", min=1,
         help="Deterministic budget: with --seed, a run is bit-for-bit reproducible (layers get expansion "
              "budgets instead of time bounds)."),
-    seed: int = typer.Option(0, "--seed", "-s", help="Seed of the run's numpy Generator."),
+    seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the run's numpy Generator."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Write the plan here ('-' for stdout)."),
     fmt: Literal["json", "csv"] = typer.Option("json", "--format", help="Plan format."),
     tree: Optional[Path] = typer.Option(None, "--tree", help="Also write the search trees (JSON) for plotting."),
@@ -556,6 +576,7 @@ def plan_cmd(
     """
     _writable(output, "--output")
     _writable(tree, "--tree")
+    _distinct({"the problem file": problem_file}, {"--output": output, "--tree": tree})
     _positive(time_limit, "--time-limit")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
@@ -593,7 +614,7 @@ def plan_cmd(
         else:
             atomic_write_text(output, document)
     if tree is not None:
-        atomic_write_text(tree, json.dumps(result.export_trees()) + "\n")
+        atomic_write_text(tree, json.dumps(tree_document(result, problem)) + "\n")
     if as_json:
         sys.stdout.write(json.dumps(run_summary(result), indent=1) + "\n")
     elif not quiet:
@@ -648,13 +669,14 @@ def steer_cmd(
     Example: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json
     """
     _writable(output, "--output")
+    _distinct({"the problem file": problem_file}, {"--output": output})
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
     text = ltlf if ltlf is not None else problem.formula(formula)
     impossible = unsatisfiable(problem, text, field=_formula_field(problem, formula, ltlf))
     if impossible:
-        out.print(f"[bold red]plan fails[/bold red]: {impossible}", highlight=False)
+        out.print(f"[bold red]plan fails[/bold red]: {escape(impossible)}", highlight=False)
         raise typer.Exit(EXIT_FAILED)
     with _naming_the_problem(problem, "--via"):
         result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
@@ -667,7 +689,7 @@ def steer_cmd(
                   f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
                   highlight=False)
     else:
-        out.print(f"[bold red]plan fails[/bold red] ({steps} steps {through}): {result.reason}",
+        out.print(f"[bold red]plan fails[/bold red] ({steps} steps {through}): {escape(result.reason)}",
                   highlight=False, soft_wrap=True)
     if output is not None:
         out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),

@@ -589,3 +589,81 @@ def test_a_one_dimensional_workspace_is_refused_in_plain_words(tmp_path, capsys)
     doc = _corridor(workspace__bounds=[[0, 20]])
     _refused(capsys, _write(tmp_path, doc), "workspace.bounds",
              "needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces only), got 1")
+
+
+def test_an_output_through_a_link_or_into_a_pipe_keeps_the_link_and_the_pipe(tmp_path):
+    """Writing over a symbolic link replaces its target and keeps the link; a named pipe (like /dev/null or
+    /dev/stdout, which are not regular files) is written into, not renamed over."""
+    import os
+    import threading
+
+    from simba_cli.io.files import atomic_write_text
+
+    target, link = tmp_path / "target.json", tmp_path / "link.json"
+    target.write_text("old")
+    link.symlink_to(target)
+    atomic_write_text(link, "new")
+    assert link.is_symlink() and target.read_text() == "new"
+    pipe = tmp_path / "pipe"
+    os.mkfifo(pipe)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(pipe.read_text()))
+    reader.start()
+    atomic_write_text(pipe, "through the pipe")
+    reader.join(timeout=10)
+    assert received == ["through the pipe"] and pipe.is_fifo()
+
+
+def test_validate_prints_bracketed_patterns_as_they_are(tmp_path, capsys):
+    """Rich markup must not eat the identifier pattern of a bad name's message."""
+    doc = _corridor()
+    doc["propositions"]["Goal"] = doc["propositions"].pop("goal")
+    _refused(capsys, _write(tmp_path, doc), "propositions.Goal", "([a-z_][a-z0-9_]*)")
+
+
+@pytest.mark.parametrize("text, reason", [
+    ("name: x\nworkspace: {bounds: [[0, " + "9" * 400 + "], [0, 1]]}\n", "an integer of 400 digits is out of range"),
+    ('{"name": "x", "workspace": {"bounds": [[0, ' + "9" * 5001 + "], [0, 1]]}}", "a number has more digits than"),
+])
+def test_numbers_too_long_for_python_are_bad_input(tmp_path, capsys, text, reason):
+    suffix = "json" if text.startswith("{") else "yaml"
+    _refused(capsys, _write(tmp_path, text, f"long.{suffix}"), "", reason)
+
+
+def test_a_negative_seed_is_refused_by_the_option(capsys):
+    assert main(["plan", str(CORRIDOR), "--seed", "-1"]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_an_output_that_is_an_input_or_another_output_is_refused(tmp_path, capsys):
+    problem = _write(tmp_path, _corridor())
+    before = problem.read_text()
+    assert main(["plan", str(problem), "-o", str(problem)]) == 2 and problem.read_text() == before
+    assert "--output: is also given as the problem file" in " ".join(capsys.readouterr().err.split())
+    assert main(["plan", str(problem), "-o", str(tmp_path / "x.json"), "--tree", str(tmp_path / "x.json")]) == 2
+    assert "--tree: is also given as --output" in " ".join(capsys.readouterr().err.split())
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_a_tree_file_of_another_problem_is_refused_by_plot(tmp_path, capsys):
+    """plan --tree records the problem file's hash; plot refuses another problem's tree, a tree whose vertices
+    do not fit the problem, and a file that is not a tree."""
+    import json
+
+    corridor = _write(tmp_path, _corridor(), "corridor.yaml")
+    plan_file, tree_file = tmp_path / "plan.json", tmp_path / "tree.json"
+    assert main(["plan", str(corridor), "--seed", "1", "-o", str(plan_file), "--tree", str(tree_file), "-q"]) == 0
+    capsys.readouterr()
+    other = _write(tmp_path, _corridor(name="corridor_b", regions__goal={"box": [[15, 19], [9, 12]]}), "b.yaml")
+    assert main(["plot", str(other), "--tree", str(tree_file), "-o", str(tmp_path / "x.png")]) == 2
+    assert "holds the trees of another problem file" in " ".join(capsys.readouterr().err.split())
+    tree = json.loads(tree_file.read_text())
+    tree.pop("problem_sha256")
+    tree["belief_tree"]["mean"] = [row[:2] for row in tree["belief_tree"]["mean"]]
+    bent = tmp_path / "bent.json"
+    bent.write_text(json.dumps(tree))
+    assert main(["plot", str(corridor), "--tree", str(bent), "-o", str(tmp_path / "x.png")]) == 2
+    assert "belief_tree: is not a tree of this problem" in " ".join(capsys.readouterr().err.split())
+    assert main(["plot", str(corridor), str(plan_file), "--tree", str(plan_file), "-o", str(tmp_path / "x.png")]) == 2
+    assert "is not a tree file" in " ".join(capsys.readouterr().err.split())
+    assert main(["plot", str(corridor), str(plan_file), "--tree", str(tree_file), "-o", str(tmp_path / "x.png")]) == 0

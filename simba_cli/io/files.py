@@ -51,8 +51,20 @@ def _check_folder(folder: Path, target: Path, option: str) -> None:
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write `data` to `path` atomically (same-directory temp file, fsync, os.replace); SpecError naming the
-    file when the system refuses (a directory in the way, no permission, a full disk)."""
-    path = Path(path)
+    file when the system refuses (a directory in the way, no permission, a full disk).
+
+    A symbolic link is followed (its target is replaced, the link kept); a path that is not a regular file
+    (/dev/null, /dev/stdout, a named pipe) is written in place, since renaming over it would replace the
+    device or pipe itself."""
+    given = Path(path)
+    path = given.resolve() if given.is_symlink() else given
+    if path.exists() and not path.is_file() and not path.is_dir():
+        try:
+            with open(path, "wb") as fh:
+                fh.write(data)
+        except OSError as err:
+            raise SpecError(f"cannot write: {err.strerror or err}", file=str(given)) from None
+        return given
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -68,11 +80,11 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
         os.replace(tmp, path)
     except OSError as err:
         Path(tmp).unlink(missing_ok=True)
-        raise SpecError(f"cannot write: {err.strerror or err}", file=str(path)) from None
+        raise SpecError(f"cannot write: {err.strerror or err}", file=str(given)) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
+    return given
 
 
 def _umask() -> int:

@@ -237,6 +237,36 @@ def _number(value, where: str, file: str | None) -> float:
     return float(value)
 
 
+def tree_document(result, problem: Problem) -> dict:
+    """The `--tree` file of a run: its search trees (`PlanResult.export_trees`) and the problem file's hash."""
+    return {**result.export_trees(), "problem": problem.name, "problem_sha256": problem.sha256}
+
+
+def check_trees(trees, problem: Problem, file: str) -> dict:
+    """A `--tree` document validated against `problem`: SpecError (naming the file) for the trees of another
+    problem file, or vertices that do not have the problem's state dimension or parents that are not vertices."""
+    if not isinstance(trees, dict) or not any(key in trees for key in ("belief_tree", "guide_tree", "guide_path")):
+        raise SpecError("is not a tree file (the JSON object simba plan --tree writes)", file=file)
+    sha = trees.get("problem_sha256")
+    if sha is not None and problem.sha256 and sha != problem.sha256:
+        raise SpecError(f"holds the trees of another problem file ({trees.get('problem')!r}, sha256 {str(sha)[:12]}); "
+                        f"this one is {problem.name!r}, sha256 {problem.sha256[:12]}", file=file)
+    for key in ("belief_tree", "guide_tree"):
+        data = trees.get(key)
+        if not data:
+            continue
+        try:
+            mean = np.asarray(data["mean"], dtype=float)
+            parent = np.asarray(data["parent"], dtype=int)
+        except (KeyError, TypeError, ValueError):
+            raise SpecError("needs 'mean' and 'parent' lists", file=file, field=key) from None
+        if mean.ndim != 2 or mean.shape[1] != problem.system.n or parent.shape != (len(mean),) or (
+                len(parent) and (parent.min() < -1 or parent.max() >= len(mean))):
+            raise SpecError(f"is not a tree of this problem: its vertices must be {problem.system.n}-vector means "
+                            "with one parent each (-1 or a vertex)", file=file, field=key)
+    return trees
+
+
 def load_plan(path: str | Path, problem: Problem) -> StoredPlan:
     """Read the plan file at `path` and validate it against `problem` (`read_plan`, then `stored_plan`)."""
     return stored_plan(problem, read_plan(path), file=str(path))

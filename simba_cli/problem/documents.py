@@ -70,6 +70,13 @@ def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict:
     return out
 
 
+def _unreadable(err: ValueError) -> str:
+    """The message for a value the parser could not convert (an integer too long for Python, a bad date)."""
+    if "digits" in str(err):
+        return "a number has more digits than Python converts (4,300); finite numbers are at most 1e15 in magnitude"
+    return f"a value cannot be read: {err}"
+
+
 def parse_json(text: str, file: str) -> Any:
     """The JSON document in `text`: SpecError with line and column for a syntax error, the line of a duplicate
     key, or a document nested more than MAX_NESTING deep."""
@@ -83,6 +90,8 @@ def parse_json(text: str, file: str) -> Any:
         raise SpecError(_json_duplicate(text), file=file) from None
     except RecursionError:
         raise SpecError(_too_deep(_json_deep_line(text)), file=file) from None
+    except ValueError as err:
+        raise SpecError(_unreadable(err), file=file) from None
     check_shape(doc, file)
     return doc
 
@@ -207,6 +216,8 @@ def parse_yaml(text: str, file: str) -> Any:
         raise SpecError(f"YAML error: {err}", file=file) from None
     except RecursionError:
         raise SpecError(_too_deep(None), file=file) from None
+    except ValueError as err:
+        raise SpecError(_unreadable(err), file=file) from None
     finally:
         loader.dispose()
     check_shape(doc, file, MAX_VALUES)

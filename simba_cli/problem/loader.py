@@ -63,7 +63,12 @@ def _check_magnitudes(doc: Any, file: str) -> None:
             stack.extend((v, loc + (k,)) for k, v in value.items())
         elif isinstance(value, list):
             stack.extend((v, loc + (i,)) for i, v in enumerate(value))
-        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        elif isinstance(value, int) and not isinstance(value, bool):
+            if abs(value) > MAX_MAGNITUDE:       # compared as integers: a long one does not convert to float
+                shown = f"{value:.3e}" if len(str(abs(value))) < 300 else f"an integer of {len(str(abs(value)))} digits"
+                raise SpecError(f"{shown} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
+                                file=file, field=_field_path(loc))
+        elif isinstance(value, float):
             if math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
                 raise SpecError(f"{value:g} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
                                 file=file, field=_field_path(loc))
