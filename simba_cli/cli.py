@@ -196,8 +196,8 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     for note in summary["notes"]:
         out.print(f"note: {note}", highlight=False)
     ctrl = summary["controller"]
-    out.print(f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): {ctrl['K']}",
-              highlight=False)
+    out.print(f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): "
+              f"{np.round(np.asarray(ctrl['K']), 4).tolist()}", highlight=False)
     out.print(f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable)",
               highlight=False)
 

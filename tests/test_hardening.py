@@ -469,8 +469,9 @@ def test_tampered_plans_are_refused_with_their_field(capsys, plan_file, mutate, 
     ('{"problem": 1, "problem": 2}', "duplicate key 'problem' at line 1"),
     ("k,x0,x1,x2,x3,u0,u1,sigma_00\n0,3.0,3.0,0", "a CSV plan (--format csv) is an export"),
     ('{"format_version": 2, "problem": "corridor", "steps": [', "not valid JSON"),
-    ("[1, 2, 3]", "not a JSON plan"),
-], ids=["binary", "deep", "duplicate", "truncated-csv", "truncated-json", "a-list"])
+    ("[1, 2, 3]", "not a simba plan: a plan is the JSON object simba plan -o PLAN.json writes"),
+    ("", "the plan file is empty"),
+], ids=["binary", "deep", "duplicate", "truncated-csv", "truncated-json", "a-list", "empty"])
 def test_garbled_plan_files_are_refused_naming_the_file(capsys, plan_file, text, reason):
     path = plan_file(text=text)
     for command in (["check", str(CORRIDOR), str(path)], ["plot", str(CORRIDOR), str(path), "-o",

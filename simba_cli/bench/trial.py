@@ -9,7 +9,7 @@ import numpy as np
 from simba_cli.bench.config import TrialSpec
 from simba_cli.check.montecarlo import monte_carlo
 from simba_cli.io.bench import TrialRecord
-from simba_cli.planning.planner import plan
+from simba_cli.planning.planner import StopReason, plan
 
 # Ends of a failed run that are ordinary results; any other (no task plan, a failed independent check) is
 # recorded in the `error` column.
@@ -22,7 +22,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
     result = plan(spec.problem, spec.formula_text, planner=spec.planner, seed=spec.seed,
                   max_iterations=spec.max_iterations, time_limit=spec.time_limit)
     steps = len(result.nominal_controls) if result.success else None
-    error = "" if result.success or result.stop in LIMIT_STOPS else f"{result.stop}: {result.reason}"
+    error = "" if result.success or result.stop in LIMIT_STOPS else f"{StopReason(result.stop).value}: {result.reason}"
     mc = {}
     if result.success and spec.monte_carlo:
         report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))

@@ -33,7 +33,8 @@ class CheckReport:
     """Outcome of `check_plan`: `ok` iff the recomputed run is accepting and the file agrees with it.
 
     `differences` holds the first disagreeing step per field, earliest first; `max_relative_error` is the
-    largest belief discrepancy (relative to each matrix's scale) over the steps both share."""
+    largest belief discrepancy (relative to each matrix's scale) over the steps both share. `steps` counts the
+    plan's controls, as `simba plan` does (the beliefs are one more, with the start)."""
 
     problem: str
     formula: str
@@ -65,7 +66,7 @@ class CheckReport:
         """One line for the terminal."""
         if self.ok:
             risk = self.verification.risk[-1] if len(self.verification.risk) else 0.0
-            return (f"plan holds: {self.steps - 1} steps, the DFA accepts in state {self.final_dfa_state}, risk "
+            return (f"plan holds: {self.steps} steps, the DFA accepts in state {self.final_dfa_state}, risk "
                     f"{risk:.3g} ({self.verification.noise_rule} noise rule)")
         first = self.first_difference
         if first is not None and (self.failed_step is None or first.k <= self.failed_step):
@@ -155,7 +156,8 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
          None if k is None else {"inside": result.p_in[k].tolist(), "outside": result.p_out[k].tolist()},
          "stored probability bounds differ from the recomputed ones" if k is not None else "")
     differences.sort(key=lambda d: d.k)
-    return CheckReport(problem=problem.name, formula=stored.formula, steps=len(stored), accepting=result.accepting,
+    return CheckReport(problem=problem.name, formula=stored.formula, steps=len(stored.nominal_controls),
+                       accepting=result.accepting,
                        reason=result.reason, failed_step=result.failed_step,
                        final_dfa_state=result.dfa_states[-1] if result.dfa_states else None,
                        differences=tuple(differences), max_relative_error=worst, verification=result)

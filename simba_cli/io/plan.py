@@ -177,6 +177,10 @@ def read_plan(path: str | Path) -> dict:
         if missing:
             raise SpecError(f"not a simba plan: missing {', '.join(missing)}", file=str(path))
         return doc
+    if not text.strip():
+        raise SpecError("the plan file is empty", file=str(path))
+    if not text.lstrip().startswith("k,"):
+        raise SpecError("not a simba plan: a plan is the JSON object simba plan -o PLAN.json writes", file=str(path))
     raise SpecError("not a JSON plan; a CSV plan (--format csv) is an export of the steps without the problem's "
                     "hash and the formula, so check or plot the JSON plan (simba plan -o PLAN.json)", file=str(path))
 

@@ -32,8 +32,9 @@ def read_document(path: str | Path) -> tuple[Any, bytes]:
     limits of `documents` (size, nesting, duplicate keys, alias expansion) apply."""
     doc, raw = documents.read_document(path)
     if not isinstance(doc, dict):
-        raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got "
-                        f"{type(doc).__name__}", file=str(path))
+        got = ("nothing (only comments or blank lines)" if doc is None else "a list" if isinstance(doc, list)
+               else f"a single value ({_shown(doc)})" if isinstance(doc, str | int | float) else type(doc).__name__)
+        raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got {got}", file=str(path))
     return doc, raw
 
 

@@ -9,7 +9,8 @@ from simba_cli.problem.shapes import measure
 
 
 def problem_summary(problem: Problem) -> dict:
-    """Dimensions, regions with their measure, propositions, formulas, gain, stability and noise map."""
+    """Dimensions, the (discrete-time) system matrices, regions with their measure, propositions, formulas, gain,
+    stability, noise map and initial belief, matrices in full precision."""
     s = problem.system
     d = problem.dim
     return {
@@ -28,12 +29,13 @@ def problem_summary(problem: Problem) -> dict:
                          for p in problem.propositions.values()],
         "formulas": dict(problem.formulas),
         "default_formula": problem.default_formula,
-        "controller": {"source": s.gain_source, "K": np.round(s.K, 4).tolist(),
-                       "closed_loop_spectral_radius": s.spectral_radius},
+        "system": {"A": s.A.tolist(), "B": s.B.tolist(), "C": s.C.tolist(), "D": s.D.tolist(), "Q": s.Q.tolist()},
+        "controller": {"source": s.gain_source, "K": s.K.tolist(), "closed_loop_spectral_radius": s.spectral_radius},
         "noise": {"default": np.asarray(problem.noise.default).tolist(), "rule": problem.noise.rule,
                   "gate": problem.noise.gate,
                   "regions": [{"region": name, "R": np.asarray(R).tolist()} for name, R in problem.noise.entries]},
         "initial_belief": {"mean": problem.initial.mean.tolist(),
-                           "covariance": np.asarray(problem.initial.covariance).tolist()},
+                           "covariance": np.asarray(problem.initial.covariance).tolist(),
+                           "estimate_covariance": np.asarray(problem.initial.estimate_covariance).tolist()},
         "planner": problem.planner.model_dump(),
     }

@@ -220,7 +220,7 @@ def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict
                fontsize=8, frameon=False)
     title = f"{problem.name}: {formula}" if formula else problem.name
     if plan is not None:
-        title += f"  ({len(plan)} steps, {'satisfying' if plan.success else 'not satisfying'})"
+        title += f"  ({len(plan.nominal_controls)} steps, {'satisfying' if plan.success else 'not satisfying'})"
     fig.suptitle("\n".join(textwrap.wrap(title, width=int(62 * len(views)))), fontsize=11, x=0.02, ha="left")
     return fig
 
