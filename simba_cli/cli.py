@@ -629,6 +629,8 @@ def plan_cmd(
         if output is not None and not to_stdout and (result.success or (write_partial and result.has_steps)):
             say.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
                       highlight=False)
+        if tree is not None:
+            say.print(f"wrote {tree} (search trees)", highlight=False)
     if not result.success:
         if quiet:
             err.print(f"no plan: {result.reason}" + (f"; {result.report.text}" if result.report else ""),
