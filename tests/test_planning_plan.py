@@ -159,7 +159,7 @@ def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(unde
     (needed,) = report.needed
     assert needed.atom == "a" and needed.best < 0.95
     assert not report.localized and report.tightest_spread > 4.0
-    assert needed.spread_there is not None and needed.spread_there >= report.tightest_spread
+    assert needed.spread_there is not None and needed.spread_there[0] >= report.tightest_spread
     text = report.text
     assert "blocked by !o: P(outside o) reached at most" in text and "never reached a good-measurement" in text
     assert text.index("needed a: P(inside a)") < text.index("blocked by !o")   # a never reached: it leads
@@ -169,10 +169,10 @@ def test_a_shortfall_says_how_spread_the_closest_belief_was_and_its_risk():
     from simba_cli.planning.report import LiteralShortfall
 
     near = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
-                            spread_there=1.24, risk_there=0.00118)
+                            spread_there=(0.31, 1.24), risk_there=0.00118)
     assert near.text == ("pylon: P(inside pylon) reached at most 0.7822 < 0.99 near (130.2, 60.0), where the "
-                         "belief's position std was 1.24 in its narrowest direction (it needs at most 0.86), after "
-                         "subtracting the risk 0.00118 charged by then")
+                         "belief's position std was 0.31 in its narrowest direction and 1.24 in its widest (it needs "
+                         "at most 0.86 in some direction), after subtracting the risk 0.00118 charged by then")
 
 
 def mark_problem(tmp_path, half_width: float):

@@ -28,7 +28,7 @@ class LiteralShortfall:
     inradius: float | None = None
     spread_limit: float | None = None
     tightest: float | None = None
-    spread_there: float | None = None
+    spread_there: tuple[float, float] | None = None
     risk_there: float = 0.0
 
     @property
@@ -52,8 +52,11 @@ class LiteralShortfall:
             text = f"{what} reached at most {shown:.4f} < {self.threshold:g}"
             text += f" near ({near})" if self.where else ""
             if self.spread_there is not None and not self.too_spread:
-                text += f", where the belief's position std was {self.spread_there:.3g} in its narrowest direction"
-                text += f" (it needs at most {self.spread_limit:.3g})" if self.spread_limit is not None else ""
+                narrow, wide = self.spread_there
+                text += (f", where the belief's position std was {narrow:.3g} in its narrowest direction and "
+                         f"{wide:.3g} in its widest")
+                text += (f" (it needs at most {self.spread_limit:.3g} in some direction)"
+                         if self.spread_limit is not None else "")
             if self.risk_there > 0.0:
                 text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
         if self.too_spread:
@@ -66,7 +69,8 @@ class LiteralShortfall:
     def to_dict(self) -> dict:
         return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
                 "cuts": self.cuts, "inradius": self.inradius, "spread_limit": self.spread_limit,
-                "tightest": self.tightest, "spread_there": self.spread_there, "risk_there": self.risk_there}
+                "tightest": self.tightest, "spread_there": list(self.spread_there) if self.spread_there else None,
+                "risk_there": self.risk_there}
 
 
 def norm_quantile(p: float) -> float:
@@ -110,7 +114,8 @@ class FailureReport:
                 where = "the belief reached a good-measurement region"
             else:
                 where = "the belief never reached a good-measurement region"
-            parts.append(where + f" (position std down to {self.tightest_spread:.3g}, start {self.start_spread:.3g})")
+            parts.append(where + f" (position std, root mean square over the axes, down to "
+                                 f"{self.tightest_spread:.3g}, start {self.start_spread:.3g})")
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
@@ -153,7 +158,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
                                                    tuple(float(x) for x in means[best, space.position]),
                                                    inradius=r, spread_limit=limit, tightest=tightest,
-                                                   spread_there=float(_narrowest_std(space, covariances[best])),
+                                                   spread_there=_std_range(space, covariances[best]),
                                                    risk_there=float(risk[best]) if risk is not None else 0.0))
                     if p_in[best, i] <= 0.0:
                         centre = np.mean([piece.vertices.mean(axis=0) for piece in region.pieces], axis=0)
@@ -188,16 +193,22 @@ def _forced_outside(dfa, q: int, target: int) -> list:
     return [atom for j, atom in enumerate(dfa.atoms) if not atom.inside and np.all(letters & (1 << j))]
 
 
-def _narrowest_std(space: SearchSpace, covariances: np.ndarray) -> np.ndarray:
-    """Position standard deviations in the narrowest direction of beliefs (..., n, n) -> (...): the square root
-    of the least eigenvalue of each position covariance."""
+def _stds(space: SearchSpace, covariances: np.ndarray) -> np.ndarray:
+    """Position standard deviations of beliefs (..., n, n) along their principal directions, narrowest first
+    (..., d): the square roots of the eigenvalues of each position covariance."""
     pos = np.asarray(space.position)
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(covariances[..., pos[:, None], pos])[..., 0], 0.0))
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(covariances[..., pos[:, None], pos]), 0.0))
+
+
+def _std_range(space: SearchSpace, covariance: np.ndarray) -> tuple[float, float]:
+    """One belief's position standard deviations in its narrowest and its widest direction."""
+    w = _stds(space, covariance)
+    return float(w[0]), float(w[-1])
 
 
 def _tightest_std(space: SearchSpace, tree) -> float:
     """The smallest position standard deviation, in any direction, of any vertex's belief."""
-    return float(_narrowest_std(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size]).min())
+    return float(_stds(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size])[..., 0].min())
 
 
 def _got_fixes(space: SearchSpace, tree) -> bool:
