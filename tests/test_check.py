@@ -88,6 +88,7 @@ def test_plan_truncated_before_acceptance_fails_at_its_last_step(corridor, corri
     plan["steps"] = plan["steps"][:first_goal]
     plan["steps"][-1]["nominal_control"] = None
     plan["controls"] = plan["controls"][:first_goal - 1]
+    plan["success"] = False                                       # as a partial plan file says
     report = checked(corridor, plan)
     assert not report.ok and not report.accepting and not report.differences
     assert report.failed_step == first_goal - 1 == report.first_failure
@@ -325,3 +326,16 @@ def test_a_run_two_literals_short_names_the_next_one_with_its_best_bound(corrido
     assert (f"it needed beacon (P(inside beacon) >= 0.95, bound "
             f"{result.p_in[best, list(result.propositions).index('beacon')]:.4g} at step {best}, its best from "
             f"step {stay} on") in result.reason, result.reason
+
+
+def test_a_header_that_contradicts_the_re_check_is_named(corridor, corridor_plan):
+    """A plan file that says success false although it holds, or records another gate than its problem's, is
+    named as a difference; an unknown format version is bad input."""
+    plan = dict(corridor_plan, success=False)
+    report = checked(corridor, plan)
+    assert not report.ok and [d.field for d in report.differences] == ["success"]
+    assert "the file says success false, but the re-check accepts" in report.differences[0].message
+    report = checked(corridor, dict(corridor_plan, gate=corridor_plan["gate"] * 2))
+    assert [d.field for d in report.differences] == ["gate"]
+    with pytest.raises(SpecError, match="reads plan format versions 1 to 2, got 99"):
+        checked(corridor, dict(corridor_plan, format_version=99))

@@ -3,6 +3,7 @@ file claims (beliefs, controls, labels, DFA states, bounds) with what its contro
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -110,6 +111,14 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
         if k is not None:
             differences.append(Difference(k, name, stored_value, recomputed_value, message))
 
+    gate = problem.noise.gate
+    if stored.noise_rule == "gated" and stored.gate is not None and not math.isclose(stored.gate, gate, rel_tol=1e-12):
+        note(0, "gate", stored.gate, gate, f"the file records the gate {stored.gate:g}, but the problem's is "
+             f"{gate:g} (the re-check uses the problem's)")
+    if stored.success != result.accepting:
+        note(len(stored) - 1, "success", stored.success, result.accepting,
+             f"the file says success {str(stored.success).lower()}, but the re-check "
+             f"{'accepts' if result.accepting else 'does not accept'}")
     recomputed_steps = len(result.means)
     if len(stored) != recomputed_steps:
         k = min(len(stored), recomputed_steps) - 1 if min(len(stored), recomputed_steps) else 0

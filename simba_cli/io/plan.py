@@ -192,12 +192,13 @@ class StoredPlan:
     Steps k = 0..N: `means`, `Sigma`, `Lambda`, `risk` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
     `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments,
-    `noise_rule` the rule the plan's beliefs follow and `success` whether the file says the plan satisfies
-    its formula (false for a partial plan)."""
+    `noise_rule` the rule the plan's beliefs follow, `gate` the gated rule's level it records, and `success`
+    whether the file says the plan satisfies its formula (false for a partial plan)."""
 
     formula: str
     success: bool
     noise_rule: str
+    gate: float | None
     nominal_controls: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
@@ -324,7 +325,13 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
                         f"{MAX_PLAN_STEPS:,})", file=file, field="steps")
     names = tuple(problem.propositions)
     version = plan.get("format_version", 1)
+    if isinstance(version, bool) or version not in range(1, FORMAT_VERSION + 1):
+        raise SpecError(f"this simba reads plan format versions 1 to {FORMAT_VERSION}, got {_short(version)}",
+                        file=file, field="format_version")
     rule = plan.get("noise_rule", "paper" if version == 1 else None)
+    gate = plan.get("gate")
+    if gate is not None and (isinstance(gate, bool) or not isinstance(gate, int | float)):
+        raise SpecError(f"expected a number, got {_short(gate)}", file=file, field="gate")
     if rule not in NOISE_RULES:
         raise SpecError(f"expected one of {', '.join(NOISE_RULES)}, got {rule!r}", file=file, field="noise_rule")
     means, Sigma, Lambda, risk, step_controls, labels, states, p_in, p_out = [], [], [], [], [], [], [], [], []
@@ -361,6 +368,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         except (TypeError, ValueError) as exc:
             raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
     return StoredPlan(formula=str(plan["formula"]), success=bool(plan["success"]), noise_rule=rule,
+                      gate=None if gate is None else float(gate),
                       nominal_controls=controls, means=np.array(means), Sigma=np.array(Sigma),
                       Lambda=np.array(Lambda), risk=np.array(risk),
                       step_controls=np.array(step_controls).reshape(-1, m),
