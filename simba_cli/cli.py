@@ -33,7 +33,17 @@ from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError
 from simba_cli.geometry import spread_limit, tightest_spread
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
-from simba_cli.logic import build_dfa, check_formulas, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, unsatisfiable
+from simba_cli.logic import (
+    atoms_of,
+    build_dfa,
+    check_formulas,
+    dfa_to_dot,
+    dfa_to_json,
+    dfa_to_text,
+    parse,
+    problem_dfa,
+    unsatisfiable,
+)
 from simba_cli.planning import PLANNERS, PlanStatus
 from simba_cli.planning import plan as run_plan
 from simba_cli.planning.space import resolve_options
@@ -182,8 +192,10 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     summary = problem_summary(problem)
     summary["planner"] = resolve_options(problem, problem.planner).model_dump()
     summary["tightest_spread"] = tightest_spread(problem)
+    inside = {atom.name for text in problem.formulas.values() for atom in atoms_of(parse(text)) if atom.inside}
     for prop in summary["propositions"]:
         prop["spread_limit"] = spread_limit(problem.regions[prop["region"]], prop["probability"])[1]
+        prop["needed_inside"] = prop["name"] in inside
     if as_json:
         out.print_json(json.dumps(summary))
         return
@@ -212,7 +224,8 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     tightest = summary["tightest_spread"]
     for p in summary["propositions"]:
         never = " (no belief is that tight)" if tightest > p["spread_limit"] else ""
-        props.add_row(p["name"], p["region"], f"{p['probability']:g}", f"{p['spread_limit']:.3g}{never}")
+        needs = f"{p['spread_limit']:.3g}{never}" if p["needed_inside"] else "- (no formula needs it inside)"
+        props.add_row(p["name"], p["region"], f"{p['probability']:g}", needs)
     out.print(props)
     out.print(f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
               "with the map's smallest R everywhere)", highlight=False)

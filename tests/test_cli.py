@@ -167,6 +167,10 @@ def test_info_json(capsys):
     a = next(p for p in doc["propositions"] if p["name"] == "a")
     assert a["spread_limit"] == pytest.approx(10.0 / 1.6448536, rel=1e-6)        # a: a 20 m box at 0.95
     assert 0 < doc["tightest_spread"] < min(p["spread_limit"] for p in doc["propositions"])
+    # o is only avoided (G !o): no formula needs it inside; K and the system come in full precision
+    assert {p["name"]: p["needed_inside"] for p in doc["propositions"]} == {"a": True, "b": True, "c": True,
+                                                                           "o": False}
+    assert doc["system"]["A"][0] == [1, 0, 0.5, 0] and len(doc["initial_belief"]["estimate_covariance"]) == 4
 
 
 def test_info_shows_a_correlated_measurement_noise_in_full(tmp_path, capsys):
