@@ -109,7 +109,7 @@ def prepare(config: BenchConfig) -> BenchPlan:
     unknown = [p for p in config.planners if p not in PLANNERS]
     if unknown or not config.planners:
         raise SpecError(f"unknown planner(s) {', '.join(unknown) or '(none)'}: choose from {', '.join(PLANNERS)}",
-                        field="planners")
+                        field="--planners")
     if config.monte_carlo < 0:
         raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
     problems = tuple(load_problem(path).with_noise_rule(config.noise_rule) for path in config.problems)
@@ -122,13 +122,13 @@ def prepare(config: BenchConfig) -> BenchPlan:
     if config.formulas is not None:
         missing = [f for f in config.formulas if not any(f in p.formulas for p in problems)]
         if missing:
-            raise SpecError(f"no problem has formula(s) {', '.join(missing)}", field="formulas")
+            raise SpecError(f"no problem has formula(s) {', '.join(missing)}", field="--formulas")
     pairs, trials, limits = [], [], {}
     for problem in problems:
         chosen = [f for f in problem.formulas if config.formulas is None or f in config.formulas]
         if not chosen:
             raise SpecError(f"none of the formulas {', '.join(config.formulas)} is in this problem",
-                            file=problem.path, field="formulas")
+                            file=problem.path, field="--formulas")
         limit = config.time_limit
         if limit is None and config.max_iterations is None:
             limit = problem.planner.time_limit

@@ -190,6 +190,9 @@ class _Builder:
         for option, message in planner_budget_problems(s.planner, system.n, d):
             self.fail(f"planner.{option}", message)
         notes += _shadowed_noise_regions(noise, regions)
+        if s.measurement_noise.rule == "paper" and s.measurement_noise.gate is not None:
+            notes.append("measurement_noise.gate is unused under the paper noise rule (it sets the gated rule's "
+                         "level); simba plan --noise-rule gated uses it")
         return Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
                        workspace=workspace, system=system, regions=regions, propositions=propositions,
                        noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
