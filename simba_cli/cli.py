@@ -671,8 +671,9 @@ def steer_cmd(
     hold: int = typer.Option(0, "--hold", min=0, max=MAX_PLAN_STEPS,
                              help="Extra steps toward the last waypoint at the end (at most 100,000)."),
     tolerance: Optional[float] = typer.Option(None, "--tolerance", min=0.0,
-                                              help="Distance at which a waypoint counts as reached (default: one "
-                                                   "step of the position's one-step reach)."),
+                                              help="Distance at which a waypoint counts as reached and steering "
+                                                   "turns to the next (default: the position's one-step reach); "
+                                                   "give less to pass through a small box on the way."),
     noise_rule: Optional[NoiseRule] = typer.Option(None, "--noise-rule",
                                                    help="Belief model's noise rule (default: the problem's)."),
 ) -> None:
