@@ -388,3 +388,23 @@ def test_trials_of_benches_before_noise_rules_read_as_the_paper_rule():
     old = ",".join(TRIAL_COLUMNS[:12]) + "\nprob,phi,p,0,1,true,1.5,1,10,5,7,\n"
     (record,) = parse_trials(old)
     assert record.noise_rule == "paper" and record.mc_runs is None and record.success
+
+
+def test_trials_record_whether_the_guide_found_a_path_and_resume_rewrites_an_earlier_header(tmp_path):
+    """guide_found is true or false for the guided planners and abs-based, empty for simba-free; a bench folder
+    written before the column exists resumes: its file is rewritten with today's header before rows are
+    appended, so it reads back whole."""
+    config = dict(formulas=("reach",), planners=("sba-simba", "simba-free"), trials=1, time_limit=None,
+                  max_iterations=5, jobs=1)
+    run_bench(_config(tmp_path / "b", **config))
+    records = {r.planner: r for r in read_trials(tmp_path / "b" / "trials.csv")}
+    assert records["sba-simba"].guide_found in (True, False) and records["simba-free"].guide_found is None
+    csv_path = tmp_path / "b" / "trials.csv"
+    lines = csv_path.read_text().splitlines()
+    first = next(line for line in lines[1:] if ",sba-simba," in line)
+    csv_path.write_text(",".join(TRIAL_COLUMNS[:16]) + "\n" + first.rsplit(",", 1)[0] + "\n")
+    run_bench(_config(tmp_path / "b", resume=True, **config))
+    assert csv_path.read_text().splitlines()[0] == ",".join(TRIAL_COLUMNS)
+    again = {r.planner: r for r in read_trials(csv_path)}
+    assert set(again) == {"sba-simba", "simba-free"} and again["sba-simba"].guide_found is None
+    assert again["simba-free"].success == records["simba-free"].success

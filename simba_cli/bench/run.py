@@ -28,7 +28,7 @@ from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
 from simba_cli.bench.workers import run_dask, run_local
 from simba_cli.errors import SpecError, Terminated
-from simba_cli.io.bench import TrialLog, TrialRecord, ompl_log_text, read_trials, write_trials
+from simba_cli.io.bench import TrialLog, TrialRecord, current_format, ompl_log_text, read_trials, write_trials
 from simba_cli.io.files import atomic_write_text
 
 
@@ -217,6 +217,8 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
             progress(BenchUpdate(len(todo), **counts, resumed=len(plan.trials) - len(todo), record=record))
 
     out.mkdir(parents=True, exist_ok=True)
+    if records and not current_format(csv_path):
+        write_trials(csv_path, records)          # an earlier bench's columns: rewrite before appending rows
     with _sigterm_as_interrupt(), TrialLog(csv_path) as log:
         summary(complete=False)
         if progress is not None:

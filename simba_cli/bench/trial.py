@@ -9,7 +9,7 @@ import numpy as np
 from simba_cli.bench.config import TrialSpec
 from simba_cli.check.montecarlo import monte_carlo
 from simba_cli.io.bench import TrialRecord
-from simba_cli.planning.planner import StopReason, plan
+from simba_cli.planning.planner import StopReason, plan, strategy_of
 
 # Ends of a failed run that are ordinary results; any other (no task plan, a failed independent check) is
 # recorded in the `error` column.
@@ -28,9 +28,11 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))
         mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction,
               "mc_violations": len(report.violations)}
+    strategy = strategy_of(spec.planner)
+    guided = strategy.guide is not None or strategy.lead == "grid"
     return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, result.success,
                        result.time_s, result.iterations, result.belief_tree_size, result.guide_tree_size, steps,
-                       error, spec.problem.noise.rule, **mc)
+                       error, spec.problem.noise.rule, **mc, guide_found=result.guide_found if guided else None)
 
 
 def error_record(spec: TrialSpec, error: str, time_s: float | None) -> TrialRecord:

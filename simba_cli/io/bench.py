@@ -17,9 +17,10 @@ from simba_cli.io.files import atomic_write_text
 
 TRIAL_COLUMNS = ("problem", "formula", "planner", "trial", "seed", "success", "time_s", "iterations",
                  "belief_vertices", "guide_vertices", "plan_steps", "error", "noise_rule", "mc_runs",
-                 "mc_satisfaction", "mc_violations")
-EARLIER_COLUMNS = TRIAL_COLUMNS[:12]
-"""The columns of benches run before noise rules and the Monte Carlo column existed (read as the paper's rule)."""
+                 "mc_satisfaction", "mc_violations", "guide_found")
+EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16])
+"""The columns of benches run before noise rules and the Monte Carlo columns existed (read as the paper's rule),
+and before guide_found did."""
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,9 @@ class TrialRecord:
 
     noise_rule: the belief model's rule; mc_*: with `simba bench --monte-carlo N`, the plan executed N times
     on the realistic closed loop: the fraction of runs whose whole trace satisfies the formula and the number
-    of claimed formula literals below their threshold beyond sampling error (None without a plan or MC)."""
+    of claimed formula literals below their threshold beyond sampling error (None without a plan or MC);
+    guide_found: whether the guide (abs-based: its grid lead) found a path to acceptance (None for a planner
+    with neither, and in benches from before the column)."""
 
     problem: str
     formula: str
@@ -46,6 +49,7 @@ class TrialRecord:
     mc_runs: int | None = None
     mc_satisfaction: float | None = None
     mc_violations: int | None = None
+    guide_found: bool | None = None
 
     @property
     def key(self) -> tuple[str, str, str, int]:
@@ -78,12 +82,21 @@ def header_line() -> str:
     return ",".join(TRIAL_COLUMNS) + "\n"
 
 
+def current_format(path: str | Path) -> bool:
+    """Whether the trials.csv at `path` (if any) has today's columns, so rows can be appended to it."""
+    path = Path(path)
+    if not path.exists():
+        return True
+    with open(path, encoding="utf-8") as fh:
+        return fh.readline() in ("", header_line())
+
+
 def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
     """Records from CSV text; a last line without its newline (torn by a kill) is ignored."""
     if text and not text.endswith("\n"):
         text = text[: text.rfind("\n") + 1]
     reader = csv.DictReader(io.StringIO(text))
-    if reader.fieldnames is not None and tuple(reader.fieldnames) not in (TRIAL_COLUMNS, EARLIER_COLUMNS):
+    if reader.fieldnames is not None and tuple(reader.fieldnames) not in (TRIAL_COLUMNS, *EARLIER_COLUMNS):
         raise ValueError(f"{source}: unexpected columns {reader.fieldnames}; expected {list(TRIAL_COLUMNS)}")
     records = []
     for row in reader:
@@ -95,7 +108,8 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
             error=row["error"], noise_rule=row.get("noise_rule") or "paper",
             mc_runs=_optional(row.get("mc_runs", ""), int),
             mc_satisfaction=_optional(row.get("mc_satisfaction", ""), float),
-            mc_violations=_optional(row.get("mc_violations", ""), int)))
+            mc_violations=_optional(row.get("mc_violations", ""), int),
+            guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true")))
     return records
 
 
