@@ -54,3 +54,16 @@ def test_a_mark_smaller_than_any_belief_is_refused_before_planning():
     assert why is not None and "mark needs a position std of at most 0.0043" in why
     result = plan(problem, problem.formula("calibrate"), seed=0, max_iterations=3)
     assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+
+
+def test_the_drone_hall_is_feasible_through_the_fix_layer():
+    """An outside tester's hall: UWB fixes only above z = 7, a duct at 7.5-8.5 across it, the pick-up low in an
+    aisle. Climbing above the duct, crossing at z = 9 and descending into the aisle holds, also when executed.
+    The planner does not find such a plan yet (docs/checking.md); this keeps the witness honest."""
+    from simba_cli.planning.waypoints import steer_plan
+
+    problem = load_problem(UNSEEN / "drone_hall.yaml")
+    result = steer_plan(problem, problem.formula("pick"), [[2, 2, 9], [29.5, 8, 9], [29.5, 8, 1.75]], hold=5)
+    assert result.success, result.reason
+    report = monte_carlo(problem, result, 1000, np.random.default_rng(0))
+    assert not report.violations and report.satisfaction > 0.9
