@@ -408,3 +408,14 @@ def test_trials_record_whether_the_guide_found_a_path_and_resume_rewrites_an_ear
     again = {r.planner: r for r in read_trials(csv_path)}
     assert set(again) == {"sba-simba", "simba-free"} and again["sba-simba"].guide_found is None
     assert again["simba-free"].success == records["simba-free"].success
+
+
+def test_a_mixed_table_s_caption_says_which_problems_used_which_noise_rule():
+    from types import SimpleNamespace
+
+    from simba_cli.bench.table import caption
+
+    rows = [SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0)
+            for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))]
+    assert caption(SimpleNamespace(rows=rows)).endswith("Noise rule: gated (lab, maze), paper (corridor).")
+    assert caption(SimpleNamespace(rows=rows[:1])).endswith("Noise rule: gated.")

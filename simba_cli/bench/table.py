@@ -66,10 +66,13 @@ def caption(summary) -> str:
         counted = f"failed runs counted at the time limit ({limits.pop():g} s)"
     else:
         counted = "failed runs counted at their problem's time limit"
-    rules = sorted({r.noise_rule for r in summary.rows})
+    problems = {rule: sorted({r.problem for r in summary.rows if r.noise_rule == rule})
+                for rule in sorted({r.noise_rule for r in summary.rows})}
+    rules = (", ".join(problems) if len(problems) == 1
+             else ", ".join(f"{rule} ({', '.join(names)})" for rule, names in problems.items()))
     text = (f"Times in seconds: mean ± standard error of the mean, and median, over all trials with {counted}, "
             "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold. "
-            f"Noise rule: {', '.join(rules)}.")
+            f"Noise rule: {rules}.")
     if any(r.mc_trials for r in summary.rows):
         text += (" Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
                  "runs whose whole trace satisfies the formula, 'violating' the plans with a claimed literal "
