@@ -73,6 +73,8 @@ err = _console(stderr=True)
 
 class _State:
     debug = False
+    terminated = False
+    """Set by the SIGTERM handler, so that a SIGTERM another library turned into its own error still exits 143."""
 
 
 class _WorkflowOrder(TyperGroup):
@@ -722,6 +724,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     turned into one message here. SIGTERM raises `Terminated`, handled as Ctrl-C is (every output is
     written atomically, so nothing is half-written) but exiting 143."""
     _State.debug = False
+    _State.terminated = False
     previous = _on_sigterm()
     try:
         app(args=argv, prog_name="simba")
@@ -740,6 +743,14 @@ def main(argv: Optional[list[str]] = None) -> int:
     except SimbaError as exc:
         _report(exc)
         return EXIT_BAD_INPUT
+    except Exception as exc:
+        # numpy can turn an exception raised inside one of its calls into its own (a SIGTERM during np.unique
+        # on structured arrays became "TypeError: Cannot compare structured arrays"): a signal still ends the
+        # run as a signal; anything else is a bug and keeps its traceback.
+        stop = _interrupt_of(exc) or (Terminated("SIGTERM") if _State.terminated else None)
+        if stop is None:
+            raise
+        return _stopped(stop)
     finally:
         if previous is not _NOT_INSTALLED:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
@@ -756,6 +767,7 @@ def _on_sigterm():
         return _NOT_INSTALLED
 
     def terminate(signum, frame):
+        _State.terminated = True
         raise Terminated("SIGTERM")
 
     return signal.signal(signal.SIGTERM, terminate)

@@ -668,3 +668,24 @@ def test_a_tree_file_of_another_problem_is_refused_by_plot(tmp_path, capsys):
     assert main(["plot", str(corridor), str(plan_file), "--tree", str(plan_file), "-o", str(tmp_path / "x.png")]) == 2
     assert "is not a tree file" in " ".join(capsys.readouterr().err.split())
     assert main(["plot", str(corridor), str(plan_file), "--tree", str(tree_file), "-o", str(tmp_path / "x.png")]) == 0
+
+
+def test_a_sigterm_that_numpy_turned_into_its_own_error_still_exits_143(monkeypatch, capsys):
+    """A SIGTERM's exception raised inside a numpy call can come out as numpy's TypeError; the run still ends
+    as terminated (exit 143, no traceback), while the same error without a signal stays a bug."""
+    import simba_cli.cli as cli
+
+    def signalled(path):
+        cli._State.terminated = True
+        raise TypeError("Cannot compare structured arrays unless they have a common dtype")
+
+    monkeypatch.setattr(cli, "load_problem", signalled)
+    assert main(["validate", str(CORRIDOR)]) == 143
+    assert capsys.readouterr().err.strip() == "terminated"
+
+    def broken(path):
+        raise TypeError("a bug")
+
+    monkeypatch.setattr(cli, "load_problem", broken)
+    with pytest.raises(TypeError, match="a bug"):
+        main(["validate", str(CORRIDOR)])
