@@ -136,7 +136,7 @@ def _distinct(inputs: dict[str, Optional[Path]], outputs: dict[str, Optional[Pat
         return [(option, path.resolve()) for option, path in given.items()
                 if path is not None and str(path) != "-" and (path.is_file() or not path.exists())]
 
-    seen = dict((path, option) for option, path in files(inputs))
+    seen = {path: option for option, path in files(inputs)}
     for option, path in files(outputs):
         if path in seen:
             raise SpecError(f"is also given as {seen[path]}; give each output its own file", file=str(path),

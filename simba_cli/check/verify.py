@@ -123,7 +123,7 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
             while stay and states[stay - 1] == q:
                 stay -= 1
             closer = dfa.dist_to_accepting
-            needed = _necessary(dfa, q, lambda r: r >= 0 and r != dfa.sink and closer[r] < closer[q])
+            needed = dfa.necessary_atoms(q, lambda r: r >= 0 and r != dfa.sink and closer[r] < closer[q])
             steps = list(range(stay, len(labels)))
         return Verification(False, f"the run ends in DFA state {q}, which is not accepting"
                             + _explain(needed, model, p_in, p_out, before, steps), k, dfa_states=states,
@@ -144,13 +144,6 @@ def _needed(dfa, q: int, bits: int, good) -> tuple[Atom, ...]:
             if good(nxt):
                 out.append(atom)
     return tuple(out)
-
-
-def _necessary(dfa, q: int, good) -> tuple[Atom, ...]:
-    """The atoms held by every symbol that moves the DFA from q to a `good` state (none if no symbol does)."""
-    letters = [bits for bits in dfa.alphabet if good(int(dfa.table[q, bits]))]
-    common = np.bitwise_and.reduce(letters) if letters else 0
-    return tuple(atom for j, atom in enumerate(dfa.atoms) if common >> j & 1)
 
 
 def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray, before: np.ndarray | None,

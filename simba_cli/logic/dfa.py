@@ -99,6 +99,13 @@ class Dfa:
         states = self.run(trace)
         return len(states) > 1 and states[-1] in self.accepting
 
+    def necessary_atoms(self, q: int, good) -> tuple[Atom, ...]:
+        """The atoms held by every symbol that moves q to a state `good(r)` accepts (none if no symbol does):
+        the literals any step onward from q must have."""
+        letters = [bits for bits in self.alphabet if good(int(self.table[q, bits]))]
+        common = int(np.bitwise_and.reduce(letters)) if letters else 0
+        return tuple(atom for j, atom in enumerate(self.atoms) if common >> j & 1)
+
     def edges(self) -> dict[tuple[int, int], list[int]]:
         """(q, q') -> the bitmasks taking q to q', without the transitions pruning removed."""
         out: dict[tuple[int, int], list[int]] = {}

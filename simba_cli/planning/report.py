@@ -166,7 +166,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     score = float(p_in[best, i])
                     if score > best_score:
                         best_vertex, best_score = int(ids[best]), score
-        for atom in _forced_outside(dfa, q, nxt):
+        for atom in (a for a in dfa.necessary_atoms(q, lambda r: r == nxt) if not a.inside):
             i = index[atom.name]
             best = int(np.argmax(p_out[:, i]))
             if p_out[best, i] >= model.thresholds[i]:
@@ -182,15 +182,6 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                          noise_regions=bool(len(model.noise_entry_starts)),
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
-
-
-def _forced_outside(dfa, q: int, target: int) -> list:
-    """The outside atoms (`!a`) held by every letter that moves the DFA from q to `target` (the report names
-    those no belief in q reached)."""
-    letters = np.flatnonzero(np.asarray(dfa.table)[q] == target)
-    if not len(letters):
-        return []
-    return [atom for j, atom in enumerate(dfa.atoms) if not atom.inside and np.all(letters & (1 << j))]
 
 
 def _stds(space: SearchSpace, covariances: np.ndarray) -> np.ndarray:

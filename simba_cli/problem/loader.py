@@ -64,14 +64,12 @@ def _check_magnitudes(doc: Any, file: str) -> None:
             stack.extend((v, loc + (k,)) for k, v in value.items())
         elif isinstance(value, list):
             stack.extend((v, loc + (i,)) for i, v in enumerate(value))
-        elif isinstance(value, int) and not isinstance(value, bool):
-            if abs(value) > MAX_MAGNITUDE:       # compared as integers: a long one does not convert to float
-                shown = f"{value:.3e}" if len(str(abs(value))) < 300 else f"an integer of {len(str(abs(value)))} digits"
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            # an int is compared as an int: a long one does not convert to float
+            if (isinstance(value, int) or math.isfinite(value)) and abs(value) > MAX_MAGNITUDE:
+                digits = len(str(abs(value))) if isinstance(value, int) else 0
+                shown = f"an integer of {digits} digits" if digits >= 300 else f"{value:g}"
                 raise SpecError(f"{shown} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
-                                file=file, field=_field_path(loc))
-        elif isinstance(value, float):
-            if math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
-                raise SpecError(f"{value:g} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
                                 file=file, field=_field_path(loc))
 
 
@@ -391,17 +389,12 @@ def _shadowed_noise_regions(noise: NoiseMap, regions: dict[str, Region]) -> list
     notes = []
     for i, (name, _) in enumerate(noise.entries):
         earlier = [(other, piece) for other, _ in noise.entries[:i] for piece in regions[other].pieces]
-        covering = []
-        for piece in regions[name].pieces:
-            cover = next((other for other, q in earlier if q.contains(piece.vertices, tol=1e-9).all()), None)
-            if cover is None:
-                break
-            covering.append(cover)
-        else:
-            if covering:
-                listed = ", ".join(dict.fromkeys(covering))
-                notes.append(f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
-                             f"first listed region that contains a point gives its R, so {name}'s R never applies")
+        covering = [next((other for other, q in earlier if q.contains(piece.vertices, tol=1e-9).all()), None)
+                    for piece in regions[name].pieces]
+        if None not in covering:
+            listed = ", ".join(dict.fromkeys(covering))
+            notes.append(f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
+                         f"first listed region that contains a point gives its R, so {name}'s R never applies")
     return notes
 
 

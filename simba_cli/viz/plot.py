@@ -174,7 +174,7 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
 
 def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths,
             level: float) -> list:
-    handles = [Patch(**{k: v for k, v in ROLE_STYLE[r].items()}) for r in ROLE_ORDER[::-1] if r in roles.values()]
+    handles = [Patch(**ROLE_STYLE[r]) for r in ROLE_ORDER[::-1] if r in roles.values()]
     handles.append(Line2D([], [], marker="o", color="black", linestyle="--",
                           label=f"start belief ({level:.0%} ellipse)"))
     if plan is not None:
