@@ -6,6 +6,7 @@ Exit codes: 0 ok; 1 the job ran but did not succeed (no plan found, a check fail
 
 from __future__ import annotations
 
+import difflib
 import json
 import os
 import signal
@@ -212,7 +213,9 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     ctrl = summary["controller"]
     out.print(f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): "
               f"{np.round(np.asarray(ctrl['K']), 4).tolist()}", highlight=False)
-    out.print(f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable)",
+    out.print(f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable); overshoot "
+              f"{ctrl['fix_overshoot']:.3g} of a position offset past the nominal"
+              + (" (found plans are run in simulation before they are returned)" if ctrl["execution_judged"] else ""),
               highlight=False)
 
     measure = "area" if dims["workspace"] == 2 else "volume"
@@ -269,6 +272,7 @@ def schema(output: Path = typer.Option(Path("schemas/problem.schema.json"), "-o"
     Example: simba schema -o schemas/problem.schema.json
     """
     _writable(output, "--output")
+    _json_path(output, "the schema", "--output", stdout=True)
     text = problem_json_schema_text()
     if str(output) == "-":
         sys.stdout.write(text)
@@ -296,6 +300,13 @@ def dfa(
     report = None
     if problem_file is not None:
         problem = load_problem(problem_file)
+        if formula.isidentifier() and formula not in problem.formulas and formula not in problem.propositions \
+                and formula not in ("true", "false"):
+            close = difflib.get_close_matches(formula, [*problem.formulas, *problem.propositions], n=1)
+            raise SpecError(f"{formula!r} is neither a formula of the problem (it defines "
+                            f"{', '.join(problem.formulas)}) nor one of its propositions "
+                            f"({', '.join(problem.propositions)})" + (f"; did you mean {close[0]!r}?" if close else ""),
+                            file=problem.path, field="FORMULA")
         text = problem.formulas.get(formula, formula)
         automaton, report = problem_dfa(problem, text,
                                         field=f"formulas.{formula}" if formula in problem.formulas else "FORMULA")
@@ -407,6 +418,8 @@ def plot(
 ) -> None:
     """Draw the workspace, regions by role, and a plan with its confidence ellipses (headless).
 
+    Ellipses (the start's and the plan's) hold the position with the problem's largest proposition probability.
+
     To draw an automaton, use `simba dfa FORMULA --dot | dot -Tsvg`.
 
     Example: simba plot problems/underwater.yaml out/plan.json -o out/plan.png
@@ -449,7 +462,7 @@ def bench(
     planners: str = typer.Option("all", "--planners", help=f"Comma-separated: {', '.join(PLANNERS)}, or all."),
     trials: int = typer.Option(10, "--trials", "-n", min=1, max=100_000,
                                help="Trials per problem, formula and planner (at most 100,000)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", max=MAX_SECONDS,
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t",
                                                help="Seconds per trial, above 0 (default: each problem's "
                                                     "time_limit)."),
     max_iterations: Optional[int] = typer.Option(None, "--max-iterations", min=1,
@@ -480,7 +493,7 @@ def bench(
     Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
     """
     check_writable_dir(out_dir, "--out")
-    _positive(time_limit, "--time-limit")
+    _check_time_limit(time_limit, "--time-limit")
     config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
                          planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
                          max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
@@ -495,10 +508,19 @@ def bench(
     out.print(f"wrote {summary.out / 'trials.csv'}, summary.json, summary.md", highlight=False)
 
 
-def _positive(seconds: float | None, option: str) -> None:
-    """A time limit must be above 0 (typer's min= admits 0 itself)."""
-    if seconds is not None and not seconds > 0:
-        raise SpecError(f"must be above 0 s (got {seconds:g})", field=option)
+def _json_path(output: Path | None, what: str, option: str, *, stdout: bool = False) -> None:
+    """A JSON output must be named .json (or, where `stdout`, be -): a .csv or .yaml name would hold JSON."""
+    if output is None or (stdout and str(output) == "-") or output.suffix.lower() == ".json":
+        return
+    raise SpecError(f"{what} is JSON: give a .json path{' or - for stdout' if stdout else ''}, not {output}",
+                    field=option)
+
+
+def _check_time_limit(seconds: float | None, option: str) -> None:
+    """A time limit must be a number of seconds above 0 and at most MAX_SECONDS (one message for every bad value,
+    nan included, which a range check of the option would call too large)."""
+    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
+        raise SpecError(f"must be above 0 s and at most {MAX_SECONDS:g} s (got {seconds:g})", field=option)
 
 
 def _planner_options(problem, settings: list[str]) -> PlannerOptions:
@@ -559,7 +581,7 @@ def plan_cmd(
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
     planner: PlannerName = typer.Option("sba-simba", "--planner", "-p",
                                         help="Which planner (the rows of the paper's Table I)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t", max=MAX_SECONDS,
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t",
                                                help="Overall seconds, above 0 (default: the problem's "
                                                     "planner.time_limit)."),
     max_iterations: Optional[int] = typer.Option(
@@ -592,7 +614,7 @@ def plan_cmd(
     _writable(output, "--output")
     _writable(tree, "--tree")
     _distinct({"the problem file": problem_file}, {"--output": output, "--tree": tree})
-    _positive(time_limit, "--time-limit")
+    _check_time_limit(time_limit, "--time-limit")
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
         raise SpecError("give --formula or --ltlf, not both", field="--formula")
@@ -687,6 +709,7 @@ def steer_cmd(
     Example: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json
     """
     _writable(output, "--output")
+    _json_path(output, "the plan", "--output")
     _distinct({"the problem file": problem_file}, {"--output": output})
     problem = load_problem(problem_file).with_noise_rule(noise_rule)
     if formula is not None and ltlf is not None:
@@ -722,12 +745,15 @@ def main(argv: Optional[list[str]] = None) -> int:
     Typer runs in standalone mode, so its own usage errors (an unknown command or option, a bad value) are
     printed by typer and exit 2 whatever its version; our typed errors come out of the command and are
     turned into one message here. SIGTERM raises `Terminated`, handled as Ctrl-C is (every output is
-    written atomically, so nothing is half-written) but exiting 143."""
+    written atomically, so nothing is half-written) but exiting 143. `--debug` may follow the command too."""
     _State.debug = False
     _State.terminated = False
     previous = _on_sigterm()
+    args = list(sys.argv[1:] if argv is None else argv)
+    if "--debug" in args[1:]:        # `simba plan FILE --debug` as well as `simba --debug plan FILE`
+        args = ["--debug", *(a for a in args if a != "--debug")]
     try:
-        app(args=argv, prog_name="simba")
+        app(args=args, prog_name="simba")
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
         stop = _interrupt_of(exc) if code == EXIT_INTERRUPTED else None

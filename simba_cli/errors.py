@@ -42,8 +42,20 @@ class FormulaError(SimbaError):
         head = ": ".join(part for part in (self.file, self.field) if part)
         text = f"{head}: {self.reason}" if head else self.reason
         if self.formula and self.position is not None:
-            text += f"\n  {self.formula}\n  {' ' * self.position}^"
+            shown, caret = _window(self.formula, self.position)
+            text += f"\n  {shown}\n  {' ' * caret}^"
         return text
+
+
+def _window(formula: str, position: int, width: int = 100) -> tuple[str, int]:
+    """The formula cut to at most about `width` characters around `position` (with ... where cut), and the
+    caret's column in it: a long formula is not echoed whole."""
+    if len(formula) <= width:
+        return formula, position
+    start = max(0, min(position - width // 2, len(formula) - width))
+    end = start + width
+    head, tail = ("..." if start > 0 else ""), ("..." if end < len(formula) else "")
+    return head + formula[start:end] + tail, position - start + len(head)
 
 
 class PlanningError(SimbaError):

@@ -247,8 +247,12 @@ def test_an_existing_bench_needs_resume_and_the_same_settings(tmp_path):
         run_bench(_config(tmp_path, trials=1), trial_fn=fake_trial)
     with pytest.raises(SpecError, match="seed"):
         run_bench(_config(tmp_path, trials=1, seed=8, resume=True), trial_fn=fake_trial)
-    with pytest.raises(SpecError, match="time limit"):
+    with pytest.raises(SpecError, match="was run with time limit 5 s, not with time limit 6 s"):
         run_bench(_config(tmp_path, trials=1, time_limit=6.0, resume=True), trial_fn=fake_trial)
+    budget = dict(trials=1, time_limit=None, max_iterations=3)
+    run_bench(_config(tmp_path / "budget", **budget), trial_fn=fake_trial)
+    with pytest.raises(SpecError, match="was run without a time limit, not with time limit 5 s"):
+        run_bench(_config(tmp_path / "budget", **{**budget, "time_limit": 5.0}, resume=True), trial_fn=fake_trial)
     grown = run_bench(_config(tmp_path, trials=2, resume=True), trial_fn=fake_trial)
     assert all(r.trials == 2 for r in grown.rows)
 

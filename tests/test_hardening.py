@@ -280,7 +280,9 @@ def test_inline_formula_errors_name_file_and_field(capsys):
     message = capsys.readouterr().err
     assert f"{CORRIDOR}: --ltlf: expected a formula after '&'" in message and "^" in message
     assert main(["dfa", "via_beacn", "--problem", str(CORRIDOR)]) == 2
-    assert f"{CORRIDOR}: FORMULA: unknown proposition 'via_beacn'" in capsys.readouterr().err
+    message = " ".join(capsys.readouterr().err.split())
+    assert f"{CORRIDOR}: FORMULA: 'via_beacn' is neither a formula of the problem" in message, message
+    assert "did you mean 'via_beacon'?" in message, message
 
 
 def test_set_overrides_honour_the_problem_dependent_limits(capsys):
@@ -502,9 +504,6 @@ def test_garbled_tree_files_are_refused(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args", [
-    ["plan", str(CORRIDOR), "--time-limit", "inf"],
-    ["plan", str(CORRIDOR), "--time-limit", "nan"],
-    ["plan", str(CORRIDOR), "--time-limit", "1e9"],
     ["steer", str(CORRIDOR), "--via", "5,5", "--hold", "1000000000"],
     ["check", str(CORRIDOR), "plan.json", "--monte-carlo", "100000000000"],
     ["plot", str(CORRIDOR), "--monte-carlo", "1000000"],
@@ -560,8 +559,15 @@ def test_a_start_inside_an_obstacle_names_the_literal_it_breaks(tmp_path, capsys
 @pytest.mark.parametrize("args, reason", [
     (["plan", str(CORRIDOR), "--set", "max_step=10"], "--set max_step: unknown key 'max_step' (did you mean "
                                                        "'max_steps'?)"),
-    (["plan", str(CORRIDOR), "--time-limit", "0"], "--time-limit: must be above 0 s (got 0)"),
+    (["plan", str(CORRIDOR), "--time-limit", "0"], "--time-limit: must be above 0 s and at most 86400 s (got 0)"),
+    (["plan", str(CORRIDOR), "--time-limit", "nan"], "--time-limit: must be above 0 s and at most 86400 s (got nan)"),
+    (["plan", str(CORRIDOR), "--time-limit", "1e9"], "at most 86400 s (got 1e+09)"),
+    (["plan", str(CORRIDOR), "--time-limit", "inf"], "at most 86400 s (got inf)"),
     (["bench", str(CORRIDOR), "--time-limit", "0", "--out", "unused"], "--time-limit: must be above 0 s"),
+    (["dfa", "phi9", "--problem", str(CORRIDOR)], "FORMULA: 'phi9' is neither a formula of the problem (it defines "
+                                                  "reach"),
+    (["schema", "-o", str(CORRIDOR)], "--output: the schema is JSON: give a .json path or - for stdout"),
+    (["steer", str(CORRIDOR), "--via", "5,5", "-o", "steered.csv"], "--output: the plan is JSON: give a .json path,"),
 ])
 def test_bad_command_line_options_are_refused(capsys, args, reason):
     assert main(args) == 2
@@ -689,3 +695,97 @@ def test_a_sigterm_that_numpy_turned_into_its_own_error_still_exits_143(monkeypa
     monkeypatch.setattr(cli, "load_problem", broken)
     with pytest.raises(TypeError, match="a bug"):
         main(["validate", str(CORRIDOR)])
+
+
+# ---------------------------------------------------------------------------------------------- round 4
+
+def test_a_tiny_but_positive_covariance_is_accepted(tmp_path, capsys):
+    """diag(1e-300, ...) is positive definite: its scale is no reason to call it indefinite."""
+    path = _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e-300, 1e-300, 1e-300, 1e-300]}))
+    assert main(["validate", str(path)]) == 0
+    assert definiteness_problem(np.diag([1e-300, 1e-300]), True) is None
+    assert "negative eigenvalue" in definiteness_problem(np.array([[0.0, 1e-300], [1e-300, 0.0]]), False)
+
+
+@pytest.mark.parametrize("name, reason", [
+    ("\u00e4", "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*)"),
+    ("true", "'true' is a constant of the formula language, not a name"),
+])
+def test_proposition_names_get_the_message_that_fits(tmp_path, capsys, name, reason):
+    doc = _corridor()
+    doc["propositions"][name] = doc["propositions"]["goal"]
+    message = _refused(capsys, _write(tmp_path, doc), f"propositions.{name}", reason)
+    assert name == "true" or "true/false" not in message
+
+
+def test_a_long_formula_error_shows_a_window_around_the_caret():
+    from simba_cli.errors import FormulaError
+    from simba_cli.logic import parse
+
+    text = " & ".join(["(G !o | F a)"] * 120)
+    with pytest.raises(FormulaError) as err:
+        parse(text)
+    shown, caret = str(err.value).splitlines()[1:]
+    assert "counts one level per operator" in str(err.value)
+    assert len(shown) < 120 and shown.strip().startswith("...") and caret.strip() == "^"
+    assert text[err.value.position] == shown[len(caret) - 1]
+
+
+def test_library_calls_refuse_bounds_the_loop_cannot_honour(corridor):
+    from simba_cli.check import monte_carlo
+    from simba_cli.errors import PlanningError
+    from simba_cli.planning import plan
+
+    for kwargs, reason in [({"seed": -1}, "seed must be an integer >= 0"), ({"seed": 1.5}, "seed must be"),
+                           ({"max_iterations": 0}, "max_iterations must be an integer >= 1"),
+                           ({"time_limit": math.nan}, "time_limit must be a positive number")]:
+        with pytest.raises(PlanningError, match=reason):
+            plan(corridor, "G !wall & F goal", **kwargs)
+    result = plan(corridor, "G !wall & F goal", seed=np.int64(1), max_iterations=10)
+    assert result.success
+    by_seed = monte_carlo(corridor, result, 50, 7)
+    by_generator = monte_carlo(corridor, result, 50, np.random.default_rng(7))
+    assert by_seed.satisfaction == by_generator.satisfaction
+    with pytest.raises(SpecError, match="rng must be a numpy.random.Generator or a seed"):
+        monte_carlo(corridor, result, 50, "7")
+
+
+def test_symbols_may_be_written_as_text_and_other_members_are_refused():
+    from simba_cli.logic import build_dfa
+    from simba_cli.problem.compiled import Atom
+
+    dfa = build_dfa("a & X !b")
+    assert dfa.accepts([{"a"}, {"!b"}]) and not dfa.accepts([{"a"}, {"b"}])
+    assert dfa.accepts([{Atom("a")}, {Atom("b", False)}])
+    with pytest.raises(TypeError, match="not the string 'a'"):
+        dfa.accepts(["a"])
+    with pytest.raises(TypeError, match="not 1"):
+        dfa.accepts([{1}])
+
+
+def test_a_plan_file_with_an_unknown_key_is_refused(capsys, plan_file):
+    path = plan_file(lambda d: d.__setitem__("seeds", 3))
+    assert main(["check", str(CORRIDOR), str(path)]) == 2
+    message = " ".join(capsys.readouterr().err.split())
+    assert f"{path}: seeds: unknown key 'seeds' (did you mean 'seed'?)" in message, message
+
+
+def test_an_unreachable_scheduler_leaves_no_bench_folder(tmp_path, monkeypatch, capsys):
+    from simba_cli.bench import run as bench_run
+    from simba_cli.errors import PlanningError
+
+    def refuse(scheduler):
+        raise PlanningError(f"cannot reach the Dask scheduler at {scheduler}")
+
+    monkeypatch.setattr(bench_run, "dask_client", refuse)
+    out = tmp_path / "bench"
+    assert main(["bench", str(CORRIDOR), "--trials", "1", "--max-iterations", "1", "--scheduler", "tcp://127.0.0.1:1",
+                 "--out", str(out), "-q"]) == 2
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_debug_may_follow_the_command(capsys):
+    assert main(["plan", str(CORRIDOR), "--ltlf", "F nowhere", "--debug"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "unknown proposition 'nowhere'" in err and "No such option" not in err

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from simba_cli.errors import FormulaError
 from simba_cli.geometry import realizable_symbols, region_adjacency, step_bound, symbol_has_interior
 from simba_cli.geometry.realizable import symbol_has_interior_lp
-from simba_cli.logic import build_dfa, check_formulas, problem_dfa
+from simba_cli.logic import build_dfa, check_formulas, problem_dfa, unsatisfiable
 from simba_cli.problem.compiled import Atom, Proposition, Region
 from simba_cli.problem.shapes import box_polytope
 
@@ -159,8 +159,8 @@ def test_point_belief_labels_are_realizable(underwater, drone, seed, which):
 @given(seed=st.integers(0, 2**32 - 1), formula=st.sampled_from(["G !o & F (a & X c)", "F (c & X (!c & F a))",
                                                                 "F (c & X X o) | G (!o)", "F (o & X X a)"]))
 def test_point_trajectories_never_use_removed_transitions(seed, formula, underwater):
-    """Nominal trajectories within the state and control bounds, labelled point-wise at every step."""
-    dfa, _ = problem_dfa(underwater, formula)
+    """Nominal trajectories within the state and control bounds, labelled point-wise at every step, from the
+    problem's start (pruning uses it for the first two symbols), which is moved to each example's."""
     system = underwater.system
     rng = np.random.default_rng(seed)
     # start near the regions' borders to make jumps between them likely
@@ -168,15 +168,36 @@ def test_point_trajectories_never_use_removed_transitions(seed, formula, underwa
     x = np.zeros(system.n)
     x[list(system.position)] = corners[rng.integers(len(corners))] + rng.normal(0, 2, 2)
     x[2:] = rng.uniform(-2, 2, 2)
+    dfa, _ = problem_dfa(replace(underwater, initial=replace(underwater.initial, mean=x.copy())), formula)
     q = dfa.initial
-    for step in range(60):
+    for _ in range(60):
         bits = dfa.bits(point_symbol(underwater, x[list(system.position)]))
         assert bits in dfa.alphabet
-        assert step == 0 or (q, bits) not in dfa.removed
+        assert (q, bits) not in dfa.removed
         q = dfa.step_bits(q, bits)
         v = x[2:]
         u = np.clip(rng.uniform(-1, 1, 2), (-2 - v) / 0.5, (2 - v) / 0.5)
         x = system.A @ x + system.B @ u
+
+
+def test_the_start_prunes_the_first_two_symbols(underwater):
+    """X c from the underwater start: c is far beyond one step, so the task is refused before planning; the
+    first symbol must hold the start (not c), and from the state after it c is removed. Moving the start next
+    to c keeps both."""
+    formula = "G !o & X c"
+    dfa, _ = problem_dfa(underwater, formula)
+    c = dfa.bits({Atom("c"), Atom("o", False)})
+    after = dfa.step(dfa.initial, {Atom("o", False)})
+    assert (dfa.initial, c) in dfa.removed and (after, c) in dfa.removed
+    assert dfa.dist_to_accepting[dfa.initial] == float("inf")
+    assert "from the start at (" in unsatisfiable(underwater, formula)
+    piece = underwater.regions[underwater.propositions["c"].region].pieces[0]
+    x = underwater.initial.mean.copy()
+    x[list(underwater.system.position)] = piece.vertices.mean(axis=0)
+    near = replace(underwater, initial=replace(underwater.initial, mean=x))
+    dfa, _ = problem_dfa(near, formula)
+    assert (dfa.initial, c) not in dfa.removed and dfa.dist_to_accepting[dfa.initial] < float("inf")
+    assert unsatisfiable(near, formula) is None
 
 
 def test_check_formulas(underwater):

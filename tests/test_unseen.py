@@ -67,3 +67,52 @@ def test_the_drone_hall_is_feasible_through_the_fix_layer():
     assert result.success, result.reason
     report = monte_carlo(problem, result, 1000, np.random.default_rng(0))
     assert not report.violations and report.satisfaction > 0.9
+
+
+def test_a_plan_an_overshooting_loop_breaks_in_execution_is_refused():
+    """The corridor between an obstacle and a beacon, with a lateral loop that swings 0.88 of an offset back past
+    the nominal: the gated model's plan holds for a robot that degrades unplanned fixes (the theorem's model),
+    but with the realistic filter the runs that strayed into the beacon are pushed into the obstacle. The
+    execution judge runs the found plan and refuses it, naming the literal and the overshoot."""
+    problem = load_problem(UNSEEN / "overshoot_corridor.yaml")
+    assert problem.system.fix_overshoot == pytest.approx(0.88, abs=0.01) and problem.needs_execution_check
+    assert any("overshoots" in note for note in problem.notes)
+    result = plan(problem, problem.formula("reach"), seed=0, max_iterations=10)
+    assert not result.success and result.stop == "execution_failed" and result.partial
+    assert result.verification.accepting and "overshoots (0.88" in result.reason and "!o at step" in result.reason
+    low = [c for c in result.execution.literals if c.in_formula and c.below_bound]
+    assert low and all(c.atom == "!o" for c in low)
+    degraded = monte_carlo(problem, (result.formula, result.nominal_controls), 2000, np.random.default_rng(1),
+                           "plan")
+    assert not [c for c in degraded.literals if c.in_formula and c.below_bound]
+
+
+def test_only_overshooting_loops_are_judged_in_execution():
+    """The shipped and unseen problems' loops carry at most a few percent of an offset past the nominal, far from
+    mattering (the chance Phi(-z / w) is below every gate), so their plans are returned as the model accepts
+    them."""
+    files = [*(ROOT / "problems").glob("*.yaml"), *(ROOT / "problems" / "suite").glob("*.yaml"), *UNSEEN.glob("*.yaml")]
+    judged = {path.stem for path in files if load_problem(path).needs_execution_check}
+    assert judged == {"overshoot_corridor"}
+    assert max(load_problem(path).system.fix_overshoot for path in files if path.stem not in judged) < 0.05
+
+
+def test_noise_many_orders_apart_keeps_the_innovation_covariance():
+    """R = 1e-12 in a beacon and 1e+12 elsewhere: adding the difference to an innovation covariance that holds
+    1e+12 would cancel it, so those rows are computed with their own R; the plan holds and its covariances
+    match the fold where both are exact."""
+    from dataclasses import replace
+
+    from simba_cli.belief import belief_model, initial_belief, propagate
+
+    problem = load_problem(UNSEEN / "extreme_noise.yaml")
+    assert not belief_model(problem).noise_fold_exact
+    result = plan(problem, problem.formula("reach"), seed=0, max_iterations=10)
+    assert result.success, result.reason
+    assert np.all(np.linalg.eigvalsh(result.Sigma) > -1e-12)
+    underwater = load_problem(ROOT / "problems" / "underwater.yaml")
+    model = belief_model(underwater)
+    controls = np.tile([0.5, 0.8], (40, 1))
+    folded = propagate(model, initial_belief(underwater), controls)
+    redone = propagate(replace(model, noise_fold_exact=False), initial_belief(underwater), controls)
+    assert np.allclose(folded.Sigma, redone.Sigma, rtol=1e-9, atol=1e-12)

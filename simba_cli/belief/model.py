@@ -35,10 +35,12 @@ class BeliefModel:
     (`_piece_pairs`), `pair_index` and `piece_row_valid` (`_pair_lookup`) find a piece's pairs and rows.
     Noise map: `noise_R` (entries + 2, p, p) stacks the listed regions' R, the default R and a Loewner upper
     bound of all of them (`noise.py`'s last resort); `noise_rule` is "gated" or "paper" (eq. (5)) and
-    `noise_gate` the gated rule's level. `noise_quadratic` (u, M_noise) maps a covariance's upper triangle to
-    the variances of the noise regions' half-spaces; `noise_unsafe_entries` (entries + 1, entries) marks, per
-    candidate R (each entry, then the default), the listed regions whose R is not below it in the Loewner
-    order (a state in them would get a worse measurement than the candidate assumes).
+    `noise_gate` the gated rule's level; `noise_fold_exact` whether adding a candidate's R - R_default to an
+    innovation covariance that holds R_default keeps its precision (`fold_is_exact`). `noise_quadratic`
+    (u, M_noise) maps a covariance's upper triangle to the variances of the noise regions' half-spaces;
+    `noise_unsafe_entries` (entries + 1, entries) marks, per candidate R (each entry, then the default), the
+    listed regions whose R is not below it in the Loewner order (a state in them would get a worse measurement
+    than the candidate assumes).
     """
 
     A: np.ndarray
@@ -86,6 +88,7 @@ class BeliefModel:
     noise_unsafe_entries: np.ndarray
     noise_rule: str = "gated"
     noise_gate: float = 0.0025
+    noise_fold_exact: bool = True
 
     @property
     def n(self) -> int:
@@ -287,8 +290,23 @@ def belief_model(problem: Problem) -> BeliefModel:
         region_threshold_range=_threshold_range(problem, names, region_names),
         noise_quadratic=_upper_quadratic(noise_state_A, n),
         noise_unsafe_entries=_unsafe_entries(noise_R[:-1]),
-        noise_rule=problem.noise.rule, noise_gate=problem.noise.gate,
+        noise_rule=problem.noise.rule, noise_gate=problem.noise.gate, noise_fold_exact=fold_is_exact(noise_R),
     )
+
+
+FOLD_TOLERANCE = 1e-4
+"""The rounding, relative to a candidate R's smallest eigenvalue, that `fold_is_exact` admits."""
+
+
+def fold_is_exact(noise_R: np.ndarray) -> bool:
+    """Whether S = (C Sigma C^T + R_default) + (R_c - R_default) is exact enough for every candidate R_c of
+    `noise_R` (listed, default, upper bound): its rounding, about eps * max|R_default|, is at most FOLD_TOLERANCE
+    times R_c's smallest eigenvalue. Where R's lie many orders apart (1e12 against 1e-12) the fold would cancel
+    the whole innovation covariance, and the recursion computes such rows with their own R instead."""
+    entries = len(noise_R) - 2
+    default = np.abs(noise_R[entries]).max()
+    smallest = min(float(np.linalg.eigvalsh(R)[0]) for R in noise_R)
+    return bool(np.finfo(float).eps * default <= FOLD_TOLERANCE * smallest)
 
 
 def _upper_quadratic(A: np.ndarray, n: int) -> np.ndarray:

@@ -159,7 +159,9 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     The gated rule adds, at the steps where `gated_candidates` holds for some rows, one product for the
     noise half-spaces' variances under Sigma^- + F Lambda F^T (the state's distribution at the measurement)
     and `gated_choice` for those rows only; the default R is folded into the step's product for all rows
-    and the chosen R's difference from it added to the innovation block."""
+    and the chosen R's difference from it added to the innovation block, or, where that addition would lose
+    the innovation covariance to rounding (`model.noise_fold_exact` False), those rows' product is redone with
+    their own R."""
     if (R is None) == (positions is None):
         raise PlanningError("covariance_recursion takes either R or positions")
     n, p = model.n, model.p
@@ -195,7 +197,11 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
             if len(rows):
                 variances = (predicted[rows, :u] + spread[rows]) @ model.noise_quadratic
                 choice, charged[rows, t] = gated_choice(model, margins[rows, t], variances)
-                array[rows, :p, :p] += shift[choice]
+                if model.noise_fold_exact:
+                    array[rows, :p, :p] += shift[choice]
+                else:
+                    state[t, rows, u + 1:] = model.noise_R[choice].reshape(len(rows), -1)
+                    predicted[rows] = state[t, rows] @ model.predict_map
         W_T = np.linalg.cholesky(array)[:, p:, :p]
         correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
         np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])

@@ -26,7 +26,7 @@ from simba_cli.bench.config import BenchConfig, BenchPlan, TrialSpec, default_jo
 from simba_cli.bench.stats import SummaryRow, summarize
 from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
-from simba_cli.bench.workers import run_dask, run_local
+from simba_cli.bench.workers import dask_client, run_dask, run_local
 from simba_cli.errors import SpecError, Terminated
 from simba_cli.io.bench import TrialLog, TrialRecord, current_format, ompl_log_text, read_trials, write_trials
 from simba_cli.io.files import atomic_write_text
@@ -126,8 +126,8 @@ def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, rec
             if old["sha256"] != problem.sha256:
                 refuse(f"problem {problem.name} changed since the bench started ({problem.path})")
             if old["time_limit_s"] != plan.time_limits[problem.name]:
-                refuse(f"problem {problem.name} was run with time limit {old['time_limit_s']} s, "
-                       f"not {plan.time_limits[problem.name]} s")
+                refuse(f"problem {problem.name} was run {_limit_words(old['time_limit_s'])}, "
+                       f"not {_limit_words(plan.time_limits[problem.name])}")
             if old.get("noise_rule", "paper") != problem.noise.rule:
                 refuse(f"problem {problem.name} was run under the {old.get('noise_rule', 'paper')} noise rule, "
                        f"not {problem.noise.rule}")
@@ -135,6 +135,11 @@ def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, rec
     for r in records:
         if r.key in seeds and seeds[r.key] != r.seed:
             refuse(f"trial {r.key} has seed {r.seed}, but --seed {config.seed} gives {seeds[r.key]}")
+
+
+def _limit_words(seconds: float | None) -> str:
+    """A stored time limit in words: 'with time limit 5 s', or 'without a time limit' (iteration budgets)."""
+    return "without a time limit" if seconds is None else f"with time limit {seconds:g} s"
 
 
 def _groups(plan: BenchPlan, records: list[TrialRecord]) -> list[tuple[str, str, str]]:
@@ -216,6 +221,7 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
         if progress is not None:
             progress(BenchUpdate(len(todo), **counts, resumed=len(plan.trials) - len(todo), record=record))
 
+    client = dask_client(config.scheduler) if config.scheduler else None
     out.mkdir(parents=True, exist_ok=True)
     if records and not current_format(csv_path):
         write_trials(csv_path, records)          # an earlier bench's columns: rewrite before appending rows
@@ -223,8 +229,8 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
         summary(complete=False)
         if progress is not None:
             progress(BenchUpdate(len(todo), 0, 0, 0, resumed=len(plan.trials) - len(todo)))
-        if config.scheduler:
-            run_dask(todo, trial_fn, config.scheduler, finished)
+        if client is not None:
+            run_dask(todo, trial_fn, client, finished)
         else:
             run_local(todo, trial_fn, config.jobs or default_jobs(), finished)
     order = {g: i for i, g in enumerate(groups)}

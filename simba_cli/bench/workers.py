@@ -122,17 +122,24 @@ def _collect(job: _Running) -> TrialRecord:
     return error_record(job.spec, _exit_reason(code), time.monotonic() - job.started)
 
 
-def run_dask(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialRecord], scheduler,
-             on_record: Callable[[TrialRecord], None]) -> None:
-    """Submit every spec as a task to the Dask scheduler at `scheduler` (an address or a cluster object)."""
+def dask_client(scheduler):
+    """A Dask client of the scheduler at `scheduler` (an address or a cluster object); PlanningError when Dask is
+    not installed or the scheduler does not answer (before a bench writes anything)."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError as exc:
         raise PlanningError("--scheduler needs Dask distributed: pip install 'simba-planner[dask]'") from exc
     try:
-        client = Client(scheduler, timeout="20s")
+        return Client(scheduler, timeout="20s")
     except (OSError, TimeoutError) as exc:
         raise PlanningError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+
+
+def run_dask(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialRecord], client,
+             on_record: Callable[[TrialRecord], None]) -> None:
+    """Submit every spec as a task to the Dask `client` (`dask_client`)."""
+    from distributed import as_completed
+
     futures = {}
     try:
         for spec in specs:

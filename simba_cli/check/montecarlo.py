@@ -219,7 +219,16 @@ def point_inside(problem: Problem, positions: np.ndarray, propositions: tuple[st
     return inside.reshape(positions.shape[:-1] + (len(propositions),))
 
 
-def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator, filter_noise: str = "true", *,
+def _generator(rng) -> np.random.Generator:
+    """A numpy Generator from a Generator or a non-negative integer seed; SpecError for anything else."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0:
+        return np.random.default_rng(int(rng))
+    raise SpecError(f"rng must be a numpy.random.Generator or a seed (an integer >= 0), got {rng!r}", field="rng")
+
+
+def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator | int, filter_noise: str = "true", *,
                 confidence: float = 0.99, keep_paths: int = 100) -> MonteCarloReport:
     """Execute a plan `runs` times on the real closed loop (see `simulate`) and compare, per step and per
     literal the plan claims, the fraction of runs whose true state satisfies it with the proposition's
@@ -229,7 +238,8 @@ def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator, fil
 
     `plan` is a PlanResult, a stored plan (`io.plan.load_plan`) or a (formula, controls) pair: what is
     executed is its formula and per-step nominal controls; the claims are the labels re-checked under the
-    plan's noise rule (a pair: the problem's)."""
+    plan's noise rule (a pair: the problem's). `rng` is a numpy Generator or a seed (int >= 0) for one."""
+    rng = _generator(rng)
     if filter_noise not in FILTER_NOISE:
         raise SpecError(f"unknown filter noise {filter_noise!r}: use one of {', '.join(FILTER_NOISE)}",
                         field="filter_noise")

@@ -1,6 +1,14 @@
 """Region geometry: realizable symbols, region adjacency, one-step reach of the nominal mean."""
 
-from simba_cli.geometry.adjacency import FREE, mean_set, region_adjacency, step_bound, symbol_distances
+from simba_cli.geometry.adjacency import (
+    FREE,
+    mean_set,
+    point_distances,
+    region_adjacency,
+    start_reach,
+    step_bound,
+    symbol_distances,
+)
 from simba_cli.geometry.realizable import (
     realizable_symbols,
     spread_limit,
@@ -9,5 +17,6 @@ from simba_cli.geometry.realizable import (
     unholdable_atoms,
 )
 
-__all__ = ["FREE", "mean_set", "realizable_symbols", "region_adjacency", "spread_limit", "step_bound",
-           "symbol_distances", "symbol_has_interior", "tightest_spread", "unholdable_atoms"]
+__all__ = ["FREE", "mean_set", "point_distances", "realizable_symbols", "region_adjacency", "spread_limit",
+           "start_reach", "step_bound", "symbol_distances", "symbol_has_interior", "tightest_spread",
+           "unholdable_atoms"]

@@ -28,6 +28,19 @@ def step_bound(system: System) -> float | None:
     return float(np.linalg.norm(reach)) if np.isfinite(reach).all() else None
 
 
+def start_reach(system: System, start: np.ndarray) -> float | None:
+    """An upper bound on how far the nominal position moves in the first step from the start state `start` (n,):
+    the norm over the position axes of |((A - I) x0)_i| + sum_j |B_ij| max|u_j| (the start's own velocity, not the
+    state bounds'); None when a control that moves the position is unbounded."""
+    pos = list(system.position)
+    reach_u = np.abs(system.control_bounds).max(axis=1)
+    B = np.abs(system.B[pos])
+    if not np.isfinite(reach_u[(B > 0).any(axis=0)]).all():
+        return None
+    drift = np.abs(((system.A - np.eye(system.n)) @ np.asarray(start, dtype=float))[pos])
+    return float(np.linalg.norm(drift + B[:, np.isfinite(reach_u)] @ reach_u[np.isfinite(reach_u)]))
+
+
 def region_adjacency(problem: Problem, reach: float = 0.0) -> nx.Graph:
     """Regions and the free remainder of the workspace as nodes; an edge (attribute `distance`) between two
     that touch, intersect or lie within `reach`. In 3D distances are L-infinity (a lower bound) and the
@@ -98,6 +111,24 @@ def symbol_distances(problem: Problem, symbols: Sequence[Iterable[Atom]]) -> np.
         if keys[i] != keys[j]:
             out[i, j] = out[j, i] = between[keys[i], keys[j]]
     return out
+
+
+def point_distances(problem: Problem, point: np.ndarray, symbols: Sequence[Iterable[Atom]]) -> np.ndarray:
+    """(k,) lower bounds on the distance from the position `point` (d,) to each symbol's mean set (0 when it is
+    unconstrained, inf when it is empty): L2 in 2D, L-infinity (a lower bound of it) otherwise."""
+    point = np.asarray(point, dtype=float)
+    keys = [_inside_regions(problem, s) for s in symbols]
+    between = {}
+    for key in set(keys):
+        core = mean_set(problem, [Atom(name, True) for name in _props_of(problem, key)])
+        if core is None:
+            between[key] = 0.0
+        elif problem.dim == 2:
+            between[key] = np.inf if core.is_empty else float(core.distance(shapely.Point(*point)))
+        else:
+            eye = np.eye(len(point))
+            between[key] = linf_distance(core, (np.vstack([eye, -eye]), np.r_[point, -point]))
+    return np.array([between[key] for key in keys])
 
 
 def _props_of(problem: Problem, regions: tuple[str, ...]) -> list[str]:

@@ -24,6 +24,7 @@ from simba_cli.logic.pruning import problem_dfa
 from simba_cli.planning import PLANNERS
 from simba_cli.problem.compiled import NOISE_RULES, Atom, Problem
 from simba_cli.problem.documents import MAX_DATA_BYTES, parse_json, read_text
+from simba_cli.problem.loader import unknown_key
 from simba_cli.problem.model import MAX_PLAN_STEPS
 
 FORMAT_VERSION = 2
@@ -284,6 +285,10 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
     bad input: SpecError naming the field."""
     if not isinstance(plan, dict):
         raise SpecError("a plan must be a JSON object", file=file)
+    known = list(plan_schema()["properties"])
+    for key in plan:
+        if key not in known:
+            raise SpecError(unknown_key(key, known), file=file, field=str(key))
     digest = plan.get("problem_sha256")
     if digest is None:
         raise SpecError("the plan has no problem_sha256 (a CSV plan holds only the steps: check the JSON plan)",

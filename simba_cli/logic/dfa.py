@@ -59,8 +59,8 @@ class Dfa:
         mask[list(self.accepting)] = True
         return mask
 
-    def bits(self, symbol: Iterable[Atom]) -> int:
-        """The bitmask of a symbol; atoms outside `atoms` are ignored."""
+    def bits(self, symbol: Iterable[Atom | str]) -> int:
+        """The bitmask of a symbol (atoms, or their text "a" / "!a"); atoms outside `atoms` are ignored."""
         return _symbol_bits(self._index, symbol)
 
     def letters(self, propositions: tuple[str, ...]) -> Letters:
@@ -78,8 +78,8 @@ class Dfa:
         """Successor of q on a bitmask (-1 when the bitmask is not in the alphabet)."""
         return int(self.table[q, bits])
 
-    def step(self, q: int, symbol: Iterable[Atom]) -> int:
-        """Successor of q on a symbol (a set of atoms); ValueError for a symbol outside the alphabet."""
+    def step(self, q: int, symbol: Iterable[Atom | str]) -> int:
+        """Successor of q on a symbol (a set of atoms, see `bits`); ValueError for a symbol outside the alphabet."""
         bits = self.bits(symbol)
         nxt = int(self.table[q, bits])
         if nxt < 0:
@@ -87,14 +87,14 @@ class Dfa:
             raise ValueError(f"symbol {{{names}}} is not in the DFA's alphabet")
         return nxt
 
-    def run(self, trace: Iterable[Iterable[Atom]]) -> list[int]:
+    def run(self, trace: Iterable[Iterable[Atom | str]]) -> list[int]:
         """The states visited: initial, then one per symbol of the trace."""
         states = [self.initial]
         for symbol in trace:
             states.append(self.step(states[-1], symbol))
         return states
 
-    def accepts(self, trace: Iterable[Iterable[Atom]]) -> bool:
+    def accepts(self, trace: Iterable[Iterable[Atom | str]]) -> bool:
         """True iff the (non-empty) trace satisfies the formula."""
         states = self.run(trace)
         return len(states) > 1 and states[-1] in self.accepting
@@ -152,10 +152,17 @@ class Letters:
         return held.astype(np.int64) @ self.weights
 
 
-def _symbol_bits(index: dict[Atom, int], symbol: Iterable[Atom]) -> int:
-    """The bitmask of a set of atoms under an atom -> bit index; atoms outside the index are ignored."""
+def _symbol_bits(index: dict[Atom, int], symbol: Iterable[Atom | str]) -> int:
+    """The bitmask of a set of atoms (Atom, or text such as "a" and "!a") under an atom -> bit index; atoms outside
+    the index are ignored. TypeError for a member that is neither (a bare string as the symbol, say)."""
+    if isinstance(symbol, str):
+        raise TypeError(f"a symbol is a set of atoms such as {{'a', '!b'}}, not the string {symbol!r}")
     out = 0
     for atom in symbol:
+        if isinstance(atom, str):
+            atom = Atom.parse(atom)
+        elif not isinstance(atom, Atom):
+            raise TypeError(f"a symbol's members are Atom or text such as 'a' or '!a', not {atom!r}")
         i = index.get(atom)
         if i is not None:
             out |= 1 << i

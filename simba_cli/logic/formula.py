@@ -186,8 +186,9 @@ class _Parser:
         return FormulaError(f"{message} at column {pos + 1}", formula=self.text, position=pos)
 
     def too_deep(self, tok: Token) -> FormulaError:
-        return self.error(f"the formula nests more than {MAX_FORMULA_DEPTH} levels deep (operators and "
-                          f"parentheses; the limit is {MAX_FORMULA_DEPTH})", tok.pos)
+        return self.error(f"the formula nests more than {MAX_FORMULA_DEPTH} levels deep (each operator and "
+                          f"parenthesis is a level, and a chain such as a & b & c counts one level per operator)",
+                          tok.pos)
 
     def enter(self, tok: Token) -> None:
         self.level += 1

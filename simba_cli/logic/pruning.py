@@ -1,10 +1,12 @@
 """The task layer's automaton for a problem (paper section III.B.1): the minimal DFA over the realizable symbols,
 with the transitions no robot can take in one step marked removed.
 
-A transition (q, s) is removed when q is not the initial state and no symbol that can bring the run into q
-has a mean set within one nominal step (geometry.step_bound) of s's mean set; removing transitions can make
-others unreachable, so this repeats until nothing changes. It assumes the DFA reads one label per time step,
-which is how the planner runs it.
+A transition (q, s) is removed when no symbol that can bring the run into q has a mean set within one nominal
+step (geometry.step_bound) of s's mean set; removing transitions can make others unreachable, so this repeats
+until nothing changes. The first two symbols are read at known places: the initial state reads the start
+belief's label, whose mean set holds the start's nominal position, and the next symbol's mean set must lie
+within the start's own first-step reach (geometry.start_reach) of that position. It assumes the DFA reads one
+label per time step, which is how the planner runs it.
 """
 
 from __future__ import annotations
@@ -14,9 +16,13 @@ import math
 from collections import deque
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from simba_cli.errors import FormulaError
 from simba_cli.geometry import (
+    point_distances,
     realizable_symbols,
+    start_reach,
     step_bound,
     symbol_distances,
     symbol_has_interior,
@@ -107,29 +113,65 @@ def _edge_count(dfa: Dfa) -> int:
     return len(dfa.edges())
 
 
+START, AFTER_START = -1, -2
+
+
 def prune_transitions(dfa: Dfa, compatible) -> frozenset[tuple[int, int]]:
-    """(state, bits) transitions no run can take: `compatible(prev_bits, bits)` says whether two consecutive
-    symbols are geometrically possible. Fixpoint over reachability from the initial state."""
+    """(state, bits) transitions no run can take: `compatible(prev, bits)` says whether a symbol can follow prev,
+    the bits of the symbol read before it, or START (bits is the first symbol, read at the start) or AFTER_START
+    (the symbol before was the first); `compatible` that ignores the markers (True for them) prunes on symbol
+    adjacency alone. Fixpoint over reachability from the initial state."""
     removed: set[tuple[int, int]] = set()
     while True:
         reach = {dfa.initial}
         queue = deque([dfa.initial])
-        incoming: dict[int, set[int]] = {}
+        incoming: dict[int, set[int]] = {dfa.initial: {START}}
+        later = {(q, s) for q in range(dfa.num_states) for s in dfa.alphabet if dfa.table[q, s] == dfa.initial}
+        reenters = any((q, s) not in removed for q, s in later)
         while queue:
             q = queue.popleft()
             for s in dfa.alphabet:
                 if (q, s) in removed:
                     continue
                 r = int(dfa.table[q, s])
-                incoming.setdefault(r, set()).add(s)
+                if q == dfa.initial:
+                    incoming.setdefault(r, set()).add(AFTER_START)
+                if q != dfa.initial or reenters:
+                    incoming.setdefault(r, set()).add(s)
                 if r not in reach:
                     reach.add(r)
                     queue.append(r)
-        new = {(q, s) for q in reach if q != dfa.initial for s in dfa.alphabet
+        new = {(q, s) for q in reach for s in dfa.alphabet
                if (q, s) not in removed and not any(compatible(p, s) for p in incoming.get(q, ()))}
         if not new:
             return frozenset(removed)
         removed |= new
+
+
+def _slack(distance: float) -> float:
+    return distance * (1 + DISTANCE_SLACK) + DISTANCE_SLACK
+
+
+def _follows(problem: Problem, dfa: Dfa, bound: float):
+    """`compatible` of `prune_transitions` for the problem: consecutive symbols' mean sets within one step
+    `bound` of each other; the first symbol's mean set holds the start's nominal position, and the second's is
+    within the start's own first-step reach of it (`start_reach`, when the controls are bounded)."""
+    column = {bits: i for i, bits in enumerate(dfa.alphabet)}
+    symbols = [dfa.symbol(bits) for bits in dfa.alphabet]
+    dist = symbol_distances(problem, symbols)
+    x0 = np.asarray(problem.initial.mean, dtype=float)
+    from_start = point_distances(problem, x0[list(problem.system.position)], symbols)
+    first = start_reach(problem.system, x0)
+    limit = _slack(bound)
+
+    def compatible(prev: int, bits: int) -> bool:
+        if prev == START:
+            return bool(from_start[column[bits]] <= _slack(0.0))
+        if prev == AFTER_START:
+            return first is None or bool(from_start[column[bits]] <= _slack(first))
+        return bool(dist[column[prev], column[bits]] <= limit)
+
+    return compatible
 
 
 def problem_dfa(problem: Problem, formula_text: str, *, field: str | None = None) -> tuple[Dfa, PruneReport]:
@@ -180,8 +222,12 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
         return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
                 "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not"
                                      + (f"; among them {disjoint}" if disjoint else "") + ")"))
+    start = np.asarray(problem.initial.mean, dtype=float)[list(problem.system.position)]
+    first = start_reach(problem.system, problem.initial.mean)
     return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
-            "through the transitions that one-step motion between the regions allows"
+            "through the transitions that one-step motion between the regions allows, from the start at ("
+            + ", ".join(f"{v:.4g}" for v in start) + ")" + (f", which the first step moves at most {first:.3g}"
+                                                             if first is not None else "")
             + (f" (and {never})" if never else ""))
 
 
@@ -203,10 +249,7 @@ def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tup
                      "adjacency pruning skipped")
         removed: frozenset[tuple[int, int]] = frozenset()
     else:
-        column = {bits: i for i, bits in enumerate(dfa.alphabet)}
-        dist = symbol_distances(problem, [dfa.symbol(bits) for bits in dfa.alphabet])
-        limit = bound * (1 + DISTANCE_SLACK) + DISTANCE_SLACK
-        removed = prune_transitions(dfa, lambda p, s: dist[column[p], column[s]] <= limit)
+        removed = prune_transitions(dfa, _follows(problem, dfa, bound))
         dfa = dfa.with_removed(removed)
     report = PruneReport(symbols_total=len(full.alphabet), symbols_kept=len(dfa.alphabet),
                          states_full=full.num_states, states=dfa.num_states, edges_full=_edge_count(full),

@@ -17,12 +17,15 @@ expansions, so a run ends within one batch (milliseconds) of its limit.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 
+from simba_cli.check.execution import execution_judge, shortfalls
+from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError
 from simba_cli.logic import problem_dfa, unsatisfiable
@@ -71,6 +74,7 @@ class StopReason(str, Enum):
     INFEASIBLE_START = "infeasible_start"
     NO_TASK_PLAN = "no_task_plan"
     CHECK_FAILED = "check_failed"
+    EXECUTION_FAILED = "execution_failed"
     STEERED = "steered"
 
 
@@ -111,6 +115,7 @@ class PlanResult:
     partial: bool = False
     verification: Verification | None = None
     report: FailureReport | None = None
+    execution: MonteCarloReport | None = None
     trees: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -190,6 +195,23 @@ def _search_layer(space: SearchSpace, search: BeliefSearch, lead, guide: Guide |
             return True
 
 
+def _whole(value) -> bool:
+    """Whether `value` is an integer (a numpy one too), not a bool."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def _check_bounds(seed, max_iterations, time_limit) -> None:
+    """PlanningError for a run bound the loop cannot honour: a seed that is not an integer >= 0, fewer than one
+    iteration, or a time limit that is not a positive number of seconds."""
+    if not _whole(seed) or seed < 0:
+        raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
+    if max_iterations is not None and (not _whole(max_iterations) or max_iterations < 1):
+        raise PlanningError(f"max_iterations must be an integer >= 1 (or None), got {max_iterations!r}")
+    if time_limit is not None and (isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real)
+                                   or not 0 < time_limit < math.inf):
+        raise PlanningError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
+
+
 def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", options: PlannerOptions | None = None,
          seed: int = 0, max_iterations: int | None = None, time_limit: float | None = None,
          progress=None) -> PlanResult:
@@ -199,6 +221,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
     Options left null in `options` (default: the problem's) are derived from the problem (`resolve_options`)."""
     start = time.perf_counter()
     strategy = strategy_of(planner)
+    _check_bounds(seed, max_iterations, time_limit)
     dfa, _ = problem_dfa(problem, formula_text)
     space = search_space(problem, dfa, options or problem.planner)
     options = space.options
@@ -292,7 +315,10 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
     if search.solution is not None:
         check = verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start)
         result.verification = check
-        if check.accepting:
+        result.execution, refusal = judge_execution(space.problem, formula_text, check, seed)
+        if refusal is not None:
+            result.stop, result.partial, result.reason = StopReason.EXECUTION_FAILED, True, refusal
+        elif check.accepting:
             result.success, result.reason = True, "accepting"
         else:
             result.stop = StopReason.CHECK_FAILED
@@ -306,3 +332,24 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
         result.partial = True
     result.time_s = time.perf_counter() - start
     return result
+
+
+def judge_execution(problem: Problem, formula_text: str, check: Verification, seed: int
+                    ) -> tuple[MonteCarloReport | None, str | None]:
+    """For an accepted plan of a problem that `needs_execution_check`, the execution judge's report and, if a
+    literal fell short in it (`check.execution.shortfalls`), why the plan is refused; (None, None) otherwise."""
+    if not (check.accepting and problem.needs_execution_check):
+        return None, None
+    execution = execution_judge(problem, formula_text, check.controls, seed)
+    low = shortfalls(execution)
+    if not low:
+        return execution, None
+    worst = low[0]
+    reason = (f"a plan holds in the planning model, but in {execution.runs:,} simulated runs with the realistic filter "
+              f"{len(low)} claimed literal(s) fell below the plan's bound, worst {worst.atom} at step {worst.k}: "
+              f"{worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound {worst.bound:.4f} "
+              f"(threshold {worst.threshold:g}). The closed loop overshoots ({problem.system.fix_overshoot:.2f} of an "
+              "offset comes back past the nominal), so runs that get a fix the plan did not count on are pushed "
+              "across it; a better damped controller avoids this, and a robot that degrades unplanned fixes to the "
+              "planned R keeps the plan's promise (simba check --filter-noise plan; --write-partial writes the plan)")
+    return execution, reason

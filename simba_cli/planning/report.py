@@ -55,8 +55,11 @@ class LiteralShortfall:
                 narrow, wide = self.spread_there
                 text += (f", where the belief's position std was {narrow:.3g} in its narrowest direction and "
                          f"{wide:.3g} in its widest")
-                text += (f" (it needs at most {self.spread_limit:.3g} in some direction)"
-                         if self.spread_limit is not None else "")
+                if self.spread_limit is not None and narrow > self.spread_limit:
+                    text += f" (it needs at most {self.spread_limit:.3g} in some direction)"
+                elif self.spread_limit is not None:
+                    text += (f" (the narrowest meets the necessary {self.spread_limit:.3g}, but the region must also "
+                             "hold the spread along its other directions)")
             if self.risk_there > 0.0:
                 text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
         if self.too_spread:

@@ -14,7 +14,7 @@ from simba_cli.belief import initial_belief
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa
-from simba_cli.planning.planner import PlanResult, StopReason
+from simba_cli.planning.planner import PlanResult, StopReason, judge_execution
 from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
@@ -91,7 +91,9 @@ def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: flo
     dfa, _ = problem_dfa(problem, formula_text)
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
-    return PlanResult(success=check.accepting, reason=check.reason, stop=StopReason.STEERED, planner="steer",
+    execution, refusal = judge_execution(problem, formula_text, check, 0)
+    success = check.accepting and refusal is None
+    return PlanResult(success=success, reason=refusal or check.reason, stop=StopReason.STEERED, planner="steer",
                       formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
                       time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
-                      guide_found=False, task_plan=[], partial=not check.accepting, verification=check)
+                      guide_found=False, task_plan=[], partial=not success, verification=check, execution=execution)

@@ -6,9 +6,12 @@ layer reads only these, never the raw file model.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
+from scipy.special import ndtr, ndtri
 
 from simba_cli.errors import SpecError
 from simba_cli.problem.model import PlannerOptions
@@ -101,6 +104,33 @@ class NoiseMap:
     gate: float = 0.0025
 
 
+EXECUTION_RUNS = 2000
+"""Runs of the execution judge (check/execution.py), the demo's Monte Carlo size: at a bound of 0.96, a literal
+measured at 0.94 is below it beyond sampling error (the 99 % Clopper-Pearson interval)."""
+
+OVERSHOOT_STEPS = 5_000
+"""Steps of the closed loop's response `System.fix_overshoot` follows at most (a stable loop has decayed long
+before: the response is followed until it falls below 1e-9 of the offset)."""
+
+
+def _unit_directions(d: int) -> np.ndarray:
+    """Unit vectors covering the sphere in d dimensions: 360 angles in 2D, a Fibonacci lattice of 600 points in
+    3D, the axes and their diagonals otherwise (deterministic, so the overshoot is reproducible)."""
+    if d == 1:
+        return np.array([[1.0], [-1.0]])
+    if d == 2:
+        t = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
+        return np.c_[np.cos(t), np.sin(t)]
+    if d == 3:
+        i = np.arange(600) + 0.5
+        z = 1 - 2 * i / 600
+        phi = np.pi * (1 + 5 ** 0.5) * i
+        r = np.sqrt(1 - z * z)
+        return np.c_[r * np.cos(phi), r * np.sin(phi), z]
+    signs = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=d)))[1:]
+    return signs / np.linalg.norm(signs, axis=1, keepdims=True)
+
+
 @dataclass(frozen=True, eq=False)
 class System:
     """Discrete-time linear system x' = A x + B u + w, z = C x + D u + v(x) with feedback gain K (eq. (1)-(2))."""
@@ -134,6 +164,24 @@ class System:
     def closed_loop(self) -> np.ndarray:
         """A - B K, the matrix of the Lambda recursion (eq. (8))."""
         return self.A - self.B @ self.K
+
+    @cached_property
+    def fix_overshoot(self) -> float:
+        """How far the closed loop carries a position offset past the nominal: the largest -a^T pos(F^k x_a) over
+        unit position directions a and steps k, x_a the state with position a and every other coordinate 0,
+        F = A - BK. A fix the plan did not count on moves the estimate by the run's offset, and the controller's
+        reaction is F^k of that jump: with overshoot w a run that strayed d toward a good-measurement region
+        can end w d on the far side of the nominal (0 for a loop that never crosses)."""
+        F, pos = self.closed_loop, list(self.position)
+        directions = _unit_directions(len(pos))
+        x = np.zeros((len(directions), self.n))
+        x[:, pos] = directions
+        worst, k = 0.0, 0
+        while k < OVERSHOOT_STEPS and np.abs(x).max() > 1e-9:
+            x = x @ F.T
+            worst = max(worst, float(-np.einsum("ij,ij->i", x[:, pos], directions).min()))
+            k += 1
+        return worst
 
     @property
     def position_reach(self) -> np.ndarray:
@@ -181,6 +229,23 @@ class Problem:
     default_formula: str | None
     planner: PlannerOptions
     notes: tuple[str, ...] = field(default=())
+
+    @property
+    def overshoot_risk(self) -> float:
+        """Phi(-z / w) for the closed loop's `System.fix_overshoot` w and z = Phi^-1(p_min), the smallest
+        threshold: about the chance that a run an unplanned fix carries across the nominal reaches, on the far
+        side, a literal that holds z deviations away (0 when the loop never overshoots); see check/execution.py."""
+        w = self.system.fix_overshoot
+        if w <= 0.0 or not self.propositions:
+            return 0.0
+        z = float(ndtri(min(p.probability for p in self.propositions.values())))
+        return float(ndtr(-z / w))
+
+    @property
+    def needs_execution_check(self) -> bool:
+        """Whether a found plan must be run in simulation before it is returned: the gated rule, a noise map with
+        regions (so a fix can come unplanned) and an `overshoot_risk` above the gate."""
+        return self.noise.rule == "gated" and bool(self.noise.entries) and self.overshoot_risk > self.noise.gate
 
     @property
     def dim(self) -> int:

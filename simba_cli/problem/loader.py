@@ -9,6 +9,7 @@ import difflib
 import hashlib
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,16 @@ from pydantic import BaseModel, ValidationError
 
 from simba_cli.errors import SpecError
 from simba_cli.problem import documents
-from simba_cli.problem.compiled import GATE_SHARE, InitialBelief, NoiseMap, Problem, Proposition, Region, System
+from simba_cli.problem.compiled import (
+    EXECUTION_RUNS,
+    GATE_SHARE,
+    InitialBelief,
+    NoiseMap,
+    Problem,
+    Proposition,
+    Region,
+    System,
+)
 from simba_cli.problem.model import MAX_DIMENSION, ProblemFile, planner_budget_problems
 from simba_cli.problem.shapes import ShapeProblem, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
@@ -191,10 +201,18 @@ class _Builder:
         if s.measurement_noise.rule == "paper" and s.measurement_noise.gate is not None:
             notes.append("measurement_noise.gate is unused under the paper noise rule (it sets the gated rule's "
                          "level); simba plan --noise-rule gated uses it")
-        return Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
-                       workspace=workspace, system=system, regions=regions, propositions=propositions,
-                       noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
-                       planner=s.planner, notes=tuple(notes))
+        problem = Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
+                          workspace=workspace, system=system, regions=regions, propositions=propositions,
+                          noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
+                          planner=s.planner, notes=tuple(notes))
+        if problem.needs_execution_check:
+            problem = replace(problem, notes=problem.notes + (
+                f"the closed loop A - BK overshoots: a position offset comes back {system.fix_overshoot:.2f} times "
+                "its size on the far side of the nominal, so a fix the plan did not count on can push runs across "
+                f"it (chance about {problem.overshoot_risk:.2g} per crossing, above the gate {noise.gate:g}); simba "
+                f"plan runs every found plan {EXECUTION_RUNS:,} times with the realistic filter before returning it, "
+                "and a better damped controller avoids this",))
+        return problem
 
     def system(self, workspace: np.ndarray) -> tuple[System, list[str]]:
         sys_ = self.spec.system
@@ -286,9 +304,10 @@ class _Builder:
     def propositions(self, regions: dict[str, Region]) -> dict[str, Proposition]:
         out = {}
         for name, prop in self.spec.propositions.items():
-            if not _NAME.match(name) or name in ("true", "false"):
-                self.fail(f"propositions.{name}",
-                          "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*), not true/false")
+            if not _NAME.match(name):
+                self.fail(f"propositions.{name}", "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*)")
+            elif name in ("true", "false"):
+                self.fail(f"propositions.{name}", f"{name!r} is a constant of the formula language, not a name")
             if prop.region not in regions:
                 self.fail(f"propositions.{name}.region", _unknown("region", prop.region, regions))
             out[name] = Proposition(name=name, region=prop.region, probability=prop.probability)
@@ -360,7 +379,7 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
             return (f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (its diagonal entry "
                     f"[{i}][{i}] is {diag[i]:g})")
     scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
-    zero = diag <= 1e-300
+    zero = diag == 0.0
     if definite and np.any(zero):
         i = int(np.flatnonzero(zero)[0])
         return f"its diagonal entry [{i}][{i}] is 0 (every variance must be positive)"
