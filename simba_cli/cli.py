@@ -31,7 +31,7 @@ from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
-from simba_cli.geometry import spread_limit, tightest_spread
+from simba_cli.geometry import spread_limit, sufficient_spread, tightest_spread
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
 from simba_cli.logic import (
@@ -198,6 +198,7 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     inside = {atom.name for text in problem.formulas.values() for atom in atoms_of(parse(text)) if atom.inside}
     for prop in summary["propositions"]:
         prop["spread_limit"] = spread_limit(problem.regions[prop["region"]], prop["probability"])[1]
+        prop["spread_enough"] = sufficient_spread(problem.regions[prop["region"]], prop["probability"])
         prop["needed_inside"] = prop["name"] in inside
     if as_json:
         out.print_json(json.dumps(summary))
@@ -224,13 +225,14 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
         regions.add_row(r["name"], r["kind"], str(r["pieces"]), f"{r[measure]:g}")
     out.print(regions)
 
-    props = Table("proposition", "region", "probability", "inside needs std <=", title="Propositions",
-                  title_justify="left")
+    props = Table("proposition", "region", "probability", "inside needs std <=", "std that suffices",
+                  title="Propositions", title_justify="left")
     tightest = summary["tightest_spread"]
     for p in summary["propositions"]:
         never = " (no belief is that tight)" if tightest > p["spread_limit"] else ""
         needs = f"{p['spread_limit']:.3g}{never}" if p["needed_inside"] else "- (no formula needs it inside)"
-        props.add_row(p["name"], p["region"], f"{p['probability']:g}", needs)
+        props.add_row(p["name"], p["region"], f"{p['probability']:g}", needs,
+                      f"{p['spread_enough']:.3g}" if p["needed_inside"] else "-")
     out.print(props)
     out.print(f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
               "with the map's smallest R everywhere)", highlight=False)

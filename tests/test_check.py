@@ -5,6 +5,7 @@ tracking-error covariance = Sigma + Lambda)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -323,8 +324,8 @@ def test_a_run_two_literals_short_names_the_next_one_with_its_best_bound(corrido
     q = result.dfa_states[-1]
     stay = len(result.dfa_states) - next(i for i, s in enumerate(reversed(result.dfa_states)) if s != q)
     best = int(np.argmax(result.p_in[stay:, list(result.propositions).index("beacon")])) + stay
-    assert (f"it needed beacon (P(inside beacon) >= 0.95, bound "
-            f"{result.p_in[best, list(result.propositions).index('beacon')]:.4g} at step {best}, its best from "
+    bound = math.floor(result.p_in[best, list(result.propositions).index("beacon")] * 1e4) / 1e4
+    assert (f"it needed beacon (P(inside beacon) >= 0.95, bound {bound:.4f} at step {best}, its best from "
             f"step {stay} on") in result.reason, result.reason
 
 

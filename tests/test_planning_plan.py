@@ -172,8 +172,12 @@ def test_a_shortfall_says_how_spread_the_closest_belief_was_and_its_risk():
                             spread_there=(0.31, 1.24), risk_there=0.00118)
     assert near.text == ("pylon: P(inside pylon) reached at most 0.7822 < 0.99 near (130.2, 60.0), where the "
                          "belief's position std was 0.31 in its narrowest direction and 1.24 in its widest (the "
-                         "narrowest meets the necessary 0.86, but the region must also hold the spread along its "
-                         "other directions), after subtracting the risk 0.00118 charged by then")
+                         "narrowest meets the necessary 0.86; the region must also hold the spread along the other "
+                         "directions), after subtracting the risk 0.00118 charged by then")
+    enough = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
+                              spread_there=(0.31, 1.24), spread_enough=0.62)
+    assert ("(the narrowest meets the necessary 0.86; 0.62 in every direction would suffice at its centre)"
+            in enough.text)
     wide = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
                             spread_there=(0.95, 1.24))
     assert "1.24 in its widest (it needs at most 0.86 in some direction)" in wide.text

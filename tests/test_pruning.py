@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from simba_cli.errors import FormulaError
-from simba_cli.geometry import realizable_symbols, region_adjacency, step_bound, symbol_has_interior
+from simba_cli.geometry import realizable_symbols, region_adjacency, spread_limit, step_bound, symbol_has_interior
 from simba_cli.geometry.realizable import symbol_has_interior_lp
 from simba_cli.logic import build_dfa, check_formulas, problem_dfa, unsatisfiable
 from simba_cli.problem.compiled import Atom, Proposition, Region
@@ -261,3 +261,19 @@ def test_noise_floor_is_below_every_R():
     floor = noise_floor(full)
     for R in full:
         assert np.linalg.eigvalsh(R - floor).min() >= -1e-12
+
+
+def test_the_spread_that_suffices_reaches_the_threshold_at_the_centre():
+    """A 2 x 2 box at 0.95: the inscribed radius 1 over Phi^-1(0.95) is needed (0.608), and the isotropic std at
+    which the Boole bound 1 - 4 Phi(-1 / sigma) reaches 0.95 suffices (0.446); a long box's centre is its middle."""
+    from scipy.special import ndtr
+
+    from simba_cli.geometry import sufficient_spread
+
+    square = Region("g", (box_polytope(np.array([[0.0, 2.0], [0.0, 2.0]])),))
+    enough = sufficient_spread(square, 0.95)
+    assert enough == pytest.approx(0.446, abs=1e-3) and spread_limit(square, 0.95)[1] == pytest.approx(0.608, abs=1e-3)
+    assert 1 - 4 * ndtr(-1 / enough) == pytest.approx(0.95, abs=1e-9)
+    long = Region("g", (box_polytope(np.array([[0.0, 40.0], [0.0, 2.0]])),))
+    assert 1 - 2 * ndtr(-1 / sufficient_spread(long, 0.95)) - 2 * ndtr(-20 / sufficient_spread(long, 0.95)) \
+        == pytest.approx(0.95, abs=1e-9)

@@ -116,3 +116,20 @@ def test_noise_many_orders_apart_keeps_the_innovation_covariance():
     folded = propagate(model, initial_belief(underwater), controls)
     redone = propagate(replace(model, noise_fold_exact=False), initial_belief(underwater), controls)
     assert np.allclose(folded.Sigma, redone.Sigma, rtol=1e-9, atol=1e-12)
+
+
+def test_a_failure_near_a_worse_region_says_the_model_assumed_its_r():
+    """The jammer strip: a short run fails, and its report says that no region measures better and that near
+    the jammer the model assumed the worst R; the steered plan that keeps its distance holds in execution."""
+    from simba_cli.planning.waypoints import steer_plan
+
+    problem = load_problem(UNSEEN / "jammer_edge.yaml")
+    result = plan(problem, problem.formula(), seed=2, max_iterations=2)
+    assert not result.success
+    text = result.report.text
+    assert "no listed noise region measures better than the default" in text, text
+    assert "near jammer (an R not below the default's) the model assumed the worst R of the map" in text, text
+    witness = steer_plan(problem, problem.formula(), [[1.5, 9.1], [28.3, 9.1], [28.95, 9.05]], hold=10,
+                         tolerance=0.2)
+    assert witness.success, witness.reason
+    assert not monte_carlo(problem, witness, 1000, np.random.default_rng(0)).violations

@@ -9,6 +9,7 @@ label trace (logic.evaluate, no automaton), so a translation or pruning bug cann
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -163,6 +164,7 @@ def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarra
         where = "inside" if atom.inside else "outside"
         at = f" at step {k}, its best from step {steps[0]} on" if len(steps) > 1 else ""
         risk = "" if before is None or before[k] <= 0.0 else f", after subtracting the risk {before[k]:.3g} so far"
-        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {values[best]:.4g}{at}"
+        shown = math.floor(float(values[best]) * 1e4) / 1e4     # never rounded up to the threshold it misses
+        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {shown:.4f}{at}"
                      f"{risk})")
     return "; it needed " + " or ".join(parts)

@@ -12,11 +12,12 @@ from simba_cli.geometry.adjacency import (
 from simba_cli.geometry.realizable import (
     realizable_symbols,
     spread_limit,
+    sufficient_spread,
     symbol_has_interior,
     tightest_spread,
     unholdable_atoms,
 )
 
 __all__ = ["FREE", "mean_set", "point_distances", "realizable_symbols", "region_adjacency", "spread_limit",
-           "start_reach", "step_bound", "symbol_distances", "symbol_has_interior", "tightest_spread",
-           "unholdable_atoms"]
+           "start_reach", "step_bound", "sufficient_spread", "symbol_distances", "symbol_has_interior",
+           "tightest_spread", "unholdable_atoms"]

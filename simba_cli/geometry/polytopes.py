@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.optimize import linprog
+from scipy.optimize import brentq, linprog
 from scipy.spatial import ConvexHull
+from scipy.special import ndtr
 
 from simba_cli.problem.compiled import Polytope, Region
 
@@ -44,6 +45,30 @@ def inradius(piece: Polytope) -> float:
     """The radius of the largest ball inside a convex piece: every point of the piece is at most this far
     from one of its faces."""
     return _chebyshev_radius(piece.A, piece.b, None)
+
+
+def sufficient_spread(piece: Polytope, threshold: float) -> float:
+    """The largest isotropic position std sigma at which the labels' inside bound 1 - sum_j Phi(-m_j / sigma)
+    reaches `threshold` for a mean at the piece's vertex centroid or Chebyshev centre (m_j the distances to the
+    faces): a spread that suffices, where `inradius` / Phi^-1(p) is one that is needed."""
+    norms = np.linalg.norm(piece.A, axis=1)
+    centres = [piece.vertices.mean(axis=0)]
+    res = linprog(np.r_[np.zeros(piece.A.shape[1]), -1.0], A_ub=np.c_[piece.A, norms], b_ub=piece.b,
+                  bounds=[(None, None)] * piece.A.shape[1] + [(0, None)], method="highs")
+    if res.status == 0:
+        centres.append(res.x[:-1])
+    best = 0.0
+    for centre in centres:
+        margins = (piece.b - piece.A @ centre) / norms
+        if margins.min() <= 0.0:
+            continue
+        def excess(sigma: float, m=margins) -> float:
+            return float(ndtr(-m / sigma).sum()) - (1.0 - threshold)
+        high = float(margins.max())
+        while excess(high) < 0.0:
+            high *= 2.0
+        best = max(best, brentq(excess, margins.min() * 1e-9, high, xtol=1e-12 * high, rtol=1e-10))
+    return best
 
 
 def difference_has_interior(cell: tuple[np.ndarray, np.ndarray], holes: list[Polytope]) -> bool:

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from simba_cli.geometry.polytopes import difference_has_interior, inradius, polygon
+from simba_cli.geometry.polytopes import sufficient_spread as piece_sufficient_spread
 from simba_cli.problem.compiled import Atom, Problem, Region
 from simba_cli.system import covariance_floor, noise_floor
 
@@ -67,6 +68,12 @@ def spread_limit(region: Region, threshold: float) -> tuple[float, float]:
     is at most Phi(r / sigma_min) (a mean outside the piece gives less than 1/2)."""
     r = max(inradius(piece) for piece in region.pieces)
     return r, r / float(ndtri(threshold))
+
+
+def sufficient_spread(region: Region, threshold: float) -> float:
+    """The largest isotropic position std at which some piece's inside bound reaches `threshold` from its centre
+    (`polytopes.sufficient_spread`): enough for the literal, where `spread_limit` gives what is needed."""
+    return max(piece_sufficient_spread(piece, threshold) for piece in region.pieces)
 
 
 def tightest_spread(problem: Problem) -> float:

@@ -10,8 +10,9 @@ import numpy as np
 from scipy.special import ndtri
 
 from simba_cli.belief import bounds, gated_choice, noise_index
+from simba_cli.belief.model import loewner_leq
 from simba_cli.belief.noise import gated_candidates, noise_margins
-from simba_cli.geometry import spread_limit
+from simba_cli.geometry import spread_limit, sufficient_spread
 from simba_cli.planning.sampling import necessary_regions
 from simba_cli.planning.space import SearchSpace
 
@@ -30,6 +31,7 @@ class LiteralShortfall:
     tightest: float | None = None
     spread_there: tuple[float, float] | None = None
     risk_there: float = 0.0
+    spread_enough: float | None = None
 
     @property
     def too_spread(self) -> bool:
@@ -58,8 +60,10 @@ class LiteralShortfall:
                 if self.spread_limit is not None and narrow > self.spread_limit:
                     text += f" (it needs at most {self.spread_limit:.3g} in some direction)"
                 elif self.spread_limit is not None:
-                    text += (f" (the narrowest meets the necessary {self.spread_limit:.3g}, but the region must also "
-                             "hold the spread along its other directions)")
+                    text += (f" (the narrowest meets the necessary {self.spread_limit:.3g}; "
+                             + (f"{self.spread_enough:.3g} in every direction would suffice at its centre)"
+                                if self.spread_enough is not None else
+                                "the region must also hold the spread along the other directions)"))
             if self.risk_there > 0.0:
                 text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
         if self.too_spread:
@@ -71,6 +75,7 @@ class LiteralShortfall:
 
     def to_dict(self) -> dict:
         return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
+                "spread_enough": self.spread_enough,
                 "cuts": self.cuts, "inradius": self.inradius, "spread_limit": self.spread_limit,
                 "tightest": self.tightest, "spread_there": list(self.spread_there) if self.spread_there else None,
                 "risk_there": self.risk_there}
@@ -92,6 +97,9 @@ class FailureReport:
     blocked: tuple[LiteralShortfall, ...] = ()
     localized: bool = False
     noise_regions: bool = True
+    better_regions: bool = True
+    assumed_worst: tuple[str, ...] = ()
+    gate: float = 0.0
     tightest_spread: float | None = None
     start_spread: float | None = None
     vertices: int = 0
@@ -113,12 +121,18 @@ class FailureReport:
         if self.tightest_spread is not None:
             if not self.noise_regions:
                 where = "measurements are the same everywhere (the problem lists no noise regions)"
+            elif not self.better_regions:
+                where = "no listed noise region measures better than the default"
             elif self.localized:
                 where = "the belief reached a good-measurement region"
             else:
                 where = "the belief never reached a good-measurement region"
             parts.append(where + f" (position std, root mean square over the axes, down to "
                                  f"{self.tightest_spread:.3g}, start {self.start_spread:.3g})")
+        if self.assumed_worst:
+            parts.append(f"near {', '.join(self.assumed_worst)} (an R not below the default's) the model "
+                         "assumed the worst R of the map, because the belief could be inside with more than the gate's "
+                         f"chance {self.gate:g}: a path about 3 standard deviations away keeps the default R")
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
@@ -126,6 +140,7 @@ class FailureReport:
                 "transition": list(self.transition) if self.transition else None,
                 "needed": [s.to_dict() for s in self.needed], "blocked": [s.to_dict() for s in self.blocked],
                 "localized": self.localized, "noise_regions": self.noise_regions,
+                "better_regions": self.better_regions, "assumed_worst": list(self.assumed_worst),
                 "tightest_spread": self.tightest_spread,
                 "start_spread": self.start_spread, "vertices": self.vertices, "text": self.text}
 
@@ -161,6 +176,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
                                                    tuple(float(x) for x in means[best, space.position]),
                                                    inradius=r, spread_limit=limit, tightest=tightest,
+                                                   spread_enough=sufficient_spread(region, float(model.thresholds[i])),
                                                    spread_there=_std_range(space, covariances[best]),
                                                    risk_there=float(risk[best]) if risk is not None else 0.0))
                     if p_in[best, i] <= 0.0:
@@ -180,9 +196,11 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     shortfalls = tuple(LiteralShortfall(str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]),
                                         tuple(float(x) for x in b.where), b.cuts) for b in blocked)
     spread = tree.spread[:tree.size]
+    fixes, worst = _noise_use(space, tree)
     return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
-                         needed=tuple(needed), blocked=shortfalls, localized=_got_fixes(space, tree),
-                         noise_regions=bool(len(model.noise_entry_starts)),
+                         needed=tuple(needed), blocked=shortfalls, localized=fixes,
+                         noise_regions=bool(len(model.noise_entry_starts)), better_regions=bool(_better(model).any()),
+                         assumed_worst=worst, gate=model.noise_gate,
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
 
@@ -205,19 +223,36 @@ def _tightest_std(space: SearchSpace, tree) -> float:
     return float(_stds(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size])[..., 0].min())
 
 
-def _got_fixes(space: SearchSpace, tree) -> bool:
-    """Whether any vertex's belief is one the noise rule gives a listed region's R (a good-measurement fix)."""
+def _better(model) -> np.ndarray:
+    """Per listed noise entry, whether its R is below the default's in the Loewner order and not equal to it."""
+    entries = len(model.noise_entry_starts)
+    default = model.noise_R[entries]
+    return np.array([loewner_leq(R, default) and not np.allclose(R, default) for R in model.noise_R[:entries]],
+                    dtype=bool)
+
+
+def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
+    """Whether any vertex's belief is one the noise rule gives a better-measuring listed region's R (a fix), and the
+    worse-measuring listed regions near which some vertex's belief got the map's worst R (the gated rule's last
+    resort: no candidate was safe enough)."""
     model = space.model
     entries = len(model.noise_entry_starts)
     if not entries:
-        return False
+        return False, ()
+    better = _better(model)
     means = tree.mean[:tree.size][:, model.position]
     if model.noise_rule != "gated":
-        return bool((noise_index(model, means) < entries).any())
+        index = noise_index(model, means)
+        return bool(better[index[index < entries]].any()), ()
     margins = noise_margins(model, means)
     rows = np.flatnonzero(gated_candidates(model, margins))
     if not len(rows):
-        return False
+        return False, ()
     covariances = tree.Sigma[rows] + tree.Lambda[rows]
     variances = covariances.reshape(len(rows), -1)[:, model.upper] @ model.noise_quadratic
-    return bool((gated_choice(model, margins[rows], variances)[0] < entries).any())
+    choice = gated_choice(model, margins[rows], variances)[0]
+    fixes = bool(better[choice[choice < entries]].any())
+    if not (choice == entries + 1).any():
+        return fixes, ()
+    names = [name for (name, _), good in zip(space.problem.noise.entries, better, strict=True) if not good]
+    return fixes, tuple(names)
