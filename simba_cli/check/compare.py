@@ -87,7 +87,8 @@ def _relative_errors(stored: np.ndarray, recomputed: np.ndarray) -> np.ndarray:
     such as Lambda_0 = 0 compare cleanly)."""
     axes = tuple(range(1, stored.ndim))
     scale = np.maximum(np.max(np.abs(recomputed), axis=axes), 1e-300)
-    return np.max(np.abs(stored - recomputed), axis=axes) / scale
+    with np.errstate(over="ignore"):     # a tampered 1e300 against an exact 0 is an infinite difference
+        return np.max(np.abs(stored - recomputed), axis=axes) / scale
 
 
 def _first_mismatch(errors: np.ndarray, tolerance: float) -> int | None:
