@@ -9,7 +9,7 @@ SECTIONS = [
     ("dfa.md", "benchmarks/dfa.py", ""),
     ("belief.md", "benchmarks/belief.py", """\
 Against the goal of 20x filterpy per CPU second under the default (gated) rule: underwater reaches
-19.3x with 32 controls and 26.8x with 256; the drone 9.6x and 9.5x, **short of the goal**. The ratios are
+21.1x with 32 controls and 32.6x with 256; the drone 9.1x and 10.0x, **short of the goal**. The ratios are
 medians over five interleaved rounds; on this shared VM the filterpy row alone has read from 16,600 to
 24,400 steps/s on different runs, so the underwater 32-batch reads 19x to 21x from run to run.
 
@@ -23,7 +23,16 @@ Orthogonal faces under the drone's axis-aligned covariance are uncorrelated, so 
 v_i v_j, with no Owen's T; that cut the labels from 1.42 to 0.96 ms per 32 x 20 batch. What is left is
 numpy's cost per call: at 32 beliefs a step is about ten array operations of a few microseconds each,
 whatever their size. The filterpy loop it is measured against updates one 6 x 6 covariance and computes no
-labels. The drone's 256-batch runs as fast per step as its 32-batch (220,000 steps/s each)."""),
+labels.
+
+What compiled code would buy (`benchmarks/compiled_recursion.py`, in a separate environment with numba
+0.68.1, which simba does not depend on): the drone's recursion alone, with R given per step, as plain loops
+compiled by numba runs 0.76-1.08 million belief steps per CPU second against 0.47-0.57 million for
+`covariance_recursion`, 1.6-1.9x, and agrees with it to 4e-16. Its first call compiles for 5.5 s, and every
+later process loads numba's cache in about 0.3 s. The whole batch's step is 4.5-6.5 us per belief, of
+which the plain recursion is 1.7 us: the rest is the gated rule's choice, the labels and the rollout, so
+reaching 20x on the drone would take compiling the whole step, not only the recursion, and every plan's
+low bits would change with it (so would every committed table)."""),
     ("montecarlo.md", "benchmarks/montecarlo.py", ""),
 ]
 HEAD = """# Benchmarks
