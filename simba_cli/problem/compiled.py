@@ -6,7 +6,6 @@ layer reads only these, never the raw file model.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -114,21 +113,16 @@ before: the response is followed until it falls below 1e-9 of the offset)."""
 
 
 def _unit_directions(d: int) -> np.ndarray:
-    """Unit vectors covering the sphere in d dimensions: 360 angles in 2D, a Fibonacci lattice of 600 points in
-    3D, the axes and their diagonals otherwise (deterministic, so the overshoot is reproducible)."""
-    if d == 1:
-        return np.array([[1.0], [-1.0]])
+    """Unit vectors covering the circle (360 angles) or, in 3D, the sphere (a Fibonacci lattice of 600 points):
+    deterministic, so the overshoot is reproducible."""
     if d == 2:
         t = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
         return np.c_[np.cos(t), np.sin(t)]
-    if d == 3:
-        i = np.arange(600) + 0.5
-        z = 1 - 2 * i / 600
-        phi = np.pi * (1 + 5 ** 0.5) * i
-        r = np.sqrt(1 - z * z)
-        return np.c_[r * np.cos(phi), r * np.sin(phi), z]
-    signs = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=d)))[1:]
-    return signs / np.linalg.norm(signs, axis=1, keepdims=True)
+    i = np.arange(600) + 0.5
+    z = 1 - 2 * i / 600
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    r = np.sqrt(1 - z * z)
+    return np.c_[r * np.cos(phi), r * np.sin(phi), z]
 
 
 @dataclass(frozen=True, eq=False)
