@@ -41,6 +41,7 @@ from simba_cli.logic import (
     dfa_to_dot,
     dfa_to_json,
     dfa_to_text,
+    formula_notes,
     parse,
     problem_dfa,
     unsatisfiable,
@@ -178,7 +179,7 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
             err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, markup=True, soft_wrap=True)
             continue
         out.print(f"ok  {path}", highlight=False)
-        for note in problem.notes:
+        for note in (*problem.notes, *formula_notes(problem)):
             out.print(f"    note: {note}", highlight=False)
     if failed:
         raise typer.Exit(EXIT_BAD_INPUT)
@@ -193,6 +194,7 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     """
     problem = load_problem(file)
     summary = problem_summary(problem)
+    summary["notes"] += formula_notes(problem)
     summary["planner"] = resolve_options(problem, problem.planner).model_dump()
     summary["tightest_spread"] = tightest_spread(problem)
     inside = {atom.name for text in problem.formulas.values() for atom in atoms_of(parse(text)) if atom.inside}

@@ -789,3 +789,15 @@ def test_debug_may_follow_the_command(capsys):
     assert main(["plan", str(CORRIDOR), "--ltlf", "F nowhere", "--debug"]) == 2
     err = capsys.readouterr().err
     assert "Traceback" in err and "unknown proposition 'nowhere'" in err and "No such option" not in err
+
+
+def test_validate_notes_a_start_inside_an_obstacle_and_a_target_over_one(tmp_path, capsys):
+    doc = _corridor(initial_belief__mean=[10.0, 4.0, 0, 0], regions__goal={"box": [[8, 19], [6, 12]]})
+    path = _write(tmp_path, doc)
+    assert main(["validate", str(path)]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "note: the start (10, 4) is inside wall, always avoided by formulas reach, via_beacon" in out, out
+    assert ("note: goal overlaps wall, always avoided by formulas reach, via_beacon: only the part of goal outside "
+            "wall") in out, out
+    assert main(["validate", str(CORRIDOR)]) == 0
+    assert "always avoided" not in capsys.readouterr().out

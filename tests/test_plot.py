@@ -14,8 +14,9 @@ from matplotlib.image import imread
 from simba_cli.check import monte_carlo
 from simba_cli.errors import SpecError
 from simba_cli.io.plan import load_plan, plan_document, stored_plan
+from simba_cli.logic import formula_roles
 from simba_cli.problem import load_problem
-from simba_cli.viz import draw_problem, formula_roles, plot_problem, region_roles
+from simba_cli.viz import draw_problem, plot_problem, region_roles
 
 
 @pytest.fixture(scope="module")

@@ -357,3 +357,26 @@ def propositions_of(f: Formula) -> tuple[str, ...]:
             names.add(g.name.rstrip("~"))
         stack.extend(g.args)
     return tuple(sorted(names))
+
+
+def _conjuncts(f: Formula) -> list[Formula]:
+    return [g for arg in f.args for g in _conjuncts(arg)] if f.op == "and" else [f]
+
+
+def _positive_atoms(f: Formula) -> set[str]:
+    if f.op == "ap":
+        return {f.name}
+    if f.op == "not":
+        return set()
+    return set().union(*(_positive_atoms(arg) for arg in f.args)) if f.args else set()
+
+
+def formula_roles(formula_text: str) -> tuple[set[str], set[str]]:
+    """(targets, obstacles) of a formula, as proposition names: targets appear un-negated in its NNF;
+    obstacles are avoided unconditionally, i.e. `!a` is a conjunct of a top-level conjunct `G (...)`."""
+    nnf = to_nnf(parse(formula_text))
+    obstacles = set()
+    for part in _conjuncts(nnf):
+        if part.op == "G":
+            obstacles |= {g.args[0].name for g in _conjuncts(part.args[0]) if g.op == "not" and g.args[0].op == "ap"}
+    return _positive_atoms(nnf), obstacles

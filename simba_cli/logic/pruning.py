@@ -29,8 +29,8 @@ from simba_cli.geometry import (
     unholdable_atoms,
 )
 from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
-from simba_cli.logic.formula import Formula, atoms_of, parse, proposition_positions, propositions_of
-from simba_cli.problem.compiled import Problem
+from simba_cli.logic.formula import Formula, atoms_of, formula_roles, parse, proposition_positions, propositions_of
+from simba_cli.problem.compiled import Atom, Problem
 
 DISTANCE_SLACK = 1e-9
 
@@ -256,3 +256,37 @@ def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tup
                          edges_alphabet=edges_alphabet, edges=_edge_count(dfa), transitions_removed=len(removed),
                          step_bound=bound, notes=tuple(notes))
     return full, dfa, report
+
+
+def formula_notes(problem: Problem) -> list[str]:
+    """What `validate` and `info` point out about the formulas in this problem's geometry, though no rule is
+    broken: a start whose nominal position is inside a region a formula always avoids (then `plan` says which
+    literal the start's label breaks), and a target region that overlaps such a region (only its part outside
+    can hold both). One note per region or pair of regions, naming the formulas."""
+    start = np.asarray(problem.initial.mean, dtype=float)[list(problem.system.position)]
+    overlap: dict[tuple[str, str], bool] = {}
+    inside: dict[str, list[str]] = {}
+    overlaps: dict[tuple[str, str], list[str]] = {}
+    for name, text in problem.formulas.items():
+        targets, obstacles = formula_roles(text)
+        for obstacle in sorted(obstacles):
+            region = problem.propositions[obstacle].region
+            if any(piece.contains(start[None])[0] for piece in problem.regions[region].pieces):
+                inside.setdefault(obstacle, []).append(name)
+            for target in sorted(targets - {obstacle}):
+                if problem.propositions[target].region == region:
+                    continue
+                if (target, obstacle) not in overlap:
+                    overlap[target, obstacle] = symbol_has_interior(problem, (Atom(target), Atom(obstacle)))
+                if overlap[target, obstacle]:
+                    overlaps.setdefault((target, obstacle), []).append(name)
+    where = ", ".join(f"{v:.4g}" for v in start)
+    notes = [f"the start ({where}) is inside {obstacle}, always avoided by {_formulas(names)}"
+             for obstacle, names in inside.items()]
+    notes += [f"{target} overlaps {obstacle}, always avoided by {_formulas(names)}: only the part of {target} "
+              f"outside {obstacle} can be used there" for (target, obstacle), names in overlaps.items()]
+    return notes
+
+
+def _formulas(names: list[str]) -> str:
+    return ("formula " if len(names) == 1 else "formulas ") + ", ".join(names)

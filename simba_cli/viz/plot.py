@@ -21,7 +21,7 @@ from scipy.stats import chi2
 from simba_cli.errors import FormulaError, SpecError
 from simba_cli.io.files import atomic_write_bytes
 from simba_cli.io.plan import StoredPlan
-from simba_cli.logic import parse, to_nnf
+from simba_cli.logic import formula_roles
 from simba_cli.problem.compiled import Problem
 
 FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
@@ -38,29 +38,6 @@ ROLE_STYLE = {
 ROLE_ORDER = ("measurement", "degraded", "other", "target", "obstacle")
 LABEL_HALO = [withStroke(linewidth=2.5, foreground="white")]
 STATE_COLORS = ("#1f77b4", "#ff7f0e", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
-
-
-def _conjuncts(f):
-    return [g for arg in f.args for g in _conjuncts(arg)] if f.op == "and" else [f]
-
-
-def _positive_atoms(f) -> set[str]:
-    if f.op == "ap":
-        return {f.name}
-    if f.op == "not":
-        return set()
-    return set().union(*(_positive_atoms(arg) for arg in f.args)) if f.args else set()
-
-
-def formula_roles(formula_text: str) -> tuple[set[str], set[str]]:
-    """(targets, obstacles) of a formula, as proposition names: targets appear un-negated in its NNF;
-    obstacles are avoided unconditionally, i.e. `!a` is a conjunct of a top-level conjunct `G (...)`."""
-    nnf = to_nnf(parse(formula_text))
-    obstacles = set()
-    for part in _conjuncts(nnf):
-        if part.op == "G":
-            obstacles |= {g.args[0].name for g in _conjuncts(part.args[0]) if g.op == "not" and g.args[0].op == "ap"}
-    return _positive_atoms(nnf), obstacles
 
 
 def region_roles(problem: Problem, formula_text: str | None) -> dict[str, str]:
