@@ -215,7 +215,8 @@ def _check_bounds(seed, max_iterations, time_limit) -> None:
 def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", options: PlannerOptions | None = None,
          seed: int = 0, max_iterations: int | None = None, time_limit: float | None = None,
          progress=None) -> PlanResult:
-    """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts.
+    """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts and, for a
+    problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`).
 
     time_limit: overall seconds (default options.time_limit; with max_iterations, none unless given).
     Options left null in `options` (default: the problem's) are derived from the problem (`resolve_options`)."""
