@@ -801,3 +801,11 @@ def test_validate_notes_a_start_inside_an_obstacle_and_a_target_over_one(tmp_pat
             "wall") in out, out
     assert main(["validate", str(CORRIDOR)]) == 0
     assert "always avoided" not in capsys.readouterr().out
+
+
+def test_a_good_region_too_thin_for_the_gated_rule_is_noted(tmp_path, capsys):
+    doc = _corridor(regions__beacon={"box": [[0, 6], [0, 0.3]]})
+    assert main(["validate", str(_write(tmp_path, doc))]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "note: measurement_noise: the gated rule never uses beacon's R" in out and "at most 0.0534" in out, out
+    assert main(["validate", str(CORRIDOR)]) == 0 and "never uses" not in capsys.readouterr().out

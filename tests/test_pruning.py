@@ -190,7 +190,10 @@ def test_the_start_prunes_the_first_two_symbols(underwater):
     after = dfa.step(dfa.initial, {Atom("o", False)})
     assert (dfa.initial, c) in dfa.removed and (after, c) in dfa.removed
     assert dfa.dist_to_accepting[dfa.initial] == float("inf")
-    assert "from the start at (" in unsatisfiable(underwater, formula)
+    why = unsatisfiable(underwater, formula)
+    assert "from the start at (" in why
+    assert why.endswith(f"the steps toward acceptance that no motion can make: !o & c from state {after} (the first "
+                        "step from the start (at most 0.177) does not reach them)"), why
     piece = underwater.regions[underwater.propositions["c"].region].pieces[0]
     x = underwater.initial.mean.copy()
     x[list(underwater.system.position)] = piece.vertices.mean(axis=0)
@@ -277,3 +280,10 @@ def test_the_spread_that_suffices_reaches_the_threshold_at_the_centre():
     long = Region("g", (box_polytope(np.array([[0.0, 40.0], [0.0, 2.0]])),))
     assert 1 - 2 * ndtr(-1 / sufficient_spread(long, 0.95)) - 2 * ndtr(-20 / sufficient_spread(long, 0.95)) \
         == pytest.approx(0.95, abs=1e-9)
+
+
+def test_an_until_whose_regions_are_farther_apart_than_a_step_names_the_cut(corridor):
+    """beacon U goal with the beacon 9 m from the goal: refused before planning, naming the step no motion makes."""
+    why = unsatisfiable(corridor, "G !wall & (beacon U goal)")
+    assert why is not None and "the steps toward acceptance that no motion can make: !wall & goal from state" in why
+    assert "no symbol that leads into state 0 (!wall & beacon) has its regions within one step (1.59) of them" in why

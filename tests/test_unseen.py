@@ -133,3 +133,16 @@ def test_a_failure_near_a_worse_region_says_the_model_assumed_its_r():
                          tolerance=0.2)
     assert witness.success, witness.reason
     assert not monte_carlo(problem, witness, 1000, np.random.default_rng(0)).violations
+
+
+def test_a_slow_robot_s_derived_look_ahead_keeps_its_speed_limit():
+    """The rover's safe look-ahead is below 1 % of its 800 m extent: the derivation bisects on instead of
+    returning 1 % (which cruised at 0.37 m/s against a 0.15 m/s bound), and its straight runs keep the bounds."""
+    from simba_cli.planning.space import _straight_runs, resolve_options
+
+    problem = load_problem(UNSEEN / "rover_slow.yaml")
+    lookahead = resolve_options(problem, problem.planner).steer_lookahead
+    assert 0.0 < lookahead < 0.01 * 800
+    directions = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.7071, 0.7071]])
+    assert np.all(_straight_runs(problem, directions, lookahead, 120)[2] == 120)
+    assert np.any(_straight_runs(problem, directions, 0.01 * 800, 120)[2] < 120)

@@ -93,12 +93,14 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         if k and k - 1 in outside_u:
             j = int(np.argmax((U[k - 1] < low - CONTROL_TOLERANCE) | (U[k - 1] > high + CONTROL_TOLERANCE)))
             return Verification(False, f"the control of step {k - 1} leaves the control bounds: u[{j}] = "
-                                f"{U[k - 1, j]:.4g} is outside [{low[j]:g}, {high[j]:g}]", k - 1,
+                                f"{U[k - 1, j]:.4g} is outside [{low[j]:g}, {high[j]:g}] by "
+                                f"{max(low[j] - U[k - 1, j], U[k - 1, j] - high[j]):.3g}", k - 1,
                                 dfa_states=states, **result)
         if k in outside_x:
             j = int(np.argmax((means[k] < state_low) | (means[k] > state_high)))
             return Verification(False, f"the nominal state of step {k} leaves the state bounds: x[{j}] = "
-                                f"{means[k, j]:.4g} is outside [{state_low[j]:g}, {state_high[j]:g}]", k,
+                                f"{means[k, j]:.4g} is outside [{state_low[j]:g}, {state_high[j]:g}] by "
+                                f"{max(state_low[j] - means[k, j], means[k, j] - state_high[j]):.3g}", k,
                                 dfa_states=states, **result)
         bits = dfa.bits(symbol & alphabet)
         previous, q = q, dfa.step_bits(q, bits)

@@ -91,6 +91,28 @@ def tightest_spread(problem: Problem) -> float:
     return float(np.sqrt(max(least, 0.0)))
 
 
+def unusable_noise_regions(problem: Problem) -> list[str]:
+    """Notes for listed noise regions that measure better than the default but that the gated rule can never
+    use: a candidate R is used only where the state is inside its region with probability 1 - gate, which needs
+    a position std of at most r / Phi^-1(1 - gate) (`spread_limit`), and no belief is that tight
+    (`tightest_spread`)."""
+    if problem.noise.rule != "gated" or not problem.noise.entries:
+        return []
+    default = np.asarray(problem.noise.default, dtype=float)
+    tightest = tightest_spread(problem)
+    notes = []
+    for name, R in problem.noise.entries:
+        R = np.asarray(R, dtype=float)
+        if np.allclose(R, default) or np.linalg.eigvalsh(default - R)[0] < -1e-12 * np.abs(default).max():
+            continue
+        r, limit = spread_limit(problem.regions[name], 1.0 - problem.noise.gate)
+        if tightest > limit:
+            notes.append(f"measurement_noise: the gated rule never uses {name}'s R: a belief must be inside it with "
+                         f"probability 1 - gate = {1.0 - problem.noise.gate:g}, which needs a position std of at "
+                         f"most {limit:.3g} (its inscribed radius {r:.3g}), and no belief gets below {tightest:.3g}")
+    return notes
+
+
 def unholdable_atoms(problem: Problem, atoms: Iterable[Atom]) -> dict[Atom, str]:
     """The inside atoms among `atoms` that no belief can hold, each with why: its region needs a narrower
     position spread (`spread_limit`) than any belief has (`tightest_spread`)."""

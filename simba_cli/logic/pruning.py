@@ -228,7 +228,44 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
             "through the transitions that one-step motion between the regions allows, from the start at ("
             + ", ".join(f"{v:.4g}" for v in start) + ")" + (f", which the first step moves at most {first:.3g}"
                                                              if first is not None else "")
-            + (f" (and {never})" if never else ""))
+            + _cut_steps(problem, dfa) + (f" (and {never})" if never else ""))
+
+
+def _cut_steps(problem: Problem, dfa: Dfa) -> str:
+    """'; the steps toward acceptance that no motion can make: ...' naming, for up to three removed transitions
+    that would have brought the run closer to acceptance (and that no kept transition makes instead), the
+    symbol and what it could not follow."""
+    closer = dfa.with_removed(()).dist_to_accepting
+    kept = [(q, bits, int(dfa.table[q, bits])) for q in range(dfa.num_states) for bits in dfa.alphabet
+            if (q, bits) not in dfa.removed]
+    made = {(q, r) for q, _, r in kept}
+    cuts = sorted((q, bits) for q, bits in dfa.removed if closer[int(dfa.table[q, bits])] < closer[q]
+                  and (q, int(dfa.table[q, bits])) not in made)
+    if not cuts:
+        return ""
+    bound, first = step_bound(problem.system), start_reach(problem.system, problem.initial.mean)
+    reenters = any(r == dfa.initial for _, _, r in kept)
+    after_start = {r for q, _, r in kept if q == dfa.initial}
+    incoming: dict[int, set[int]] = {}
+    for q, bits, r in kept:
+        if q != dfa.initial or reenters:
+            incoming.setdefault(r, set()).add(bits)
+    parts = []
+    for q, bits in cuts[:3]:
+        why = ["the start is not inside its regions"] if q == dfa.initial else []
+        if q in after_start:
+            why.append("the first step from the start" + (f" (at most {first:.3g})" if first is not None else "")
+                       + " does not reach them")
+        before = sorted(_symbol_text(dfa, b) for b in incoming.get(q, ()))
+        if before:
+            why.append(f"no symbol that leads into state {q} ({', '.join(before[:3])}"
+                       f"{', ...' if len(before) > 3 else ''}) has its regions within one step ({bound:.3g}) of them")
+        parts.append(f"{_symbol_text(dfa, bits)} from state {q} ({'; '.join(why)})")
+    return "; the steps toward acceptance that no motion can make: " + "; ".join(parts)
+
+
+def _symbol_text(dfa: Dfa, bits: int) -> str:
+    return " & ".join(sorted(str(atom) for atom in dfa.symbol(bits))) or "true"
 
 
 def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tuple[Dfa, Dfa, PruneReport]:

@@ -76,11 +76,11 @@ def _straight_runs(problem: Problem, directions: np.ndarray, lookahead: float, s
 
 
 def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
-    """The largest steering look-ahead up to `longest` (by bisection, to 1 %) at which the steering law's
-    straight runs from the initial mean along every workspace axis and diagonal stay inside the state bounds
-    of the coordinates that are not positions: the look-ahead sets the cruise speed (about look-ahead times
-    K_position / K_velocity per axis for a double integrator), which must not exceed the velocity bounds, or
-    every long extension is cut at the bound."""
+    """The largest steering look-ahead up to `longest` (by bisection, to 1 % of `longest`, or of the look-ahead
+    itself where that is smaller) at which the steering law's straight runs from the initial mean along every
+    workspace axis and diagonal stay inside the state bounds of the coordinates that are not positions: the
+    look-ahead sets the cruise speed (about look-ahead times K_position / K_velocity per axis for a double
+    integrator), which must not exceed the velocity bounds, or every long extension is cut at the bound."""
     system = problem.system
     d = problem.dim
     if np.isinf(np.delete(np.asarray(system.state_bounds, dtype=float), system.position, axis=0)).all():
@@ -100,7 +100,14 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
     while high - low > 0.01 * longest:
         mid = 0.5 * (low + high)
         low, high = (mid, high) if stays(mid) else (low, mid)
-    return max(low, 0.01 * longest)
+    while low == 0.0 and high > 1e-6 * longest:     # safe only below 1 % of longest: halve, then bisect
+        high *= 0.5
+        if stays(high):
+            low, high = high, 2.0 * high
+            while high - low > 0.01 * low:
+                mid = 0.5 * (low + high)
+                low, high = (mid, high) if stays(mid) else (low, mid)
+    return low if low > 0.0 else high
 
 
 def position_step(problem: Problem, lookahead: float, steps: int = 120) -> np.ndarray:
