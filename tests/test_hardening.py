@@ -809,3 +809,10 @@ def test_a_good_region_too_thin_for_the_gated_rule_is_noted(tmp_path, capsys):
     out = " ".join(capsys.readouterr().out.split())
     assert "note: measurement_noise: the gated rule never uses beacon's R" in out and "at most 0.0534" in out, out
     assert main(["validate", str(CORRIDOR)]) == 0 and "never uses" not in capsys.readouterr().out
+
+
+def test_a_null_control_bound_says_how_to_write_an_unbounded_one(tmp_path, capsys):
+    doc = _corridor()
+    doc["system"]["control_bounds"][1] = None
+    _refused(capsys, _write(tmp_path, doc), "system.control_bounds",
+             "entry 1 is null: every control needs [low, high] (write [-.inf, .inf] for an unbounded one")

@@ -77,14 +77,22 @@ def test_a_plan_an_overshooting_loop_breaks_in_execution_is_refused():
     problem = load_problem(UNSEEN / "overshoot_corridor.yaml")
     assert problem.system.fix_overshoot == pytest.approx(0.88, abs=0.01) and problem.needs_execution_check
     assert any("overshoots" in note for note in problem.notes)
-    result = plan(problem, problem.formula("reach"), seed=0, max_iterations=10)
+    result = plan(problem, problem.formula("reach"), seed=0, max_iterations=3)
     assert not result.success and result.stop == "execution_failed" and result.partial
     assert result.verification.accepting and "overshoots (0.88" in result.reason and "!o at step" in result.reason
+    assert result.reason.startswith("no plan within 3 iterations, after the execution judge refused ")
     low = [c for c in result.execution.literals if c.in_formula and c.below_bound]
     assert low and all(c.atom == "!o" for c in low)
     degraded = monte_carlo(problem, (result.formula, result.nominal_controls), 2000, np.random.default_rng(1),
                            "plan")
     assert not [c for c in degraded.literals if c.in_formula and c.below_bound]
+    from simba_cli.check import check_plan
+    from simba_cli.io.plan import plan_document, stored_plan
+
+    document = plan_document(result, problem)
+    assert document["execution"]["refused"] and not document["success"]
+    report = check_plan(problem, stored_plan(problem, document))
+    assert report.ok and report.execution_refused and "execution judge refused it" in report.summary
 
 
 def test_only_overshooting_loops_are_judged_in_execution():

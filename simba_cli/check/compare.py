@@ -47,6 +47,7 @@ class CheckReport:
     differences: tuple[Difference, ...]
     max_relative_error: float
     verification: Verification = field(repr=False)
+    execution_refused: bool = False
 
     @property
     def ok(self) -> bool:
@@ -68,7 +69,10 @@ class CheckReport:
         if self.ok:
             risk = self.verification.risk[-1] if len(self.verification.risk) else 0.0
             return (f"plan holds: {self.steps} steps, the DFA accepts in state {self.final_dfa_state}, risk "
-                    f"{risk:.3g} ({self.verification.noise_rule} noise rule)")
+                    f"{risk:.3g} ({self.verification.noise_rule} noise rule)"
+                    + ("; simba plan's execution judge refused it (literals below their bounds with the realistic "
+                       "filter: see --monte-carlo; it holds for a robot that degrades unplanned fixes, "
+                       "--filter-noise plan)" if self.execution_refused else ""))
         first = self.first_difference
         if first is not None and (self.failed_step is None or first.k <= self.failed_step):
             return f"plan does not hold: step {first.k}: {first.message}"
@@ -77,6 +81,7 @@ class CheckReport:
     def to_dict(self) -> dict:
         return {"ok": self.ok, "problem": self.problem, "formula": self.formula, "steps": self.steps,
                 "accepting": self.accepting, "reason": self.reason, "failed_step": self.failed_step,
+                "execution_refused": self.execution_refused,
                 "first_failure": self.first_failure, "final_dfa_state": self.final_dfa_state,
                 "max_relative_error": self.max_relative_error, "summary": self.summary,
                 "differences": [d.to_dict() for d in self.differences]}
@@ -116,7 +121,8 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
     if stored.noise_rule == "gated" and stored.gate is not None and not math.isclose(stored.gate, gate, rel_tol=1e-12):
         note(0, "gate", stored.gate, gate, f"the file records the gate {stored.gate:g}, but the problem's is "
              f"{gate:g} (the re-check uses the problem's)")
-    if stored.success != result.accepting:
+    refused = stored.execution_refused and result.accepting and not stored.success
+    if stored.success != result.accepting and not refused:
         note(len(stored) - 1, "success", stored.success, result.accepting,
              f"the file says success {str(stored.success).lower()}, but the re-check "
              f"{'accepts' if result.accepting else 'does not accept'}")
@@ -170,5 +176,6 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
                        accepting=result.accepting,
                        reason=result.reason, failed_step=result.failed_step,
                        final_dfa_state=result.dfa_states[-1] if result.dfa_states else None,
-                       differences=tuple(differences), max_relative_error=worst, verification=result)
+                       differences=tuple(differences), max_relative_error=worst, verification=result,
+                       execution_refused=refused)
 

@@ -2,7 +2,8 @@
 back) and CSV (one row a step, an export for spreadsheets and data frames), written atomically.
 
 Field names are stable: problem, problem_sha256, formula, planner, seed, noise_rule, gate, options, success,
-time_s, iterations, belief_tree_size, guide_tree_size, guide_found, controls [{u_check, steps}], and steps
+time_s, iterations, belief_tree_size, guide_tree_size, guide_found, execution (the execution judge's
+{runs, refused, shortfalls}, or null), controls [{u_check, steps}], and steps
 [{k, nominal_state, nominal_control, Sigma, Lambda, risk, dfa_state, symbol, bounds}]; `plan_schema`
 documents them (schemas/plan.schema.json is its output). Format 1 (before noise rules) is read as the
 paper's rule with zero risk.
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from simba_cli.check.execution import shortfalls
 from simba_cli.errors import FormulaError, SpecError
 from simba_cli.io.files import atomic_write_text
 from simba_cli.logic.pruning import problem_dfa
@@ -101,10 +103,20 @@ def plan_document(result, problem) -> dict:
         "guide_tree_size": int(result.guide_tree_size),
         "guide_found": bool(result.guide_found),
         "task_plan": [int(q) for q in result.task_plan],
+        "execution": _execution_record(result),
         "controls": [{"u_check": u.tolist(), "steps": int(s)}
                      for u, s in (control_segments(v.controls) if v is not None else [])],
         "steps": steps,
     }
+
+
+def _execution_record(result) -> dict | None:
+    """What the execution judge found for this plan (`check.execution`), or None where it did not run: its runs,
+    whether it refused the plan, and the shortfalls' count."""
+    report = getattr(result, "execution", None)
+    if report is None:
+        return None
+    return {"runs": int(report.runs), "refused": bool(shortfalls(report)), "shortfalls": len(shortfalls(report))}
 
 
 def run_summary(result) -> dict:
@@ -193,8 +205,9 @@ class StoredPlan:
     Steps k = 0..N: `means`, `Sigma`, `Lambda`, `risk` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
     `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments,
-    `noise_rule` the rule the plan's beliefs follow, `gate` the gated rule's level it records, and `success`
-    whether the file says the plan satisfies its formula (false for a partial plan)."""
+    `noise_rule` the rule the plan's beliefs follow, `gate` the gated rule's level it records, `success`
+    whether the file says the plan satisfies its formula (false for a partial plan), and `execution_refused`
+    whether `simba plan`'s execution judge refused it (its `execution` record)."""
 
     formula: str
     success: bool
@@ -211,6 +224,7 @@ class StoredPlan:
     p_in: np.ndarray
     p_out: np.ndarray
     propositions: tuple[str, ...]
+    execution_refused: bool = False
 
     def __len__(self) -> int:
         return len(self.means)
@@ -372,7 +386,12 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
             raise SpecError(f"missing field {exc.args[0]!r}", file=file, field=where) from exc
         except (TypeError, ValueError) as exc:
             raise SpecError(f"malformed step: {exc}", file=file, field=where) from exc
+    execution = plan.get("execution")
+    if execution is not None and (not isinstance(execution, dict) or not isinstance(execution.get("refused"), bool)):
+        raise SpecError(f"expected null or {{runs, refused, shortfalls}}, got {_short(execution)}", file=file,
+                        field="execution")
     return StoredPlan(formula=str(plan["formula"]), success=bool(plan["success"]), noise_rule=rule,
+                      execution_refused=execution is not None and execution["refused"],
                       gate=None if gate is None else float(gate),
                       nominal_controls=controls, means=np.array(means), Sigma=np.array(Sigma),
                       Lambda=np.array(Lambda), risk=np.array(risk),
@@ -445,6 +464,12 @@ def plan_schema() -> dict:
             "guide_tree_size": {"type": "integer", "minimum": 0, "description": "Vertices of the last guide tree."},
             "guide_found": {"type": "boolean", "description": "Whether a guide (SiMBA path or lead) was found."},
             "task_plan": {"type": "array", "items": {"type": "integer"}, "description": "Last task plan T."},
+            "execution": {"type": ["object", "null"], "additionalProperties": False,
+                          "description": "The execution judge's verdict where it ran (an overshooting closed loop), "
+                                         "else null.",
+                          "properties": {"runs": {"type": "integer", "minimum": 1},
+                                         "refused": {"type": "boolean"},
+                                         "shortfalls": {"type": "integer", "minimum": 0}}},
             "controls": {"type": "array", "description": "The nominal controls as segments held for `steps` steps.",
                          "items": {"type": "object", "required": ["u_check", "steps"], "additionalProperties": False,
                                    "properties": {"u_check": vector, "steps": {"type": "integer", "minimum": 1}}}},

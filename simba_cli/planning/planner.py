@@ -259,6 +259,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         return _Budget(min(deadline, time.perf_counter() + seconds), None)
 
     stop, reason = None, ""
+    judged: dict = {}
     if space.dfa.dist_to_accepting[space.dfa.initial] == math.inf:
         stop, reason = StopReason.NO_TASK_PLAN, (unsatisfiable(problem, formula_text) or "the formula has no "
                                                  "accepting run: every accepting run needs a region change no robot "
@@ -287,18 +288,34 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         closest = search.closest
         if _search_layer(space, search, lead, guide, sampler, rng,
                          layer_budget(options.search_time, options.search_expansions), status):
-            stop = StopReason.SOLVED
+            if _judged(space, search, formula_text, seed, judged):
+                stop = StopReason.SOLVED
         elif search.closest < closest:
             sampler.progressed()
         else:
             sampler.stalled()
         iteration += 1
         status("iteration")
-    return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start)
+    return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged)
+
+
+def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: int, judged: dict) -> bool:
+    """Whether the search's solution stands: verified and, where the problem needs it, not refused by the
+    execution judge. A refused solution is rejected (the search goes on, and its branch is not accepted again);
+    `judged` keeps the accepted check, or the last refusal and the number of plans refused."""
+    check = verify_plan(space.problem, space.dfa, search.tree.branch_controls(search.solution), space.start)
+    execution, refusal = judge_execution(space.problem, formula_text, check, seed)
+    if refusal is None:
+        judged["accepted"] = (check, execution)
+        return True
+    judged["refused"] = (check, execution, refusal)
+    judged["count"] = judged.get("count", 0) + 1
+    search.reject()
+    return False
 
 
 def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None, planner: str, formula_text: str,
-            seed: int, stop: StopReason, reason: str, iteration: int, start: float) -> PlanResult:
+            seed: int, stop: StopReason, reason: str, iteration: int, start: float, judged: dict) -> PlanResult:
     """The PlanResult of a finished loop: the solution re-checked by `verify_plan`, or the best partial branch
     with the failure report."""
     tree = search.tree
@@ -313,13 +330,17 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
                         iterations=iteration, belief_tree_size=tree.size,
                         guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
                         guide_found=found, task_plan=list(lead.plan), trees=trees)
-    if search.solution is not None:
-        check = verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start)
+    if search.solution is None and "refused" in judged:
+        result.verification, result.execution, refusal = judged["refused"]
+        count = judged["count"]
+        result.stop, result.partial = StopReason.EXECUTION_FAILED, True
+        result.reason = (f"{reason}, after the execution judge refused {count} plan{'s' if count > 1 else ''}; the "
+                         f"last: {refusal}")
+    elif search.solution is not None:
+        check, result.execution = judged.get("accepted") or (
+            verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start), None)
         result.verification = check
-        result.execution, refusal = judge_execution(space.problem, formula_text, check, seed)
-        if refusal is not None:
-            result.stop, result.partial, result.reason = StopReason.EXECUTION_FAILED, True, refusal
-        elif check.accepting:
+        if check.accepting:
             result.success, result.reason = True, "accepting"
         else:
             result.stop = StopReason.CHECK_FAILED
@@ -335,10 +356,11 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
     return result
 
 
-def judge_execution(problem: Problem, formula_text: str, check: Verification, seed: int
-                    ) -> tuple[MonteCarloReport | None, str | None]:
+def judge_execution(problem: Problem, formula_text: str, check: Verification, seed: int, *,
+                    keep: str = "--write-partial writes it") -> tuple[MonteCarloReport | None, str | None]:
     """For an accepted plan of a problem that `needs_execution_check`, the execution judge's report and, if a
-    literal fell short in it (`check.execution.shortfalls`), why the plan is refused; (None, None) otherwise."""
+    literal fell short in it (`check.execution.shortfalls`), why the plan is refused, ending with how to keep the
+    plan (`keep`); (None, None) otherwise."""
     if not (check.accepting and problem.needs_execution_check):
         return None, None
     execution = execution_judge(problem, formula_text, check.controls, seed)
@@ -346,11 +368,14 @@ def judge_execution(problem: Problem, formula_text: str, check: Verification, se
     if not low:
         return execution, None
     worst = low[0]
+    threshold = ("below its threshold too" if worst.below_threshold else
+                 "its threshold is inside the interval" if worst.low < worst.threshold else "above its threshold")
     reason = (f"a plan holds in the planning model, but in {execution.runs:,} simulated runs with the realistic filter "
-              f"{len(low)} claimed literal(s) fell below the plan's bound, worst {worst.atom} at step {worst.k}: "
-              f"{worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound {worst.bound:.4f} "
-              f"(threshold {worst.threshold:g}). The closed loop overshoots ({problem.system.fix_overshoot:.2f} of an "
-              "offset comes back past the nominal), so runs that get a fix the plan did not count on are pushed "
-              "across it; a better damped controller avoids this, and a robot that degrades unplanned fixes to the "
-              "planned R keeps the plan's promise (simba check --filter-noise plan; --write-partial writes the plan)")
+              f"{len(low)} claimed literal(s) fell below the plan's bound beyond sampling error, worst {worst.atom} "
+              f"at step {worst.k}: {worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound "
+              f"{worst.bound:.4f} ({threshold}, {worst.threshold:g}), so the model does not describe this loop. The "
+              f"closed loop overshoots ({problem.system.fix_overshoot:.2f} of an offset comes back past the nominal), "
+              "so runs that get a fix the plan did not count on are pushed across it; a better damped controller "
+              "avoids this, and a robot that degrades unplanned fixes to the planned R keeps the plan's promise "
+              f"(simba check --filter-noise plan; {keep})")
     return execution, reason

@@ -38,6 +38,7 @@ class BeliefSearch:
         self.best = 0
         self.solution: int | None = None
         self.blocked: dict[Atom, Blocked] = {}
+        self.rejected: set[int] = set()
         if space.q0 is not None:
             b0 = space.start
             self.tree.add(b0.mean, b0.Sigma, b0.Lambda, space.q0, risk=b0.risk)
@@ -68,9 +69,20 @@ class BeliefSearch:
             q = int(tree.q[vid])
             if space.distance_of(q) < space.distance_of(int(tree.q[self.best])):
                 self.best = vid
-            if space.dfa.accepting_mask[q] and self.solution is None:
+            if space.dfa.accepting_mask[q] and self.solution is None and not self._below_rejected(vid):
                 self.solution = vid
         return added
+
+    def reject(self) -> None:
+        """Drop the solution (the execution judge refused it): neither it nor a vertex below it is accepted again."""
+        self.rejected.add(int(self.solution))
+        self.solution = None
+
+    def _below_rejected(self, vid: int) -> bool:
+        """Whether a rejected solution is `vid` or one of its ancestors."""
+        if not self.rejected:
+            return False
+        return any(int(v) in self.rejected for v in self.tree.branch(vid))
 
     def _note_cuts(self, q_start, q_runs, valid, lengths, bits, batch) -> None:
         """For rows cut by the DFA (not by their length or the state bounds), the literals whose truth at the

@@ -91,7 +91,7 @@ def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: flo
     dfa, _ = problem_dfa(problem, formula_text)
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
-    execution, refusal = judge_execution(problem, formula_text, check, 0)
+    execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
     success = check.accepting and refusal is None
     return PlanResult(success=success, reason=refusal or check.reason, stop=StopReason.STEERED, planner="steer",
                       formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, field_validator, model_validator
 
 
 class _Strict(BaseModel):
@@ -126,6 +126,17 @@ class SystemSpec(_Strict):
         default=False,
         description="If true, A, B and Q are continuous-time and are discretized with a zero-order hold "
                     "(Q by Van Loan's method) at dt.")
+
+    @field_validator("control_bounds", mode="before")
+    @classmethod
+    def _no_null_control_bound(cls, value):
+        """A null entry is a state bound's "none"; a control needs its pair (an unbounded one: [-.inf, .inf])."""
+        if isinstance(value, list):
+            for i, entry in enumerate(value):
+                if entry is None:
+                    raise ValueError(f"entry {i} is null: every control needs [low, high] (write [-.inf, .inf] "
+                                     "for an unbounded one; null means no bound only in state_bounds)")
+        return value
 
 
 class LqrSpec(_Strict):
