@@ -154,3 +154,16 @@ def test_a_slow_robot_s_derived_look_ahead_keeps_its_speed_limit():
     directions = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.7071, 0.7071]])
     assert np.all(_straight_runs(problem, directions, lookahead, 120)[2] == 120)
     assert np.any(_straight_runs(problem, directions, 0.01 * 800, 120)[2] < 120)
+
+
+def test_a_refused_plan_written_partial_checks_as_refused(tmp_path, capsys):
+    """`simba plan --write-partial` writes the plan the execution judge refused (exit 1), and `simba check`
+    says it holds in the model and that the judge refused it (exit 0), not that its header contradicts it."""
+    from simba_cli.cli import main
+
+    path, out = UNSEEN / "overshoot_corridor.yaml", tmp_path / "refused.json"
+    assert main(["plan", str(path), "--max-iterations", "3", "--write-partial", "-o", str(out), "-q"]) == 1
+    assert "execution judge refused" in " ".join(capsys.readouterr().err.split())
+    assert main(["check", str(path), str(out)]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "plan holds" in text and "simba plan's execution judge refused it" in text, text

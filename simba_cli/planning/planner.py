@@ -259,7 +259,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         return _Budget(min(deadline, time.perf_counter() + seconds), None)
 
     stop, reason = None, ""
-    judged: dict = {}
+    judged = _Judged()
     if space.dfa.dist_to_accepting[space.dfa.initial] == math.inf:
         stop, reason = StopReason.NO_TASK_PLAN, (unsatisfiable(problem, formula_text) or "the formula has no "
                                                  "accepting run: every accepting run needs a region change no robot "
@@ -299,23 +299,31 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
     return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged)
 
 
-def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: int, judged: dict) -> bool:
+@dataclass
+class _Judged:
+    """The solutions the loop checked: the accepted one's verification and execution report, and the last
+    refused one's with its reason and how many were refused."""
+
+    accepted: tuple[Verification, MonteCarloReport | None] | None = None
+    refused: tuple[Verification, MonteCarloReport, str] | None = None
+    count: int = 0
+
+
+def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: int, judged: _Judged) -> bool:
     """Whether the search's solution stands: verified and, where the problem needs it, not refused by the
-    execution judge. A refused solution is rejected (the search goes on, and its branch is not accepted again);
-    `judged` keeps the accepted check, or the last refusal and the number of plans refused."""
+    execution judge. A refused solution is rejected (the search goes on, and its branch is not accepted again)."""
     check = verify_plan(space.problem, space.dfa, search.tree.branch_controls(search.solution), space.start)
     execution, refusal = judge_execution(space.problem, formula_text, check, seed)
     if refusal is None:
-        judged["accepted"] = (check, execution)
+        judged.accepted = (check, execution)
         return True
-    judged["refused"] = (check, execution, refusal)
-    judged["count"] = judged.get("count", 0) + 1
+    judged.refused, judged.count = (check, execution, refusal), judged.count + 1
     search.reject()
     return False
 
 
 def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None, planner: str, formula_text: str,
-            seed: int, stop: StopReason, reason: str, iteration: int, start: float, judged: dict) -> PlanResult:
+            seed: int, stop: StopReason, reason: str, iteration: int, start: float, judged: _Judged) -> PlanResult:
     """The PlanResult of a finished loop: the solution re-checked by `verify_plan`, or the best partial branch
     with the failure report."""
     tree = search.tree
@@ -330,14 +338,14 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
                         iterations=iteration, belief_tree_size=tree.size,
                         guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
                         guide_found=found, task_plan=list(lead.plan), trees=trees)
-    if search.solution is None and "refused" in judged:
-        result.verification, result.execution, refusal = judged["refused"]
-        count = judged["count"]
+    if search.solution is None and judged.refused is not None:
+        result.verification, result.execution, refusal = judged.refused
+        count = judged.count
         result.stop, result.partial = StopReason.EXECUTION_FAILED, True
         result.reason = (f"{reason}, after the execution judge refused {count} plan{'s' if count > 1 else ''}; the "
                          f"last: {refusal}")
     elif search.solution is not None:
-        check, result.execution = judged.get("accepted") or (
+        check, result.execution = judged.accepted or (
             verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start), None)
         result.verification = check
         if check.accepting:
