@@ -31,7 +31,7 @@ from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
 from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
-from simba_cli.geometry import spread_limit, sufficient_spread, tightest_spread, unusable_noise_regions
+from simba_cli.geometry import spread_limit, sufficient_spread, tightest_spread
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
 from simba_cli.logic import (
@@ -41,9 +41,9 @@ from simba_cli.logic import (
     dfa_to_dot,
     dfa_to_json,
     dfa_to_text,
-    formula_notes,
     parse,
     problem_dfa,
+    problem_notes,
     unsatisfiable,
 )
 from simba_cli.planning import PLANNERS, PlanStatus
@@ -179,7 +179,7 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
             err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, markup=True, soft_wrap=True)
             continue
         out.print(f"ok  {path}", highlight=False)
-        for note in (*problem.notes, *unusable_noise_regions(problem), *formula_notes(problem)):
+        for note in problem_notes(problem):
             out.print(f"    note: {note}", highlight=False)
     if failed:
         raise typer.Exit(EXIT_BAD_INPUT)
@@ -194,7 +194,7 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
     """
     problem = load_problem(file)
     summary = problem_summary(problem)
-    summary["notes"] += unusable_noise_regions(problem) + formula_notes(problem)
+    summary["notes"] = problem_notes(problem)
     summary["planner"] = resolve_options(problem, problem.planner).model_dump()
     summary["tightest_spread"] = tightest_spread(problem)
     inside = {atom.name for text in problem.formulas.values() for atom in atoms_of(parse(text)) if atom.inside}

@@ -31,6 +31,12 @@ def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[
     return Ad, Bd, 0.5 * (Qd + Qd.T)
 
 
+def loewner_leq(R: np.ndarray, S: np.ndarray) -> bool:
+    """R <= S in the Loewner order (S - R positive semi-definite), to a tolerance relative to their scale."""
+    scale = max(float(np.max(np.abs(R))), float(np.max(np.abs(S))), 1e-300)
+    return bool(np.linalg.eigvalsh(S - R)[0] >= -1e-12 * scale)
+
+
 def spectral_radius(M: np.ndarray) -> float:
     """The largest eigenvalue modulus of M; the closed loop A - BK is stable iff it is below 1."""
     return float(np.max(np.abs(np.linalg.eigvals(M))))

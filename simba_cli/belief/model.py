@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simba_cli.problem.compiled import Atom, Problem, Region
+from simba_cli.system import loewner_leq
 
 
 @dataclass(frozen=True, eq=False)
@@ -314,12 +315,6 @@ def _upper_quadratic(A: np.ndarray, n: int) -> np.ndarray:
     triangle of a symmetric S (off-diagonal entries count twice)."""
     rows, cols = np.triu_indices(n)
     return A.T[rows] * A.T[cols] * np.where(rows == cols, 1.0, 2.0)[:, None]
-
-
-def loewner_leq(R: np.ndarray, S: np.ndarray) -> bool:
-    """R <= S in the Loewner order (S - R positive semi-definite), to a tolerance relative to their scale."""
-    scale = max(float(np.max(np.abs(R))), float(np.max(np.abs(S))), 1e-300)
-    return bool(np.linalg.eigvalsh(S - R)[0] >= -1e-12 * scale)
 
 
 def _unsafe_entries(R: np.ndarray) -> np.ndarray:

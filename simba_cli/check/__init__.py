@@ -3,10 +3,10 @@ both run), the static comparison of a stored plan with its recomputation (`check
 execution of the real closed loop (`monte_carlo`). Nothing here imports the search."""
 
 from simba_cli.check.compare import CheckReport, Difference, check_plan
-from simba_cli.check.execution import execution_judge, shortfalls
+from simba_cli.check.execution import judge_execution, shortfalls
 from simba_cli.check.intervals import clopper_pearson
 from simba_cli.check.montecarlo import FILTER_NOISE, LiteralCheck, MonteCarloReport, monte_carlo, simulate
 from simba_cli.check.verify import Verification, verify_plan
 
 __all__ = ["FILTER_NOISE", "CheckReport", "Difference", "LiteralCheck", "MonteCarloReport", "Verification",
-           "check_plan", "clopper_pearson", "execution_judge", "monte_carlo", "shortfalls", "simulate", "verify_plan"]
+           "check_plan", "clopper_pearson", "judge_execution", "monte_carlo", "shortfalls", "simulate", "verify_plan"]

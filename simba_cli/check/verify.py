@@ -149,6 +149,11 @@ def _needed(dfa, q: int, bits: int, good) -> tuple[Atom, ...]:
     return tuple(out)
 
 
+def shown_bound(value: float) -> str:
+    """A probability bound to 4 decimals, floored: never rounded up to a threshold it misses (0.98996 is 0.9899)."""
+    return f"{math.floor(float(value) * 1e4) / 1e4:.4f}"
+
+
 def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray, before: np.ndarray | None,
              steps: list[int]) -> str:
     """'; it needed !o (P(outside o) >= 0.95, bound 0.912)' for the blocking literals of a failed step, or with
@@ -166,7 +171,6 @@ def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarra
         where = "inside" if atom.inside else "outside"
         at = f" at step {k}, its best from step {steps[0]} on" if len(steps) > 1 else ""
         risk = "" if before is None or before[k] <= 0.0 else f", after subtracting the risk {before[k]:.3g} so far"
-        shown = math.floor(float(values[best]) * 1e4) / 1e4     # never rounded up to the threshold it misses
-        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {shown:.4f}{at}"
+        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {shown_bound(values[best])}{at}"
                      f"{risk})")
     return "; it needed " + " or ".join(parts)

@@ -91,20 +91,11 @@ def mean_set(problem: Problem, symbol: Iterable[Atom]):
 def symbol_distances(problem: Problem, symbols: Sequence[Iterable[Atom]]) -> np.ndarray:
     """(k, k) lower bounds on the distance between the mean sets of the symbols (0 when one is unconstrained;
     inf when a mean set is empty). Computed once per pair of distinct inside-region sets."""
-    keys = [_inside_regions(problem, s) for s in symbols]
-    distinct = sorted(set(keys))
-    sets = {key: mean_set(problem, [Atom(problem_atom, True) for problem_atom in _props_of(problem, key)])
-            for key in distinct}
+    keys, sets = _mean_sets(problem, symbols)
+    distinct = sorted(sets)
     between = {}
     for u, v in itertools.combinations(distinct, 2):
-        a, b = sets[u], sets[v]
-        if a is None or b is None:
-            dist = 0.0
-        elif problem.dim == 2:
-            dist = np.inf if a.is_empty or b.is_empty else a.distance(b)
-        else:
-            dist = linf_distance(a, b)
-        between[u, v] = between[v, u] = dist
+        between[u, v] = between[v, u] = _set_distance(problem, sets[u], sets[v])
     k = len(keys)
     out = np.zeros((k, k))
     for i, j in itertools.combinations(range(k), 2):
@@ -115,20 +106,29 @@ def symbol_distances(problem: Problem, symbols: Sequence[Iterable[Atom]]) -> np.
 
 def point_distances(problem: Problem, point: np.ndarray, symbols: Sequence[Iterable[Atom]]) -> np.ndarray:
     """(k,) lower bounds on the distance from the position `point` (d,) to each symbol's mean set (0 when it is
-    unconstrained, inf when it is empty): L2 in 2D, L-infinity (a lower bound of it) otherwise."""
+    unconstrained, inf when it is empty), as `symbol_distances` measures between mean sets."""
     point = np.asarray(point, dtype=float)
-    keys = [_inside_regions(problem, s) for s in symbols]
-    between = {}
-    for key in set(keys):
-        core = mean_set(problem, [Atom(name, True) for name in _props_of(problem, key)])
-        if core is None:
-            between[key] = 0.0
-        elif problem.dim == 2:
-            between[key] = np.inf if core.is_empty else float(core.distance(shapely.Point(*point)))
-        else:
-            eye = np.eye(len(point))
-            between[key] = linf_distance(core, (np.vstack([eye, -eye]), np.r_[point, -point]))
+    eye = np.eye(len(point))
+    spot = shapely.Point(*point) if problem.dim == 2 else (np.vstack([eye, -eye]), np.r_[point, -point])
+    keys, sets = _mean_sets(problem, symbols)
+    between = {key: _set_distance(problem, core, spot) for key, core in sets.items()}
     return np.array([between[key] for key in keys])
+
+
+def _mean_sets(problem: Problem, symbols: Sequence[Iterable[Atom]]) -> tuple[list[tuple[str, ...]], dict]:
+    """Each symbol's inside-region set (its key) and the mean set of every distinct key (`mean_set`)."""
+    keys = [_inside_regions(problem, s) for s in symbols]
+    return keys, {key: mean_set(problem, [Atom(name, True) for name in _props_of(problem, key)]) for key in set(keys)}
+
+
+def _set_distance(problem: Problem, a, b) -> float:
+    """A lower bound on the distance between two mean sets: 0 when either is unconstrained (None), inf when
+    either is empty; shapely's in 2D, L-infinity by LP otherwise."""
+    if a is None or b is None:
+        return 0.0
+    if problem.dim == 2:
+        return np.inf if a.is_empty or b.is_empty else float(a.distance(b))
+    return linf_distance(a, b)
 
 
 def _props_of(problem: Problem, regions: tuple[str, ...]) -> list[str]:

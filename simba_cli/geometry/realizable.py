@@ -98,12 +98,10 @@ def unusable_noise_regions(problem: Problem) -> list[str]:
     (`tightest_spread`)."""
     if problem.noise.rule != "gated" or not problem.noise.entries:
         return []
-    default = np.asarray(problem.noise.default, dtype=float)
     tightest = tightest_spread(problem)
     notes = []
-    for name, R in problem.noise.entries:
-        R = np.asarray(R, dtype=float)
-        if np.allclose(R, default) or np.linalg.eigvalsh(default - R)[0] < -1e-12 * np.abs(default).max():
+    for (name, _), better in zip(problem.noise.entries, problem.noise.better, strict=True):
+        if not better:
             continue
         r, limit = spread_limit(problem.regions[name], 1.0 - problem.noise.gate)
         if tightest > limit:

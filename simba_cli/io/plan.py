@@ -116,7 +116,8 @@ def _execution_record(result) -> dict | None:
     report = getattr(result, "execution", None)
     if report is None:
         return None
-    return {"runs": int(report.runs), "refused": bool(shortfalls(report)), "shortfalls": len(shortfalls(report))}
+    low = len(shortfalls(report))
+    return {"runs": int(report.runs), "refused": bool(low), "shortfalls": low}
 
 
 def run_summary(result) -> dict:

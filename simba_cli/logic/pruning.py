@@ -27,6 +27,7 @@ from simba_cli.geometry import (
     symbol_distances,
     symbol_has_interior,
     unholdable_atoms,
+    unusable_noise_regions,
 )
 from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
 from simba_cli.logic.formula import Formula, atoms_of, formula_roles, parse, proposition_positions, propositions_of
@@ -123,29 +124,43 @@ def prune_transitions(dfa: Dfa, compatible) -> frozenset[tuple[int, int]]:
     adjacency alone. Fixpoint over reachability from the initial state."""
     removed: set[tuple[int, int]] = set()
     while True:
-        reach = {dfa.initial}
-        queue = deque([dfa.initial])
-        incoming: dict[int, set[int]] = {dfa.initial: {START}}
-        later = {(q, s) for q in range(dfa.num_states) for s in dfa.alphabet if dfa.table[q, s] == dfa.initial}
-        reenters = any((q, s) not in removed for q, s in later)
-        while queue:
-            q = queue.popleft()
-            for s in dfa.alphabet:
-                if (q, s) in removed:
-                    continue
-                r = int(dfa.table[q, s])
-                if q == dfa.initial:
-                    incoming.setdefault(r, set()).add(AFTER_START)
-                if q != dfa.initial or reenters:
-                    incoming.setdefault(r, set()).add(s)
-                if r not in reach:
-                    reach.add(r)
-                    queue.append(r)
+        reach, incoming = _incoming(dfa, removed)
         new = {(q, s) for q in reach for s in dfa.alphabet
                if (q, s) not in removed and not any(compatible(p, s) for p in incoming.get(q, ()))}
         if not new:
             return frozenset(removed)
         removed |= new
+
+
+def _incoming(dfa: Dfa, removed) -> tuple[set[int], dict[int, set[int]]]:
+    """The states reachable from the initial one without the `removed` transitions, and per state what the
+    symbol read next can follow: the bits of each symbol that enters it, START for the initial state (its first
+    symbol is read at the start) and AFTER_START for the states the first symbol enters (the initial state's
+    symbols count as well when a later step re-enters it)."""
+    reach = {dfa.initial}
+    queue = deque([dfa.initial])
+    incoming: dict[int, set[int]] = {dfa.initial: {START}}
+    reenters = any(dfa.table[q, s] == dfa.initial and (q, s) not in removed
+                   for q in range(dfa.num_states) for s in dfa.alphabet)
+    while queue:
+        q = queue.popleft()
+        for s in dfa.alphabet:
+            if (q, s) in removed:
+                continue
+            r = int(dfa.table[q, s])
+            if q == dfa.initial:
+                incoming.setdefault(r, set()).add(AFTER_START)
+            if q != dfa.initial or reenters:
+                incoming.setdefault(r, set()).add(s)
+            if r not in reach:
+                reach.add(r)
+                queue.append(r)
+    return reach, incoming
+
+
+def _start_position(problem: Problem) -> np.ndarray:
+    """The start's nominal position (d,)."""
+    return np.asarray(problem.initial.mean, dtype=float)[list(problem.system.position)]
 
 
 def _slack(distance: float) -> float:
@@ -159,9 +174,8 @@ def _follows(problem: Problem, dfa: Dfa, bound: float):
     column = {bits: i for i, bits in enumerate(dfa.alphabet)}
     symbols = [dfa.symbol(bits) for bits in dfa.alphabet]
     dist = symbol_distances(problem, symbols)
-    x0 = np.asarray(problem.initial.mean, dtype=float)
-    from_start = point_distances(problem, x0[list(problem.system.position)], symbols)
-    first = start_reach(problem.system, x0)
+    from_start = point_distances(problem, _start_position(problem), symbols)
+    first = start_reach(problem.system, problem.initial.mean)
     limit = _slack(bound)
 
     def compatible(prev: int, bits: int) -> bool:
@@ -222,7 +236,7 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
         return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
                 "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not"
                                      + (f"; among them {disjoint}" if disjoint else "") + ")"))
-    start = np.asarray(problem.initial.mean, dtype=float)[list(problem.system.position)]
+    start = _start_position(problem)
     first = start_reach(problem.system, problem.initial.mean)
     return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
             "through the transitions that one-step motion between the regions allows, from the start at ("
@@ -234,32 +248,27 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
 def _cut_steps(problem: Problem, dfa: Dfa) -> str:
     """'; the steps toward acceptance that no motion can make: ...' naming, for up to three removed transitions
     that would have brought the run closer to acceptance (and that no kept transition makes instead), the
-    symbol and what it could not follow."""
+    symbol and what it could not follow (`_incoming`)."""
     closer = dfa.with_removed(()).dist_to_accepting
-    kept = [(q, bits, int(dfa.table[q, bits])) for q in range(dfa.num_states) for bits in dfa.alphabet
-            if (q, bits) not in dfa.removed]
-    made = {(q, r) for q, _, r in kept}
+    made = {(q, int(dfa.table[q, bits])) for q in range(dfa.num_states) for bits in dfa.alphabet
+            if (q, bits) not in dfa.removed}
     cuts = sorted((q, bits) for q, bits in dfa.removed if closer[int(dfa.table[q, bits])] < closer[q]
                   and (q, int(dfa.table[q, bits])) not in made)
     if not cuts:
         return ""
     bound, first = step_bound(problem.system), start_reach(problem.system, problem.initial.mean)
-    reenters = any(r == dfa.initial for _, _, r in kept)
-    after_start = {r for q, _, r in kept if q == dfa.initial}
-    incoming: dict[int, set[int]] = {}
-    for q, bits, r in kept:
-        if q != dfa.initial or reenters:
-            incoming.setdefault(r, set()).add(bits)
+    _, incoming = _incoming(dfa, dfa.removed)
     parts = []
     for q, bits in cuts[:3]:
-        why = ["the start is not inside its regions"] if q == dfa.initial else []
-        if q in after_start:
+        before = incoming.get(q, set())
+        why = ["the start is not inside its regions"] if START in before else []
+        if AFTER_START in before:
             why.append("the first step from the start" + (f" (at most {first:.3g})" if first is not None else "")
                        + " does not reach them")
-        before = sorted(_symbol_text(dfa, b) for b in incoming.get(q, ()))
-        if before:
-            why.append(f"no symbol that leads into state {q} ({', '.join(before[:3])}"
-                       f"{', ...' if len(before) > 3 else ''}) has its regions within one step ({bound:.3g}) of them")
+        symbols = sorted(_symbol_text(dfa, b) for b in before - {START, AFTER_START})
+        if symbols:
+            why.append(f"no symbol that leads into state {q} ({', '.join(symbols[:3])}"
+                       f"{', ...' if len(symbols) > 3 else ''}) has its regions within one step ({bound:.3g}) of them")
         parts.append(f"{_symbol_text(dfa, bits)} from state {q} ({'; '.join(why)})")
     return "; the steps toward acceptance that no motion can make: " + "; ".join(parts)
 
@@ -300,7 +309,7 @@ def formula_notes(problem: Problem) -> list[str]:
     broken: a start whose nominal position is inside a region a formula always avoids (then `plan` says which
     literal the start's label breaks), and a target region that overlaps such a region (only its part outside
     can hold both). One note per region or pair of regions, naming the formulas."""
-    start = np.asarray(problem.initial.mean, dtype=float)[list(problem.system.position)]
+    start = _start_position(problem)
     overlap: dict[tuple[str, str], bool] = {}
     inside: dict[str, list[str]] = {}
     overlaps: dict[tuple[str, str], list[str]] = {}
@@ -327,3 +336,9 @@ def formula_notes(problem: Problem) -> list[str]:
 
 def _formulas(names: list[str]) -> str:
     return ("formula " if len(names) == 1 else "formulas ") + ", ".join(names)
+
+
+def problem_notes(problem: Problem) -> list[str]:
+    """Every note `validate` and `info` print: the loader's (`Problem.notes`), noise regions the gated rule can
+    never use (`geometry.unusable_noise_regions`) and the formulas' geometry (`formula_notes`)."""
+    return [*problem.notes, *unusable_noise_regions(problem), *formula_notes(problem)]

@@ -24,7 +24,7 @@ from enum import Enum
 
 import numpy as np
 
-from simba_cli.check.execution import execution_judge, shortfalls
+from simba_cli.check.execution import judge_execution
 from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError
@@ -362,28 +362,3 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
         result.partial = True
     result.time_s = time.perf_counter() - start
     return result
-
-
-def judge_execution(problem: Problem, formula_text: str, check: Verification, seed: int, *,
-                    keep: str = "--write-partial writes it") -> tuple[MonteCarloReport | None, str | None]:
-    """For an accepted plan of a problem that `needs_execution_check`, the execution judge's report and, if a
-    literal fell short in it (`check.execution.shortfalls`), why the plan is refused, ending with how to keep the
-    plan (`keep`); (None, None) otherwise."""
-    if not (check.accepting and problem.needs_execution_check):
-        return None, None
-    execution = execution_judge(problem, formula_text, check.controls, seed)
-    low = shortfalls(execution)
-    if not low:
-        return execution, None
-    worst = low[0]
-    threshold = ("below its threshold too" if worst.below_threshold else
-                 "its threshold is inside the interval" if worst.low < worst.threshold else "above its threshold")
-    reason = (f"a plan holds in the planning model, but in {execution.runs:,} simulated runs with the realistic filter "
-              f"{len(low)} claimed literal(s) fell below the plan's bound beyond sampling error, worst {worst.atom} "
-              f"at step {worst.k}: {worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound "
-              f"{worst.bound:.4f} ({threshold}, {worst.threshold:g}), so the model does not describe this loop. The "
-              f"closed loop overshoots ({problem.system.fix_overshoot:.2f} of an offset comes back past the nominal), "
-              "so runs that get a fix the plan did not count on are pushed across it; a better damped controller "
-              "avoids this, and a robot that degrades unplanned fixes to the planned R keeps the plan's promise "
-              f"(simba check --filter-noise plan; {keep})")
-    return execution, reason

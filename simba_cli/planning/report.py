@@ -3,15 +3,14 @@ it with the best probability reached and where, and whether its beliefs ever got
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.special import ndtri
 
 from simba_cli.belief import bounds, gated_choice, noise_index
-from simba_cli.belief.model import loewner_leq
 from simba_cli.belief.noise import gated_candidates, noise_margins
+from simba_cli.check.verify import shown_bound
 from simba_cli.geometry import spread_limit, sufficient_spread
 from simba_cli.planning.sampling import necessary_regions
 from simba_cli.planning.space import SearchSpace
@@ -46,12 +45,11 @@ class LiteralShortfall:
         if self.best <= 0.0:
             text = f"{what}: its lower bound never rose above 0 (threshold {self.threshold:g})"
         elif self.best >= self.threshold:
-            text = (f"{what} reached {math.floor(self.best * 1e4) / 1e4:.4f} (threshold {self.threshold:g}) at "
+            text = (f"{what} reached {shown_bound(self.best)} (threshold {self.threshold:g}) at "
                     "some belief, never together with the other literals the transition needs")
         else:
             near = ", ".join(f"{x:.1f}" for x in self.where)
-            shown = math.floor(self.best * 1e4) / 1e4
-            text = f"{what} reached at most {shown:.4f} < {self.threshold:g}"
+            text = f"{what} reached at most {shown_bound(self.best)} < {self.threshold:g}"
             text += f" near ({near})" if self.where else ""
             if self.spread_there is not None and not self.too_spread:
                 narrow, wide = self.spread_there
@@ -199,8 +197,8 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     fixes, worst = _noise_use(space, tree)
     return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
                          needed=tuple(needed), blocked=shortfalls, localized=fixes,
-                         noise_regions=bool(len(model.noise_entry_starts)), better_regions=bool(_better(model).any()),
-                         assumed_worst=worst, gate=model.noise_gate,
+                         noise_regions=bool(len(model.noise_entry_starts)),
+                         better_regions=any(space.problem.noise.better), assumed_worst=worst, gate=model.noise_gate,
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
 
@@ -223,14 +221,6 @@ def _tightest_std(space: SearchSpace, tree) -> float:
     return float(_stds(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size])[..., 0].min())
 
 
-def _better(model) -> np.ndarray:
-    """Per listed noise entry, whether its R is below the default's in the Loewner order and not equal to it."""
-    entries = len(model.noise_entry_starts)
-    default = model.noise_R[entries]
-    return np.array([loewner_leq(R, default) and not np.allclose(R, default) for R in model.noise_R[:entries]],
-                    dtype=bool)
-
-
 def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
     """Whether any vertex's belief is one the noise rule gives a better-measuring listed region's R (a fix), and the
     worse-measuring listed regions near which some vertex's belief got the map's worst R (the gated rule's last
@@ -239,7 +229,7 @@ def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
     entries = len(model.noise_entry_starts)
     if not entries:
         return False, ()
-    better = _better(model)
+    better = np.array(space.problem.noise.better, dtype=bool)
     means = tree.mean[:tree.size][:, model.position]
     if model.noise_rule != "gated":
         index = noise_index(model, means)

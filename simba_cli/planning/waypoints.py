@@ -11,10 +11,11 @@ import time
 import numpy as np
 
 from simba_cli.belief import initial_belief
+from simba_cli.check.execution import judge_execution
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa
-from simba_cli.planning.planner import PlanResult, StopReason, judge_execution
+from simba_cli.planning.planner import PlanResult, StopReason
 from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem

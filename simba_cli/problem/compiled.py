@@ -14,7 +14,7 @@ from scipy.special import ndtr, ndtri
 
 from simba_cli.errors import SpecError
 from simba_cli.problem.model import PlannerOptions
-from simba_cli.system import spectral_radius
+from simba_cli.system import loewner_leq, spectral_radius
 
 
 @dataclass(frozen=True)
@@ -101,6 +101,14 @@ class NoiseMap:
     entries: tuple[tuple[str, np.ndarray], ...]
     rule: str = "gated"
     gate: float = 0.0025
+
+    @property
+    def better(self) -> tuple[bool, ...]:
+        """Per listed entry, whether it measures better than the default: its R is below the default's in the
+        Loewner order and not equal to it."""
+        default = np.asarray(self.default, dtype=float)
+        return tuple(loewner_leq(np.asarray(R, dtype=float), default) and not np.allclose(R, default)
+                     for _, R in self.entries)
 
 
 EXECUTION_RUNS = 2000
