@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 RUNTIME := $(VENV)/.installed-runtime
 TESTING := $(VENV)/.installed-test
 
-.PHONY: demo test test-all lint schema clean
+.PHONY: demo test test-portable test-all lint schema clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +27,17 @@ demo: $(RUNTIME)
 	$(BIN)/simba check problems/underwater.yaml out/plan.json --monte-carlo 2000
 	$(BIN)/simba plot problems/underwater.yaml out/plan.json --tree out/tree.json -o out/plan.png
 
+NUMERICS := $(BIN)/python -c "from simba_cli.bench.machine import machine_info, numerics_line; \
+	print('numerics:', numerics_line(machine_info()))"
+
 test: $(TESTING)
+	$(NUMERICS)
 	$(BIN)/python -m pytest -q
+
+# The default suite again with numpy's dispatched SIMD targets disabled and an older OpenBLAS core
+# (tests/reduced_kernels.py), so that a test whose floats only match on this CPU fails here first.
+test-portable: $(TESTING)
+	eval "$$($(BIN)/python tests/reduced_kernels.py)" && $(NUMERICS) && $(BIN)/python -m pytest -q
 
 test-all: $(TESTING)
 	$(BIN)/python -m pytest -q -m ""

@@ -1,12 +1,10 @@
 """The noise rules of the belief model (docs/noise-rules.md): the gated rule's choice against a loop oracle, its
 recursion against a per-step hand-written Kalman recursion, the risk subtracted from later labels, the paper's
-rule unchanged bit for bit, the problem file's options, and the Monte Carlo facts the rules are about: a plan
+rule unchanged (to rounding), the problem file's options, and the Monte Carlo facts the rules are about: a plan
 that grazes a good-measurement region breaks its promises under the paper's rule and is refused by the gated
 one, and gated plans hold when executed."""
 
 from __future__ import annotations
-
-import hashlib
 
 import numpy as np
 import pytest
@@ -166,29 +164,36 @@ def test_paper_rule_is_r_at_the_nominal_mean_with_no_risk(underwater):
     assert not by_rule[2].any()
 
 
-# The beliefs, bounds and labels under the paper's rule of hand-steered plans (tests/helpers.py waypoints), as the
-# code before noise rules existed computed them (on today's problem files): sha256 (first 16 hex digits) of each
-# array of the re-check. Since uncorrelated face pairs take their joint violation as v_i v_j instead of Owen's
-# formula, 11 of the drone's p_out entries differ from that code's by one unit in the last place (2.2e-16), its
-# p_out digest is of today's values; everything else is as before.
-PAPER_BELIEFS = {
-    "corridor": {"means": "2eb660de8d9634b9", "Sigma": "212981470b0ec9ee", "Lambda": "dfa1273cfea759ff",
-                 "p_in": "12f0734e68bd0510", "p_out": "7105fb250055a09a", "symbols": "9f809f1bd1670848"},
-    "drone": {"means": "97d615c94028296d", "Sigma": "1e56cff345c2c552", "Lambda": "d5dab00f25b45f02",
-              "p_in": "655594b3bdc98219", "p_out": "759e7377f7899fc8", "symbols": "36354309336b42bf"},
-}
+# The beliefs, bounds and labels under the paper's rule of two hand-steered plans, as the code before noise rules
+# existed computed them (tests/data/reference/make_paper_beliefs.py wrote them on a machine where today's code gives
+# the same bytes). Floats are compared at relative 1e-12 of each array's scale, because another CPU or BLAS rounds
+# differently (docs/bench.md, "Reproducibility"); the DFA states and labels are compared exactly: they must not flip.
+PAPER_BELIEFS = DATA / "reference" / "paper_beliefs.npz"
+
+
+@pytest.mark.parametrize("name", ["corridor", "drone"])
+def test_paper_rule_beliefs_are_unchanged(request, name):
+    problem = request.getfixturevalue(name).with_noise_rule("paper")
+    with np.load(PAPER_BELIEFS) as stored:
+        reference = {key.removeprefix(f"{name}/"): stored[key] for key in stored.files if key.startswith(f"{name}/")}
+    check = verify_plan(problem, problem.formula(), reference["controls"])
+    assert check.accepting and not check.risk.any()
+    for field in ("means", "Sigma", "Lambda", "p_in", "p_out"):
+        expected = reference[field]
+        np.testing.assert_allclose(getattr(check, field), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max(),
+                                   err_msg=field)
+    assert check.dfa_states == reference["dfa_states"].tolist()
+    assert [",".join(sorted(map(str, s))) for s in check.symbols] == reference["symbols"].tolist()
 
 
 @pytest.mark.parametrize(("name", "waypoints"), [("corridor", CORRIDOR_WAYPOINTS), ("drone", DRONE_WAYPOINTS)])
-def test_paper_rule_beliefs_are_unchanged_bit_for_bit(request, name, waypoints):
+def test_the_reference_plans_are_the_steered_ones(request, name, waypoints):
+    """The stored controls are the hand-steered plans' (to rounding), so the reference stays about those paths."""
     problem = request.getfixturevalue(name).with_noise_rule("paper")
+    with np.load(PAPER_BELIEFS) as stored:
+        expected = stored[f"{name}/controls"]
     controls = steer_through(belief_model(problem), problem.initial.mean, waypoints)
-    check = verify_plan(problem, problem.formula(), controls)
-    assert check.accepting and not check.risk.any()
-    digests = {f: hashlib.sha256(np.ascontiguousarray(getattr(check, f)).tobytes()).hexdigest()[:16]
-               for f in ("means", "Sigma", "Lambda", "p_in", "p_out")}
-    digests["symbols"] = hashlib.sha256(repr([sorted(map(str, s)) for s in check.symbols]).encode()).hexdigest()[:16]
-    assert digests == PAPER_BELIEFS[name]
+    np.testing.assert_allclose(controls, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
 
 
 def test_problem_file_noise_rule_options(tmp_path, problems_dir):

@@ -27,6 +27,7 @@ from helpers import PROBLEMS, ROOT, interruptible
 
 from simba_cli.bench import BenchConfig, render_table, run_bench, summary_markdown, trial_seed, workers
 from simba_cli.bench.config import name_key, prepare
+from simba_cli.bench.machine import KERNEL_VARIABLES
 from simba_cli.bench.stats import summarize
 from simba_cli.bench.table import best_cells
 from simba_cli.errors import SpecError
@@ -219,6 +220,22 @@ def test_bench_files_do_not_depend_on_the_number_of_workers(tmp_path):
     _parse_ompl_log((tmp_path / "two" / "ompl" / "corridor-reach.log").read_text(), tmp_path / "o.db")
     table = render_table(two)
     assert table.row_count == 4 and "time limit (5 s)" in str(table.caption)
+
+
+def test_bench_records_the_numerical_build(tmp_path, monkeypatch):
+    """summary.json, summary.md and the OMPL log say which numpy, BLAS and SIMD paths the trees were grown with,
+    and the kernel-selecting variables that were set: another build may round the last bit differently."""
+    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", "AVX512_SPR")
+    run_bench(_config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=1, ompl_log=True),
+              trial_fn=fake_trial)
+    numerics = json.loads((tmp_path / "summary.json").read_text())["machine"]["numerics"]
+    assert numerics["numpy"] == np.__version__ and numerics["blas"]
+    assert all(isinstance(numerics[k], list) for k in ("simd_baseline", "simd_found"))
+    assert numerics["environment"] == {k: os.environ[k] for k in KERNEL_VARIABLES if k in os.environ}
+    assert numerics["environment"]["NPY_DISABLE_CPU_FEATURES"] == "AVX512_SPR"
+    line = f"numpy {np.__version__} (SIMD"
+    assert line in (tmp_path / "summary.md").read_text()
+    assert line in (tmp_path / "ompl" / "corridor-reach.log").read_text()
 
 
 def test_a_crash_loses_only_its_trial(tmp_path):

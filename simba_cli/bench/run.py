@@ -23,6 +23,7 @@ from pathlib import Path
 
 from simba_cli import __version__
 from simba_cli.bench.config import BenchConfig, BenchPlan, TrialSpec, default_jobs, prepare
+from simba_cli.bench.machine import machine_info, numerics_line
 from simba_cli.bench.stats import SummaryRow, summarize
 from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
@@ -80,20 +81,6 @@ def command_line(config: BenchConfig) -> str:
     parts += ["--out", str(config.out)]
     parts += ["--ompl-log"] if config.ompl_log else []
     return shlex.join(parts)
-
-
-def machine_info() -> dict:
-    """What the timings were measured on."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"nproc": default_jobs(), "cpu": cpu, "system": f"{platform.system()} {platform.release()}",
-            "python": platform.python_version(), "simba": __version__}
 
 
 def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict:
@@ -255,11 +242,12 @@ def write_ompl_logs(folder: Path, plan: BenchPlan, records: list[TrialRecord], s
         text = ompl_log_text(
             experiment=f"{name}-{formula}", version=__version__, hostname=platform.node() or "localhost",
             date=started.strftime("%Y-%m-%d %H:%M:%S"), setup=setup,
-            cpuinfo=f"{machine['cpu']}, {machine['nproc']} cores, {machine['system']}", seed=seed,
+            cpuinfo=f"{machine['cpu']}, {machine['nproc']} cores, {machine['system']}\n{numerics_line(machine)}",
+            seed=seed,
             time_limit=time_limits[name], total_time=sum(r.time_s or 0.0 for rs in runs.values() for r in rs),
             runs=runs)
         paths.append(atomic_write_text(folder / f"{name}-{formula}.log", text))
     return paths
 
 
-__all__ = ["BenchSummary", "BenchUpdate", "command_line", "machine_info", "run_bench", "write_ompl_logs"]
+__all__ = ["BenchSummary", "BenchUpdate", "command_line", "run_bench", "write_ompl_logs"]

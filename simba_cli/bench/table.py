@@ -11,6 +11,7 @@ from itertools import groupby
 
 from rich.table import Table
 
+from simba_cli.bench.machine import numerics_line
 from simba_cli.bench.stats import SummaryRow
 
 NA = "NA"
@@ -132,7 +133,9 @@ def summary_markdown(summary) -> str:
         lines += ["*Incomplete: the bench is running or was interrupted; `--resume` finishes it.*", ""]
     machine = summary.machine
     lines += [f"Machine: {machine['cpu']}, {machine['nproc']} cores ({machine['system']}, Python "
-              f"{machine['python']}, simba {machine['simba']}).", "", caption(summary), ""]
+              f"{machine['python']}, simba {machine['simba']})." + (f" Numerics: {numerics_line(machine)}."
+                                                                    if machine.get("numerics") else ""),
+              "", caption(summary), ""]
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
     header = ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)",
