@@ -76,15 +76,15 @@ def filterpy_loop(model, b0, control, steps: int):
         from filterpy.kalman import KalmanFilter
 
         kf = KalmanFilter(dim_x=model.n, dim_z=model.p)
-        kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, b0.Sigma.copy()
-        Lam, F, x = b0.Lambda.copy(), model.closed_loop, b0.mean.copy()
+        kf.F, kf.H, kf.Q, kf.P = model.dynamics.A, model.dynamics.C, model.dynamics.Q, b0.Sigma.copy()
+        Lam, F, x = b0.Lambda.copy(), model.dynamics.F, b0.mean.copy()
         z = np.zeros(model.p)
         for _ in range(steps):
-            x = model.A @ x + model.B @ control
+            x = model.dynamics.A @ x + model.dynamics.B @ control
             kf.predict()
             prior = kf.P
             kf.update(z, R=noise_at(model, x[model.position]))
-            Lam = F @ Lam @ F.T + kf.K @ model.C @ prior
+            Lam = F @ Lam @ F.T + kf.K @ model.dynamics.C @ prior
     return run
 
 
@@ -97,7 +97,7 @@ def table(results: list[tuple[str, tuple[float, float, float]]]) -> list[str]:
 
 def describe(name: str, model, steps: int) -> str:
     return (f"{name} problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
-            f"{len(model.region_piece_starts)} convex pieces ({len(model.region_b)} half-spaces), {steps} steps "
+            f"{len(model.regions.piece_starts)} convex pieces ({len(model.regions.b)} half-spaces), {steps} steps "
             "per control")
 
 

@@ -102,7 +102,8 @@ def main() -> None:
     means = nominal_rollout(model, np.repeat(b0.mean[None], k, 0), controls)
     R = noise_at(model, means[..., model.position])
     Sigma0, Lambda0 = np.repeat(b0.Sigma[None], k, 0), np.repeat(b0.Lambda[None], k, 0)
-    args = (model.A, model.C, model.Q, model.closed_loop, R, Sigma0, Lambda0)
+    dyn = model.dynamics
+    args = (dyn.A, dyn.C, dyn.Q, dyn.F, R, Sigma0, Lambda0)
     start = time.perf_counter()
     ours = _recursion(*args)
     print(f"first call (compile or load the cache): {time.perf_counter() - start:.2f} s")

@@ -48,7 +48,7 @@ def steer_through(model, x0, waypoints, speed: float = 1.5, tol: float = 0.5, dt
             wanted = (target - x[:d]) / dist * min(speed, dist)
             u = np.clip((wanted - x[d:]) / dt, -1.0, 1.0)
             controls.append(u)
-            x = model.A @ x + model.B @ u
+            x = model.dynamics.A @ x + model.dynamics.B @ u
     return np.array(controls)
 
 

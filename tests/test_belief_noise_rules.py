@@ -26,7 +26,7 @@ from simba_cli.belief import (
     propagate,
     propagate_batch,
 )
-from simba_cli.belief.noise import gated_candidates, noise_margins, scheduled_noise
+from simba_cli.belief.noise import gated_candidates, noise_margins, noise_variances, scheduled_noise
 from simba_cli.check import monte_carlo, verify_plan
 from simba_cli.errors import SpecError
 from simba_cli.planning import plan
@@ -92,7 +92,7 @@ def test_gated_choice_matches_a_loop_oracle(request, name):
         positions[:200, 1] = rng.uniform(-80, -30, 200)
     scale = (hi - lo).max() / 20
     covs = np.stack([np.diag(np.r_[rng.uniform(1e-3, scale, 2) ** 2, 0.01, 0.01]) for _ in range(400)])
-    variances = covs.reshape(400, -1)[:, model.upper] @ model.noise_quadratic
+    variances = noise_variances(model, covs)
     choice, risk = gated_choice(model, noise_margins(model, positions), variances)
     for x, S, got, charged in zip(positions, covs, choice, risk, strict=True):
         want, unsafe = oracle_choice(problem, model, x, S[np.ix_(pos, pos)])
@@ -119,19 +119,19 @@ def test_gated_recursion_matches_a_per_step_oracle(underwater):
                                                positions=means[None, :, model.position])
     S, L, total = b0.Sigma, b0.Lambda, 0.0
     R_all = [entry for _, entry in underwater.noise.entries] + [underwater.noise.default]
-    R_all.append(model.noise_R[-1])
-    F = model.closed_loop
+    R_all.append(model.noise.R[-1])
+    dyn = model.dynamics
     for t in range(len(controls)):
-        prior = model.A @ S @ model.A.T + model.Q
-        spread = F @ L @ F.T
+        prior = dyn.A @ S @ dyn.A.T + dyn.Q
+        spread = dyn.F @ L @ dyn.F.T
         c, unsafe = oracle_choice(underwater, model, means[t, pos], (prior + spread)[np.ix_(pos, pos)])
-        gain = prior @ model.C.T @ np.linalg.inv(model.C @ prior @ model.C.T + R_all[c])
-        correction = gain @ model.C @ prior
+        gain = prior @ dyn.C.T @ np.linalg.inv(dyn.C @ prior @ dyn.C.T + R_all[c])
+        correction = gain @ dyn.C @ prior
         S, L, total = prior - correction, spread + correction, total + unsafe
         np.testing.assert_allclose(Sigma[0, t], S, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(Lambda[0, t], L, rtol=1e-9, atol=1e-12)
         assert risk[0, t] == pytest.approx(total, abs=1e-12)
-    assert 0 < risk[0, -1] <= 2 * model.noise_gate
+    assert 0 < risk[0, -1] <= 2 * model.noise.gate
     assert np.trace(Sigma[0, -1, :2, :2]) < 0.05 * np.trace(b0.Sigma[:2, :2])
 
 
@@ -252,10 +252,12 @@ def test_scheduled_noise_is_what_the_recursion_used(grazing):
     result = steer_plan(grazing, grazing.formula(), THROUGH)
     v = result.verification
     model = belief_model(grazing)
-    index = scheduled_noise(model, v.means, v.Sigma, v.Lambda)
+    index, charged = scheduled_noise(model, v.means, v.Sigma, v.Lambda)
     fixed = verify_plan(grazing, grazing.formula(), v.controls)
     np.testing.assert_array_equal(fixed.Sigma, v.Sigma)
-    Sigma, Lambda, _ = covariance_recursion(model, v.Sigma[:1], v.Lambda[:1], model.noise_R[index][None])
+    Sigma, Lambda, _ = covariance_recursion(model, v.Sigma[:1], v.Lambda[:1], model.noise.R[index][None])
     np.testing.assert_allclose(Sigma[0], v.Sigma[1:], rtol=1e-10, atol=1e-14)
     np.testing.assert_allclose(Lambda[0], v.Lambda[1:], rtol=1e-10, atol=1e-14)
     assert (index < len(grazing.noise.entries)).any() and (index == len(grazing.noise.entries)).any()
+    np.testing.assert_allclose(v.risk[0] + np.cumsum(charged), v.risk[1:], rtol=1e-9, atol=1e-15)
+    assert charged.any()

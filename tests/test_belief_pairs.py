@@ -156,13 +156,13 @@ def test_drone_start_is_outside_the_buildings(drone):
 def pairwise_reference(model, mu: np.ndarray, S: np.ndarray) -> np.ndarray:
     """The pairwise outside bound of every region for one Gaussian, by plain loops over every pair of every
     piece (no filtering), from the formulas in `_pair_tightened`'s docstring."""
-    A, b = model.region_A, model.region_b
+    A, b = model.regions.A, model.regions.b
     sd = np.sqrt(np.einsum("mi,ij,mj->m", A, S, A))
     z = (b - A @ mu) / sd
     v = ndtr(-z)
-    ends = np.append(model.region_piece_starts[1:], len(b))
+    ends = np.append(model.regions.piece_starts[1:], len(b))
     piece_out = []
-    for start, end in zip(model.region_piece_starts, ends, strict=True):
+    for start, end in zip(model.regions.piece_starts, ends, strict=True):
         best = v[start:end].max()
         for i in range(start, end):
             for j in range(i + 1, end):
@@ -173,7 +173,7 @@ def pairwise_reference(model, mu: np.ndarray, S: np.ndarray) -> np.ndarray:
                     both = float(bivariate_normal_cdf(-z[i], -z[j], rho))
                 best = max(best, min(v[i] + v[j] - both - PAIR_ROUNDING, 1.0))
         piece_out.append(best)
-    return 1.0 - (1.0 - np.array(piece_out)) @ model.region_sum
+    return 1.0 - (1.0 - np.array(piece_out)) @ model.regions.region_sum
 
 
 def test_pairs_evaluated_only_where_they_can_raise_a_bound_give_every_pair_s_value():

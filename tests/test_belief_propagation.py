@@ -53,21 +53,22 @@ def test_sigma_matches_filterpy_kalman_filter(seed):
     rng = np.random.default_rng(seed)
     n, m, p = rng.integers(2, 6), rng.integers(1, 3), rng.integers(1, 5)
     model = random_system(rng, n, m, p)
+    dyn = model.dynamics
     R_steps = np.stack([random_spd(rng, p, s) for s in rng.uniform(0.01, 10.0, size=30)])
     Sigma0, Lambda0 = random_spd(rng, n, 2.0), random_spd(rng, n, 0.5)
     Sigma, Lambda, _ = covariance_recursion(model, Sigma0[None], Lambda0[None], R_steps[None])
 
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
-    kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, Sigma0.copy()
+    kf.F, kf.H, kf.Q, kf.P = dyn.A, dyn.C, dyn.Q, Sigma0.copy()
     Lambda_ref = Lambda0.copy()
-    closed = model.A - model.B @ model.K
+    closed = dyn.A - dyn.B @ dyn.K
     for t, R in enumerate(R_steps):
         kf.predict()
         prior = kf.P.copy()
         kf.update(np.zeros(p), R=R)
         np.testing.assert_allclose(Sigma[0, t], kf.P, rtol=1e-9, atol=1e-12)
         # eq. (8) with filterpy's gain: L C Sigma^- = Sigma^- - Sigma^+
-        Lambda_ref = closed @ Lambda_ref @ closed.T + kf.K @ model.C @ prior
+        Lambda_ref = closed @ Lambda_ref @ closed.T + kf.K @ dyn.C @ prior
         np.testing.assert_allclose(Lambda[0, t], Lambda_ref, rtol=1e-8, atol=1e-11)
 
 
@@ -79,11 +80,12 @@ def test_singular_noise_and_exact_start_match_filterpy():
     n, p = 4, 2
     base = random_system(rng, n, 2, p)
     direction = rng.normal(size=(n, 1))
-    model = linear_model(base.A, base.B, base.C, 0.3 * direction @ direction.T, base.K, random_spd(rng, p, 0.2))
-    R = model.noise_R[[0] * 25]
+    dyn = base.dynamics
+    model = linear_model(dyn.A, dyn.B, dyn.C, 0.3 * direction @ direction.T, dyn.K, random_spd(rng, p, 0.2))
+    R = model.noise.R[[0] * 25]
     Sigma, Lambda, _ = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
-    kf.F, kf.H, kf.Q, kf.P = model.A, model.C, model.Q, np.zeros((n, n))
+    kf.F, kf.H, kf.Q, kf.P = model.dynamics.A, model.dynamics.C, model.dynamics.Q, np.zeros((n, n))
     for t in range(len(R)):
         kf.predict()
         kf.update(np.zeros(p), R=R[t])
@@ -123,13 +125,13 @@ def test_steady_state_matches_discrete_riccati(seed):
     discrete Lyapunov solution of (A - BK) with input L C Sigma^-."""
     rng = np.random.default_rng(100 + seed)
     model = random_system(rng, 4, 2, 3)
-    R = model.noise_R[0]
+    dyn, R = model.dynamics, model.noise.R[0]
     Sigma, Lambda, _ = covariance_recursion(model, np.eye(4)[None], np.zeros((1, 4, 4)),
                                          np.broadcast_to(R, (1, 600, 3, 3)))
-    prior = scipy.linalg.solve_discrete_are(model.A.T, model.C.T, model.Q, R)
-    gain = prior @ model.C.T @ np.linalg.inv(model.C @ prior @ model.C.T + R)
-    np.testing.assert_allclose(Sigma[0, -1], prior - gain @ model.C @ prior, rtol=1e-8, atol=1e-10)
-    lam = scipy.linalg.solve_discrete_lyapunov(model.closed_loop, gain @ model.C @ prior)
+    prior = scipy.linalg.solve_discrete_are(dyn.A.T, dyn.C.T, dyn.Q, R)
+    gain = prior @ dyn.C.T @ np.linalg.inv(dyn.C @ prior @ dyn.C.T + R)
+    np.testing.assert_allclose(Sigma[0, -1], prior - gain @ dyn.C @ prior, rtol=1e-8, atol=1e-10)
+    lam = scipy.linalg.solve_discrete_lyapunov(dyn.F, gain @ dyn.C @ prior)
     np.testing.assert_allclose(Lambda[0, -1], lam, rtol=1e-7, atol=1e-9)
 
 
@@ -138,7 +140,7 @@ def test_covariances_stay_symmetric_psd_over_10000_steps(underwater):
     their sum stay exactly symmetric and positive semi-definite."""
     model = belief_model(underwater)
     rng = np.random.default_rng(7)
-    R = model.noise_R[rng.integers(0, len(model.noise_R), size=10_000)]
+    R = model.noise.R[rng.integers(0, len(model.noise.R), size=10_000)]
     b0 = initial_belief(underwater)
     Sigma, Lambda, _ = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], R[None])
     for M in (Sigma[0], Lambda[0], Sigma[0] + Lambda[0]):
@@ -157,7 +159,7 @@ def test_nominal_rollout_is_the_noise_free_model(underwater):
     for row in range(3):
         x = x0[row]
         for t in range(12):
-            x = model.A @ x + model.B @ controls[row, t]
+            x = model.dynamics.A @ x + model.dynamics.B @ controls[row, t]
             np.testing.assert_allclose(means[row, t], x, rtol=1e-13, atol=1e-12)
 
 

@@ -14,10 +14,10 @@ from simba_cli.problem.compiled import Atom
 
 def schedule(model: BeliefModel, belief, path) -> np.ndarray:
     """The R the belief model used at each step of `path` from `belief` (its noise rule's choice)."""
-    index = scheduled_noise(model, np.concatenate([belief.mean[None], path.means]),
-                            np.concatenate([belief.Sigma[None], path.Sigma]),
-                            np.concatenate([belief.Lambda[None], path.Lambda]))
-    return model.noise_R[index]
+    index, _ = scheduled_noise(model, np.concatenate([belief.mean[None], path.means]),
+                               np.concatenate([belief.Sigma[None], path.Sigma]),
+                               np.concatenate([belief.Lambda[None], path.Lambda]))
+    return model.noise.R[index]
 
 
 def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray, R: np.ndarray,
@@ -25,23 +25,23 @@ def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means
     """Run the true system, noisy measurements with the model's R of each step (steps, p, p), a textbook
     Kalman filter and the controller u = u_check - K (x_hat - x_check) (eq. (2)) for `runs` runs at once.
     Returns the deviations x - x_check and x_hat - x_check after each step: 2 x (steps, runs, n)."""
-    n = model.n
+    n, dyn = model.n, model.dynamics
     x_check = np.broadcast_to(belief.mean, (runs, n))
     x_hat = x_check + rng.multivariate_normal(np.zeros(n), belief.Lambda, size=runs, method="eigh")
     x = x_hat + rng.multivariate_normal(np.zeros(n), belief.Sigma, size=runs, method="eigh")
     P = belief.Sigma.copy()
-    Q_root = np.linalg.cholesky(model.Q)
+    Q_root = np.linalg.cholesky(dyn.Q)
     true_dev = np.empty((len(controls), runs, n))
     est_dev = np.empty_like(true_dev)
     for t, u_check in enumerate(controls):
-        u = u_check - (x_hat - x_check) @ model.K.T
-        x = x @ model.A.T + u @ model.B.T + rng.standard_normal((runs, n)) @ Q_root.T
-        z = x @ model.C.T + rng.standard_normal((runs, model.p)) @ np.linalg.cholesky(R[t]).T
-        prediction = x_hat @ model.A.T + u @ model.B.T
-        P = model.A @ P @ model.A.T + model.Q
-        gain = P @ model.C.T @ np.linalg.inv(model.C @ P @ model.C.T + R[t])
-        x_hat = prediction + (z - prediction @ model.C.T) @ gain.T
-        P = (np.eye(n) - gain @ model.C) @ P
+        u = u_check - (x_hat - x_check) @ dyn.K.T
+        x = x @ dyn.A.T + u @ dyn.B.T + rng.standard_normal((runs, n)) @ Q_root.T
+        z = x @ dyn.C.T + rng.standard_normal((runs, model.p)) @ np.linalg.cholesky(R[t]).T
+        prediction = x_hat @ dyn.A.T + u @ dyn.B.T
+        P = dyn.A @ P @ dyn.A.T + dyn.Q
+        gain = P @ dyn.C.T @ np.linalg.inv(dyn.C @ P @ dyn.C.T + R[t])
+        x_hat = prediction + (z - prediction @ dyn.C.T) @ gain.T
+        P = (np.eye(n) - gain @ dyn.C) @ P
         x_check = means[t]
         true_dev[t] = x - x_check
         est_dev[t] = x_hat - x_check
@@ -67,7 +67,7 @@ def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(request, name, waypoi
     path = propagate(model, b0, controls)
     R = schedule(model, b0, path)
     true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, R, 20_000, np.random.default_rng(11))
-    in_good = np.flatnonzero(np.any(R != model.noise_R[len(model.noise_entry_starts)], axis=(1, 2)))
+    in_good = np.flatnonzero(np.any(R != model.noise.R[model.noise.entries], axis=(1, 2)))
     checks = sorted({1, 5, len(controls) // 4, len(controls) // 2, len(controls) - 1,
                      int(in_good[-1]) if len(in_good) else 0})
     for t in checks:
@@ -117,7 +117,7 @@ def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
 
     in_gap = (surface.means[:, 1] > 50) & (surface.means[:, 1] < 70)
     risk = surface.risk[-1]
-    assert 0 < risk <= 2 * model.noise_gate                      # the surface entry's charge, about one gate
+    assert 0 < risk <= 2 * model.noise.gate                      # the surface entry's charge, about one gate
     assert surface.p_out[in_gap, o].min() > 0.9999 - risk         # the model's bounds less the risk
     assert surface.outside[:, o].all()
     assert surface.p_in[-1, a] > 0.9999 - risk

@@ -303,7 +303,7 @@ def test_nominal_filter_noise_follows_the_planners_noise_rule(corridor):
         problem = corridor.with_noise_rule(rule)
         result = plan(problem, problem.formula(), seed=4, max_iterations=20)
         model = belief_model(problem)
-        assumed = model.noise_R[planned_noise(model, result.verification)][:, 0, 0]
+        assumed = model.noise.R[planned_noise(model, result.verification)][:, 0, 0]
         at_nominal = noise_at(model, result.verification.means[1:, :2])[:, 0, 0]
         if rule == "paper":
             np.testing.assert_array_equal(assumed, at_nominal)

@@ -114,7 +114,7 @@ def test_noise_many_orders_apart_keeps_the_innovation_covariance():
     from simba_cli.belief import belief_model, initial_belief, propagate
 
     problem = load_problem(UNSEEN / "extreme_noise.yaml")
-    assert not belief_model(problem).noise_fold_exact
+    assert not belief_model(problem).noise.fold_exact
     result = plan(problem, problem.formula("reach"), seed=0, max_iterations=10)
     assert result.success, result.reason
     assert np.all(np.linalg.eigvalsh(result.Sigma) > -1e-12)
@@ -122,7 +122,8 @@ def test_noise_many_orders_apart_keeps_the_innovation_covariance():
     model = belief_model(underwater)
     controls = np.tile([0.5, 0.8], (40, 1))
     folded = propagate(model, initial_belief(underwater), controls)
-    redone = propagate(replace(model, noise_fold_exact=False), initial_belief(underwater), controls)
+    unfolded = replace(model, noise=replace(model.noise, fold_exact=False))
+    redone = propagate(unfolded, initial_belief(underwater), controls)
     assert np.allclose(folded.Sigma, redone.Sigma, rtol=1e-9, atol=1e-12)
 
 

@@ -16,7 +16,7 @@ from itertools import combinations
 import numpy as np
 from scipy.special import ndtr, owens_t
 
-from simba_cli.belief.model import BeliefModel, segment_max
+from simba_cli.belief.model import BeliefModel
 from simba_cli.errors import SimbaError
 from simba_cli.problem.compiled import Atom, Region
 
@@ -53,8 +53,9 @@ def _margins(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> 
     matrix product for the margins and one for the variances."""
     mu, S = _position_part(model, means, covariances)
     d = mu.shape[-1]
-    margin = model.region_b - mu @ model.region_A.T
-    return _standardized(margin, np.reshape(S, S.shape[:-2] + (d * d,)) @ model.region_quadratic)
+    regions = model.regions
+    margin = regions.b - mu @ regions.A.T
+    return _standardized(margin, np.reshape(S, S.shape[:-2] + (d * d,)) @ regions.quadratic)
 
 
 def violation_probabilities(model: BeliefModel, means: np.ndarray, covariances: np.ndarray) -> np.ndarray:
@@ -71,10 +72,10 @@ def _near_violations(model: BeliefModel, z: np.ndarray) -> np.ndarray:
     or more standard deviations every entry is 1 instead, which gives the same piece bounds after the
     clipping at 0 in `bounds` (outside max_j v_j = 1, inside 1 - sum_j v_j <= 0) and saves most of the
     `ndtr` calls, as a belief is usually far outside most pieces."""
-    far = segment_max(z, model.piece_rows, np.minimum) <= -FAR
+    far = model.regions.piece_min(z) <= -FAR
     if not far.any():
         return ndtr(-z)
-    near = np.flatnonzero(~far[..., model.region_row_piece])
+    near = np.flatnonzero(~far[..., model.regions.row_piece])
     v = np.ones(z.shape)
     v.reshape(-1)[near] = ndtr(-z.reshape(-1)[near])
     return v
@@ -121,13 +122,14 @@ def _pair_unions(model: BeliefModel, S_flat: np.ndarray, sd: np.ndarray, z: np.n
                  owner: np.ndarray, pair: np.ndarray) -> np.ndarray:
     """P(V_i or V_j) - PAIR_ROUNDING (capped at 1) for pairs `pair` of beliefs `owner` (see `_pair_tightened`);
     S_flat (F, d*d) flattened position covariances, sd (F, M) the half-spaces' standard deviations."""
-    i, j = model.pair_rows[pair].T
+    pairs = model.pairs
+    i, j = pairs.rows[pair].T
     v_i, v_j = v[owner, i], v[owner, j]
     both = np.maximum(v_i + v_j - 1.0, 0.0)
-    general = np.flatnonzero(~model.pair_opposite[pair])
+    general = np.flatnonzero(~pairs.opposite[pair])
     if len(general):
         o, g, i, j = owner[general], pair[general], i[general], j[general]
-        rho = np.einsum("ek,ke->e", S_flat[o], model.pair_quadratic[:, g]) / (sd[o, i] * sd[o, j])
+        rho = np.einsum("ek,ke->e", S_flat[o], pairs.quadratic[:, g]) / (sd[o, i] * sd[o, j])
         joint = v_i[general] * v_j[general]
         correlated = np.flatnonzero(rho != 0.0)
         if len(correlated):
@@ -156,23 +158,24 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     in pieces where v_(1) + v_(3) (the largest sum of any other pair) exceeds the bound so far, every pair
     whose v_i + v_j does. The result is the same maximum as evaluating every pair."""
     F = len(regions)
+    stack, pairs = model.regions, model.pairs
     S_flat = S.reshape(F, -1)
-    sd = np.sqrt(np.maximum(S_flat @ model.region_quadratic, 0.0))
+    sd = np.sqrt(np.maximum(S_flat @ stack.quadratic, 0.0))
     out = np.array(piece_out, dtype=float)
-    pieces = model.region_pieces.T[regions]                                  # (F, most pieces), padded
+    pieces = stack.region_pieces.T[regions]                                  # (F, most pieces), padded
     fresh = np.ones(pieces.shape, dtype=bool)
     fresh[:, 1:] = pieces[:, 1:] != pieces[:, :-1]
     owner, piece = np.nonzero(fresh)
     piece = pieces[owner, piece]
     current = out[owner, piece]
-    rows = model.piece_rows.T[piece]                                         # (E, h)
-    values = np.where(model.piece_row_valid.T[piece], v[owner[:, None], rows], -np.inf)
+    rows = stack.piece_rows.T[piece]                                         # (E, h)
+    values = np.where(pairs.row_valid.T[piece], v[owner[:, None], rows], -np.inf)
     order = np.argsort(-values, axis=1)[:, :3]
     entry = np.arange(len(owner))[:, None]
     top = values[entry, order]
     first, second = rows[entry[:, 0], order[:, 0]], rows[entry[:, 0], order[:, 1]]
     live = (current < 1.0) & (top[:, 0] + top[:, 1] > current) & (sd[owner, first] > 0.0) & (sd[owner, second] > 0.0)
-    top_pair = model.pair_index[first, second]
+    top_pair = pairs.index[first, second]
     keep = np.flatnonzero(live)
     if len(keep):
         np.maximum.at(out, (owner[keep], piece[keep]),
@@ -180,18 +183,18 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     third = top[:, 2] if top.shape[1] > 2 else np.full(len(owner), -np.inf)
     again = np.flatnonzero((current < 1.0) & (top[:, 0] + third > out[owner, piece]))
     if len(again):
-        start, stop = model.piece_pair_starts[piece[again]], model.piece_pair_starts[piece[again] + 1]
+        start, stop = pairs.piece_starts[piece[again]], pairs.piece_starts[piece[again] + 1]
         counts = stop - start
         o = np.repeat(owner[again], counts)
         pair = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
         done = np.repeat(np.where(live[again], top_pair[again], -1), counts)
-        i, j = model.pair_rows[pair].T
-        bound = out[o, model.pair_piece[pair]]
+        i, j = pairs.rows[pair].T
+        bound = out[o, pairs.piece[pair]]
         chosen = np.flatnonzero((pair != done) & (v[o, i] + v[o, j] > bound) & (sd[o, i] > 0.0) & (sd[o, j] > 0.0))
         if len(chosen):
             o, pair = o[chosen], pair[chosen]
-            np.maximum.at(out, (o, model.pair_piece[pair]), _pair_unions(model, S_flat, sd, z, v, o, pair))
-    region_out = 1.0 - (1.0 - out) @ model.region_sum
+            np.maximum.at(out, (o, pairs.piece[pair]), _pair_unions(model, S_flat, sd, z, v, o, pair))
+    region_out = 1.0 - (1.0 - out) @ stack.region_sum
     return region_out[np.arange(F), regions]
 
 
@@ -224,8 +227,8 @@ def _tighten_outside(model: BeliefModel, covariances: np.ndarray, z: np.ndarray,
     bound but not above the union bound's ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the
     smallest and largest threshold of the region's propositions, so a superset when they differ).
     region_out may be updated in place."""
-    ceiling = 1.0 - np.maximum(piece_in, 0.0) @ model.region_sum
-    low, high = model.region_threshold_range
+    ceiling = 1.0 - np.maximum(piece_in, 0.0) @ model.regions.region_sum
+    low, high = model.threshold_range
     if risk is not None:
         low, high = low + risk[..., None], high + risk[..., None]
     could = (region_out < high) & (ceiling >= low)
@@ -251,7 +254,7 @@ def outside_pairwise(model: BeliefModel, means: np.ndarray, covariances: np.ndar
     v = ndtr(-z)
     _, piece_out = piece_bounds(model, v)
     lead = piece_out.shape[:-1]
-    regions = len(model.region_names)
+    regions = len(model.regions)
     size = int(np.prod(lead))
     S = _rows(_position_covariance(model, covariances), lead, 2).repeat(regions, axis=0)
     z, v = (_rows(x, lead, 1).repeat(regions, axis=0) for x in (z, v))
@@ -266,8 +269,8 @@ def piece_bounds(model: BeliefModel, violation: np.ndarray) -> tuple[np.ndarray,
 
     inside:  P(x in piece) = 1 - P(some j violated) >= 1 - sum_j v_j (Boole's inequality);
     outside: P(x not in piece) = P(some j violated) >= max_j v_j (the union contains each event)."""
-    inside = 1.0 - violation @ model.piece_sum
-    outside = segment_max(violation, model.piece_rows)
+    inside = 1.0 - violation @ model.regions.piece_sum
+    outside = model.regions.piece_max(violation)
     return inside, outside
 
 
@@ -277,8 +280,8 @@ def region_bounds(model: BeliefModel, piece_in: np.ndarray, piece_out: np.ndarra
     inside:  P(x in union) >= max_i P(x in piece_i) >= max_i inside_i;
     outside: P(x in no piece) = 1 - P(x in some piece) >= 1 - sum_i P(x in piece_i)
              >= 1 - sum_i (1 - outside_i) (Boole again, with P(x in piece_i) <= 1 - outside_i)."""
-    inside = segment_max(piece_in, model.region_pieces)
-    outside = 1.0 - (1.0 - piece_out) @ model.region_sum
+    inside = model.regions.region_max(piece_in)
+    outside = 1.0 - (1.0 - piece_out) @ model.regions.region_sum
     return inside, outside
 
 
@@ -301,7 +304,7 @@ def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray, risk:
     region_in, region_out = region_bounds(model, piece_in, piece_out)
     if risk is not None:
         risk = np.broadcast_to(np.asarray(risk, dtype=float), region_in.shape[:-1])
-    if len(model.pair_rows):
+    if len(model.pairs.rows):
         region_out = _tighten_outside(model, covariances, z, v, piece_in, piece_out, region_out, risk)
     index = model.proposition_region
     p_in, p_out = region_in[..., index], region_out[..., index]

@@ -2,7 +2,10 @@
 
 `belief_model(problem)` flattens the system, the measurement-noise map R(x) and all propositions' regions
 into plain arrays, so that propagation (eq. (6)-(8)) and the chance constraints of the labels (eq. (7)) run
-as a few batched numpy calls with no Python loop over regions or pieces.
+as a few batched numpy calls with no Python loop over regions or pieces. The parts: `Dynamics` (the system
+and the covariance recursion's maps), `StackedRegions` (regions as stacked half-spaces, for the propositions
+and for the noise map alike), `PairTables` (the pairwise outside bound's pairs of half-spaces), `NoiseModel`
+(the noise map's R's, its rule and gate), held together by `BeliefModel`.
 """
 
 from __future__ import annotations
@@ -16,80 +19,23 @@ from simba_cli.system import loewner_leq
 
 
 @dataclass(frozen=True, eq=False)
-class BeliefModel:
-    """Arrays of one problem for the belief layer.
+class Dynamics:
+    """The linear system x' = A x + B u + w, z = C x + v under the controller u = u_check - K (x_hat - x_check)
+    (eq. (1)-(2)), F = A - B K its closed loop, and the linear maps of one covariance step (eq. (6)-(8)).
 
-    Half-spaces are stacked row-wise; `*_piece_starts` hold the first row of each convex piece and
-    `*_region_starts` (`noise_entry_starts`) the first piece of each region, in the form
-    `numpy.ufunc.reduceat` takes; `piece_sum` / `region_sum` are the 0/1 membership matrices (a sum per
-    group is one product) and `piece_rows` / `region_pieces` the members of each group (`segment_max`);
-    `region_row_piece` is the piece of each half-space.
-    The covariance recursion works on the upper triangles of Sigma and Lambda (`upper`, row-major flat
-    indices; `full_from_upper` expands them back) with the maps of `_recursion_maps`.
-    `region_quadratic` (d*d, M) holds a_j a_j^T flattened per half-space, so that the variances a_j^T S a_j
-    of all half-spaces are one product S.reshape(d*d) @ region_quadratic. `position_slice` is the
-    position indices as a slice when they are contiguous (a view instead of a gather).
-    `pair_rows` (pairs, 2) lists every pair i < j of half-spaces of one region piece (global rows),
-    `pair_piece` its piece, `pair_opposite` whether a_i = -a_j (faces of a slab: V_i and V_j are then
-    disjoint for every covariance), for the pairwise outside bound; `pair_quadratic` (d*d, pairs)
-    gives their covariances a_i^T S a_j as one product, like `region_quadratic`; `piece_pair_starts`
-    (`_piece_pairs`), `pair_index` and `piece_row_valid` (`_pair_lookup`) find a piece's pairs and rows.
-    Noise map: `noise_R` (entries + 2, p, p) stacks the listed regions' R, the default R and a Loewner upper
-    bound of all of them (`noise.py`'s last resort); `noise_rule` is "gated" or "paper" (eq. (5)) and
-    `noise_gate` the gated rule's level; `noise_fold_exact` whether adding a candidate's R - R_default to an
-    innovation covariance that holds R_default keeps its precision (`fold_is_exact`). `noise_quadratic`
-    (u, M_noise) maps a covariance's upper triangle to the variances of the noise regions' half-spaces;
-    `noise_unsafe_entries` (entries + 1, entries) marks, per candidate R (each entry, then the default), the
-    listed regions whose R is not below it in the Loewner order (a state in them would get a worse measurement
-    than the candidate assumes).
-    """
+    The recursion works on the upper triangles of Sigma and Lambda (`upper`, row-major flat indices;
+    `full_from_upper` expands them back) with `predict_map` and `spread_map` (`_recursion_maps`)."""
 
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     Q: np.ndarray
     K: np.ndarray
-    closed_loop: np.ndarray
+    F: np.ndarray
     upper: np.ndarray
     full_from_upper: np.ndarray
     predict_map: np.ndarray
     spread_map: np.ndarray
-    position: np.ndarray
-    position_slice: slice | None
-    noise_A: np.ndarray
-    noise_b: np.ndarray
-    noise_piece_starts: np.ndarray
-    noise_entry_starts: np.ndarray
-    noise_piece_rows: np.ndarray
-    noise_entry_pieces: np.ndarray
-    noise_R: np.ndarray
-    propositions: tuple[str, ...]
-    thresholds: np.ndarray
-    region_names: tuple[str, ...]
-    region_A: np.ndarray
-    region_b: np.ndarray
-    region_quadratic: np.ndarray
-    region_piece_starts: np.ndarray
-    region_starts: np.ndarray
-    proposition_region: np.ndarray
-    pair_rows: np.ndarray
-    pair_piece: np.ndarray
-    pair_opposite: np.ndarray
-    pair_quadratic: np.ndarray
-    pair_index: np.ndarray
-    piece_pair_starts: np.ndarray
-    piece_row_valid: np.ndarray
-    region_threshold_range: np.ndarray
-    piece_sum: np.ndarray
-    region_sum: np.ndarray
-    piece_rows: np.ndarray
-    region_pieces: np.ndarray
-    region_row_piece: np.ndarray
-    noise_quadratic: np.ndarray
-    noise_unsafe_entries: np.ndarray
-    noise_rule: str = "gated"
-    noise_gate: float = 0.0025
-    noise_fold_exact: bool = True
 
     @property
     def n(self) -> int:
@@ -103,6 +49,140 @@ class BeliefModel:
     def p(self) -> int:
         return self.C.shape[0]
 
+
+@dataclass(frozen=True, eq=False)
+class StackedRegions:
+    """Regions, each a union of convex pieces, each a stack of half-space rows a_j^T x <= b_j, in
+    workspace coordinates: the propositions' regions of the labels, and the listed regions of the noise map.
+
+    `A` (M, d) and `b` (M,) hold every row; `piece_starts` the first row of each piece and `region_starts`
+    the first piece of each region, in the form `numpy.ufunc.reduceat` takes; `piece_sum` (M, pieces) and
+    `region_sum` (pieces, regions) are the 0/1 membership matrices (a sum per group is one product),
+    `piece_rows` and `region_pieces` the members of each group (`segment_max`) and `row_piece` the piece of
+    each row. `quadratic` (d*d, M) holds a_j a_j^T flattened per row, so that the variances a_j^T S a_j of
+    all rows are one product S.reshape(d*d) @ quadratic."""
+
+    A: np.ndarray
+    b: np.ndarray
+    piece_starts: np.ndarray
+    region_starts: np.ndarray
+    piece_sum: np.ndarray
+    region_sum: np.ndarray
+    piece_rows: np.ndarray
+    region_pieces: np.ndarray
+    row_piece: np.ndarray
+    quadratic: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.region_starts)
+
+    def margins(self, positions: np.ndarray) -> np.ndarray:
+        """b_j - a_j^T x for every row j at positions (..., d) -> (..., M)."""
+        return self.b - np.asarray(positions, dtype=float) @ self.A.T
+
+    def piece_max(self, x: np.ndarray) -> np.ndarray:
+        """max of x (..., M) over each piece's rows -> (..., pieces)."""
+        return segment_max(x, self.piece_rows)
+
+    def piece_min(self, x: np.ndarray) -> np.ndarray:
+        """min of x (..., M) over each piece's rows -> (..., pieces)."""
+        return segment_max(x, self.piece_rows, np.minimum)
+
+    def region_max(self, x: np.ndarray) -> np.ndarray:
+        """max of x (..., pieces) over each region's pieces -> (..., regions)."""
+        return segment_max(x, self.region_pieces)
+
+    def hits(self, margins: np.ndarray) -> np.ndarray:
+        """Whether each point lies in each region (closed pieces: every row's margin b - a^T x >= 0), from
+        its `margins` (..., M) -> (..., regions) bool."""
+        return self.region_max(self.piece_min(margins) >= 0.0)
+
+    def contains(self, positions: np.ndarray) -> np.ndarray:
+        """Whether positions (..., d) lie in each region -> (..., regions) bool (see `hits`)."""
+        return self.hits(self.margins(positions))
+
+
+@dataclass(frozen=True, eq=False)
+class PairTables:
+    """Every pair i < j of half-spaces of one piece of the propositions' regions, for the pairwise outside
+    bound (`chance._pair_tightened`).
+
+    `rows` (pairs, 2) the pair's global rows, `piece` its piece, `opposite` whether a_i = -a_j (faces of a
+    slab: V_i and V_j are then disjoint for every covariance); `quadratic` (d*d, pairs) gives their
+    covariances a_i^T S a_j as one product, like `StackedRegions.quadratic`; `piece_starts` (pieces + 1,) the
+    first pair of each piece, `index` (M, M) the pair of rows (i, j) of one piece, either order (-1 across
+    pieces), and `row_valid` (h, pieces) which entries of the `piece_rows` table are real rows (it pads a
+    short piece by repeating its last row)."""
+
+    rows: np.ndarray
+    piece: np.ndarray
+    opposite: np.ndarray
+    quadratic: np.ndarray
+    index: np.ndarray
+    piece_starts: np.ndarray
+    row_valid: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class NoiseModel:
+    """The measurement-noise map R(x) (eq. (1), (5)) and the noise rule by which the belief model picks R
+    (`noise.py`, docs/noise-rules.md).
+
+    `regions` are the map's listed regions in order; `R` (entries + 2, p, p) stacks their R's, the default R
+    and a Loewner upper bound of all of them (the gated rule's last resort); `rule` is "gated" or "paper" and
+    `gate` the gated rule's level; `fold_exact` whether adding a candidate's R - R_default to an innovation
+    covariance that holds R_default keeps its precision (`fold_is_exact`). `quadratic` (n(n+1)/2, M_noise) maps
+    a state covariance's upper triangle to the variances of the regions' half-spaces; `unsafe` (entries + 1,
+    entries) marks, per candidate R (each entry, then the default), the listed regions whose R is not below it
+    in the Loewner order (a state in them would get a worse measurement than the candidate assumes)."""
+
+    regions: StackedRegions
+    R: np.ndarray
+    rule: str
+    gate: float
+    fold_exact: bool
+    quadratic: np.ndarray
+    unsafe: np.ndarray
+
+    @property
+    def entries(self) -> int:
+        """The number of listed regions, which is also the default R's index in `R`."""
+        return len(self.regions)
+
+
+@dataclass(frozen=True, eq=False)
+class BeliefModel:
+    """The belief layer's arrays of one problem: `dynamics`, the propositions' `regions` and their `pairs`,
+    the `noise` map.
+
+    `position` the state indices of the workspace coordinates, `position_slice` the same as a slice when they
+    are contiguous (a view instead of a gather). Per proposition, in `propositions` order: `thresholds` and
+    `proposition_region`, its region's index in `regions`; `threshold_range` (2, regions) the lowest and
+    highest threshold among each region's propositions."""
+
+    dynamics: Dynamics
+    position: np.ndarray
+    position_slice: slice | None
+    propositions: tuple[str, ...]
+    thresholds: np.ndarray
+    proposition_region: np.ndarray
+    threshold_range: np.ndarray
+    regions: StackedRegions
+    pairs: PairTables
+    noise: NoiseModel
+
+    @property
+    def n(self) -> int:
+        return self.dynamics.n
+
+    @property
+    def m(self) -> int:
+        return self.dynamics.m
+
+    @property
+    def p(self) -> int:
+        return self.dynamics.p
+
     @property
     def atoms_inside(self) -> tuple[Atom, ...]:
         """Atom(name) per proposition, in `propositions` order."""
@@ -114,8 +194,8 @@ class BeliefModel:
         return tuple(Atom(name, False) for name in self.propositions)
 
 
-def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Half-spaces of `regions` stacked: (A, b, first row of each piece, first piece of each region)."""
+def stack_regions(regions: list[Region], dim: int) -> StackedRegions:
+    """`regions` (in workspace coordinates of dimension `dim`) as stacked half-spaces."""
     rows_A, rows_b, piece_starts, region_starts = [], [], [], []
     row = piece = 0
     for region in regions:
@@ -128,7 +208,13 @@ def _stack_regions(regions: list[Region], dim: int) -> tuple[np.ndarray, np.ndar
             piece += 1
     A = np.vstack(rows_A) if rows_A else np.zeros((0, dim))
     b = np.concatenate(rows_b) if rows_b else np.zeros(0)
-    return A, b, np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
+    pieces, groups = np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
+    return StackedRegions(
+        A=A, b=b, piece_starts=pieces, region_starts=groups,
+        piece_sum=_membership(pieces, row), region_sum=_membership(groups, piece),
+        piece_rows=_members(pieces, row), region_pieces=_members(groups, piece),
+        row_piece=np.searchsorted(pieces, np.arange(row), side="right") - 1,
+        quadratic=np.einsum("mi,mj->ijm", A, A).reshape(dim * dim, -1))
 
 
 def _piece_pairs(piece_starts: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -144,14 +230,14 @@ def _piece_pairs(piece_starts: np.ndarray, rows: int) -> tuple[np.ndarray, np.nd
 
 
 def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
-    """The linear maps of one covariance step (eq. (6)-(8)) on upper triangles, as BeliefModel fields.
+    """The linear maps of one covariance step (eq. (6)-(8)) on upper triangles, as Dynamics fields.
 
     A symmetric X is carried as u = X[upper] (row-major upper triangle, n(n+1)/2 entries); its row-major
     flattening is u @ D with the 0/1 duplication matrix D, and vec(M X M^T) = vec(X) @ (M kron M)^T.
     One product [u(Sigma), 1, vec(R)] @ `predict_map` gives Sigma^-[upper] (Sigma^- = A Sigma A^T + Q)
     followed by the flattened (p + n) x (p + n) array
         [[C Sigma^- C^T + R, C Sigma^-], [Sigma^- C^T, 2 Sigma^- + I]]
-    whose Cholesky factor holds W^T = Sigma^- C^T L^-T below the innovation block (`covariance_recursion`);
+    whose Cholesky factor holds W^T = Sigma^- C^T L^-T below the innovation block (`step_covariances`);
     u(Lambda) @ `spread_map` gives (F Lambda F^T)[upper]."""
     n, p = A.shape[0], C.shape[0]
     size = p + n
@@ -180,18 +266,21 @@ def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) 
     }
 
 
-def _pair_lookup(pair_rows: np.ndarray, piece_starts: np.ndarray, rows: int) -> dict[str, np.ndarray]:
-    """`pair_index` (M, M): the pair id of rows (i, j) of one piece, either order (-1 for rows of different
-    pieces); `piece_row_valid` (h, pieces): which entries of the `piece_rows` table are real rows (the
-    table pads a short piece by repeating its last row)."""
+def _pair_tables(regions: StackedRegions) -> PairTables:
+    """The pairs of half-spaces of every piece of `regions` and their lookup tables."""
+    rows, dim = regions.A.shape
+    pairs, piece, piece_starts = _piece_pairs(regions.piece_starts, rows)
     index = np.full((rows, rows), -1, dtype=np.intp)
-    ids = np.arange(len(pair_rows), dtype=np.intp)
-    index[pair_rows[:, 0], pair_rows[:, 1]] = ids
-    index[pair_rows[:, 1], pair_rows[:, 0]] = ids
-    members = _members(piece_starts, rows)
+    ids = np.arange(len(pairs), dtype=np.intp)
+    index[pairs[:, 0], pairs[:, 1]] = ids
+    index[pairs[:, 1], pairs[:, 0]] = ids
+    members = regions.piece_rows
     valid = np.ones(members.shape, dtype=bool)
     valid[1:] = members[1:] != members[:-1]
-    return {"pair_index": index, "piece_row_valid": valid}
+    return PairTables(rows=pairs, piece=piece, opposite=_opposite(regions.A, regions.b, pairs),
+                      quadratic=np.einsum("pi,pj->ijp", regions.A[pairs[:, 0]], regions.A[pairs[:, 1]]
+                                          ).reshape(dim * dim, -1),
+                      index=index, piece_starts=piece_starts, row_valid=valid)
 
 
 def _members(starts: np.ndarray, size: int) -> np.ndarray:
@@ -242,71 +331,52 @@ def _threshold_range(problem: Problem, names: tuple[str, ...], region_names: tup
     return np.array([[min(t) for t in per_region], [max(t) for t in per_region]], dtype=float).reshape(2, -1)
 
 
-def belief_model(problem: Problem) -> BeliefModel:
-    """Precompute the belief layer's arrays for `problem` (system matrices, A - BK, noise map, regions)."""
-    system = problem.system
-    dim = len(system.position)
-    noise_regions = [problem.regions[name] for name, _ in problem.noise.entries]
-    noise_A, noise_b, noise_piece_starts, noise_entry_starts = _stack_regions(noise_regions, dim)
+def _noise_model(problem: Problem, n: int, position: np.ndarray) -> NoiseModel:
+    """The noise map of `problem` for states of dimension n whose workspace coordinates are `position`."""
+    regions = stack_regions([problem.regions[name] for name, _ in problem.noise.entries], len(position))
     listed = [np.asarray(R, dtype=float) for _, R in problem.noise.entries] + [np.asarray(problem.noise.default,
                                                                                                  dtype=float)]
     top = max(float(np.linalg.eigvalsh(R)[-1]) for R in listed)
-    noise_R = np.stack(listed + [top * np.eye(len(listed[0]))])
+    R = np.stack(listed + [top * np.eye(len(listed[0]))])
+    state_A = np.zeros((len(regions.b), n))
+    state_A[:, position] = regions.A
+    return NoiseModel(regions=regions, R=R, rule=problem.noise.rule, gate=problem.noise.gate,
+                      fold_exact=fold_is_exact(R), quadratic=_upper_quadratic(state_A, n),
+                      unsafe=_unsafe_entries(R[:-1]))
+
+
+def belief_model(problem: Problem) -> BeliefModel:
+    """Precompute the belief layer's arrays for `problem` (system matrices, A - BK, noise map, regions)."""
+    system = problem.system
+    position = np.array(system.position, dtype=np.intp)
     names = tuple(problem.propositions)
     region_names = tuple(dict.fromkeys(problem.propositions[name].region for name in names))
-    region_A, region_b, region_piece_starts, region_starts = _stack_regions(
-        [problem.regions[name] for name in region_names], dim)
-    A, C = np.asarray(system.A, dtype=float), np.asarray(system.C, dtype=float)
+    regions = stack_regions([problem.regions[name] for name in region_names], len(position))
+    A, C, Q = (np.asarray(M, dtype=float) for M in (system.A, system.C, system.Q))
     F = np.asarray(system.closed_loop, dtype=float)
-    n = A.shape[0]
-    noise_state_A = np.zeros((len(noise_b), n))
-    noise_state_A[:, list(system.position)] = noise_A
-    pair_rows, pair_piece, piece_pair_starts = _piece_pairs(region_piece_starts, len(region_b))
+    dynamics = Dynamics(A=A, B=np.asarray(system.B, dtype=float), C=C, Q=Q, K=np.asarray(system.K, dtype=float),
+                        F=F, **_recursion_maps(A, C, Q, F))
     return BeliefModel(
-        A=A, B=np.asarray(system.B, dtype=float), C=C, Q=np.asarray(system.Q, dtype=float),
-        K=np.asarray(system.K, dtype=float), closed_loop=F,
-        **_recursion_maps(A, C, np.asarray(system.Q, dtype=float), F),
-        position=np.array(system.position, dtype=np.intp), position_slice=_as_slice(system.position),
-        noise_A=noise_A, noise_b=noise_b, noise_piece_starts=noise_piece_starts,
-        noise_entry_starts=noise_entry_starts, noise_R=noise_R,
-        noise_piece_rows=_members(noise_piece_starts, len(noise_b)),
-        noise_entry_pieces=_members(noise_entry_starts, len(noise_piece_starts)),
-        propositions=names,
+        dynamics=dynamics, position=position, position_slice=_as_slice(system.position), propositions=names,
         thresholds=np.array([problem.propositions[name].probability for name in names], dtype=float),
-        region_names=region_names, region_A=region_A, region_b=region_b,
-        region_quadratic=np.einsum("mi,mj->ijm", region_A, region_A).reshape(dim * dim, -1),
-        region_piece_starts=region_piece_starts, region_starts=region_starts,
         proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
                                     dtype=np.intp),
-        pair_rows=pair_rows, pair_piece=pair_piece,
-        pair_opposite=_opposite(region_A, region_b, pair_rows), piece_pair_starts=piece_pair_starts,
-        pair_quadratic=np.einsum("pi,pj->ijp", region_A[pair_rows[:, 0]], region_A[pair_rows[:, 1]]
-                                 ).reshape(dim * dim, -1),
-        **_pair_lookup(pair_rows, region_piece_starts, len(region_b)),
-        piece_sum=_membership(region_piece_starts, len(region_b)),
-        region_sum=_membership(region_starts, len(region_piece_starts)),
-        piece_rows=_members(region_piece_starts, len(region_b)),
-        region_row_piece=np.searchsorted(region_piece_starts, np.arange(len(region_b)), side="right") - 1,
-        region_pieces=_members(region_starts, len(region_piece_starts)),
-        region_threshold_range=_threshold_range(problem, names, region_names),
-        noise_quadratic=_upper_quadratic(noise_state_A, n),
-        noise_unsafe_entries=_unsafe_entries(noise_R[:-1]),
-        noise_rule=problem.noise.rule, noise_gate=problem.noise.gate, noise_fold_exact=fold_is_exact(noise_R),
-    )
+        threshold_range=_threshold_range(problem, names, region_names), regions=regions,
+        pairs=_pair_tables(regions), noise=_noise_model(problem, A.shape[0], position))
 
 
 FOLD_TOLERANCE = 1e-4
 """The rounding, relative to a candidate R's smallest eigenvalue, that `fold_is_exact` admits."""
 
 
-def fold_is_exact(noise_R: np.ndarray) -> bool:
+def fold_is_exact(R: np.ndarray) -> bool:
     """Whether S = (C Sigma C^T + R_default) + (R_c - R_default) is exact enough for every candidate R_c of
-    `noise_R` (listed, default, upper bound): its rounding, about eps * max|R_default|, is at most FOLD_TOLERANCE
+    `R` (listed, default, upper bound): its rounding, about eps * max|R_default|, is at most FOLD_TOLERANCE
     times R_c's smallest eigenvalue. Where R's lie many orders apart (1e12 against 1e-12) the fold would cancel
     the whole innovation covariance, and the recursion computes such rows with their own R instead."""
-    entries = len(noise_R) - 2
-    default = np.abs(noise_R[entries]).max()
-    smallest = min(float(np.linalg.eigvalsh(R)[0]) for R in noise_R)
+    entries = len(R) - 2
+    default = np.abs(R[entries]).max()
+    smallest = min(float(np.linalg.eigvalsh(candidate)[0]) for candidate in R)
     return bool(np.finfo(float).eps * default <= FOLD_TOLERANCE * smallest)
 
 

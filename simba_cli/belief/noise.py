@@ -12,25 +12,33 @@ model needs a rule:
   (a conservative Boole bound, as for the labels) is charged: it is added to the belief's risk, which every
   later label subtracts from its bounds. If no candidate is usable, a Loewner upper bound of every R is used,
   which is never worse than the truth. docs/noise-rules.md states the guarantee this gives.
+
+The choice of R is made in two stages, because the gated rule's depends on the covariance the recursion
+(eq. (6)-(8)) computes step by step: `noise_schedule` decides from the nominal path alone, for all steps at
+once, everything it can (the paper's rule entirely; the gated rule wherever the nominal is outside every
+listed region), and `gated_choice` decides the remaining steps, one step at a time inside the recursion,
+from the predicted covariance; it is where the gate is applied and the risk of each step fixed.
+`scheduled_noise` replays both stages on a computed belief trajectory (the R's and risks it used).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from simba_cli.belief.chance import _tail
-from simba_cli.belief.model import BeliefModel, segment_max
+from simba_cli.belief.model import BeliefModel
 
 
 def noise_index(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
-    """Which `noise_R` entry R(x) is for positions (..., d) -> (...) indices: the first listed noise region
-    containing the position (closed pieces: no a^T x - b > 0), else the default (index `entries`)."""
+    """Which `model.noise.R` entry R(x) is for positions (..., d) -> (...) indices: the first listed noise region
+    containing the position (closed pieces), else the default (index `entries`)."""
     positions = np.asarray(positions, dtype=float)
-    entries = len(model.noise_entry_starts)
-    if entries == 0:
+    regions = model.noise.regions
+    if not len(regions):
         return np.zeros(positions.shape[:-1], dtype=np.intp)
-    in_piece = segment_max(positions @ model.noise_A.T - model.noise_b, model.noise_piece_rows) <= 0.0
-    return first_entry(segment_max(in_piece, model.noise_entry_pieces))
+    return first_entry(regions.contains(positions))
 
 
 def first_entry(hits: np.ndarray) -> np.ndarray:
@@ -40,12 +48,18 @@ def first_entry(hits: np.ndarray) -> np.ndarray:
 
 def noise_at(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
     """R(x) for positions (..., d) -> (..., p, p) (paper eq. (1), v ~ N(0, R(x))), see `noise_index`."""
-    return model.noise_R[noise_index(model, positions)]
+    return model.noise.R[noise_index(model, positions)]
 
 
 def noise_margins(model: BeliefModel, positions: np.ndarray) -> np.ndarray:
     """b_j - a_j^T x for every noise-region half-space j at nominal positions (..., d) -> (..., M_noise)."""
-    return model.noise_b - np.asarray(positions, dtype=float) @ model.noise_A.T
+    return model.noise.regions.margins(positions)
+
+
+def noise_variances(model: BeliefModel, covariances: np.ndarray) -> np.ndarray:
+    """a_j^T S a_j for every noise-region half-space j under state covariances S (..., n, n) -> (..., M_noise)."""
+    lead = covariances.shape[:-2]
+    return covariances.reshape(lead + (-1,))[..., model.dynamics.upper] @ model.noise.quadratic
 
 
 def gated_candidates(model: BeliefModel, margins: np.ndarray) -> np.ndarray:
@@ -53,56 +67,84 @@ def gated_candidates(model: BeliefModel, margins: np.ndarray) -> np.ndarray:
     `noise_margins`) -> (...) bool. Elsewhere it picks the default R at no risk: the nominal is outside every
     listed region, so each has inside probability at most 1/2 > gate, and the default is safe there unless a
     listed region has a worse R than the default (then every position must be weighed)."""
-    if not len(model.noise_entry_starts) or model.noise_unsafe_entries[-1].any():
-        return np.full(margins.shape[:-1], model.noise_unsafe_entries[-1].any())
-    inside = segment_max(-margins, model.noise_piece_rows) <= 0.0
-    return segment_max(inside, model.noise_entry_pieces).any(axis=-1)
+    noise = model.noise
+    if not noise.entries or noise.unsafe[-1].any():
+        return np.full(margins.shape[:-1], noise.unsafe[-1].any())
+    return noise.regions.hits(margins).any(axis=-1)
 
 
 def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The gated rule's R at one step for r beliefs: margins and variances (r, M_noise) of the noise regions'
-    half-spaces (b_j - a_j^T x_check, a_j^T S a_j under the predicted state covariance S) -> the chosen
-    `noise_R` index (r,) and its charged risk (r,).
+    half-spaces (b_j - a_j^T x_check, a_j^T S a_j under the predicted state covariance S at the measurement)
+    -> the chosen `model.noise.R` index (r,) and its charged risk (r,).
 
     With v_j = P(a_j^T x > b_j) exact per half-space, P(x not in region c) <= 1 - max_pieces (1 - sum_j v_j) and
     P(x in region i) <= min(1, sum_pieces (1 - max_j v_j)) (Boole), so the chance that the true state gets a
     worse R than candidate c is at most  unsafe_c = [c listed] (1 - inside_c) + sum over listed regions i that
     take precedence over c with R_i not <= R_c of P(x in region i). The first candidate with unsafe_c <= gate
-    wins and unsafe_c is its risk; with none, the Loewner upper bound (the last `noise_R`) at risk 0."""
+    wins and unsafe_c is its risk; with none, the Loewner upper bound (the last R) at risk 0.
+
+    This is the one place where the gate is applied and a step's risk fixed: the recursion only adds the
+    charges up (`propagation.covariance_recursion`), so another allocation of risk over the steps changes
+    this function alone."""
+    noise = model.noise
+    regions, entries = noise.regions, noise.entries
     v = _tail(margins, np.array(variances, dtype=float))
-    entries = len(model.noise_entry_starts)
     unsafe = np.zeros(margins.shape[:-1] + (entries + 1,))
-    piece_in = 1.0 - np.add.reduceat(v, model.noise_piece_starts, axis=-1)
-    unsafe[..., :entries] = 1.0 - np.maximum(segment_max(piece_in, model.noise_entry_pieces), 0.0)
-    if model.noise_unsafe_entries.any():
-        piece_up = 1.0 - segment_max(v, model.noise_piece_rows)
-        inside_up = np.minimum(np.add.reduceat(piece_up, model.noise_entry_starts, axis=-1), 1.0)
-        unsafe += inside_up @ model.noise_unsafe_entries.T.astype(float)
-    usable = unsafe <= model.noise_gate
+    piece_in = 1.0 - np.add.reduceat(v, regions.piece_starts, axis=-1)
+    unsafe[..., :entries] = 1.0 - np.maximum(regions.region_max(piece_in), 0.0)
+    if noise.unsafe.any():
+        piece_up = 1.0 - regions.piece_max(v)
+        inside_up = np.minimum(np.add.reduceat(piece_up, regions.region_starts, axis=-1), 1.0)
+        unsafe += inside_up @ noise.unsafe.T.astype(float)
+    usable = unsafe <= noise.gate
     choice = usable.argmax(axis=-1)
     rows = np.arange(len(choice))
     risk = unsafe[rows, choice]
-    if model.noise_unsafe_entries[-1].any():
+    if noise.unsafe[-1].any():
         found = usable[rows, choice]
         choice, risk = np.where(found, choice, entries + 1), np.where(found, risk, 0.0)
     return choice, risk
 
 
-def scheduled_noise(model: BeliefModel, means: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray) -> np.ndarray:
-    """The `noise_R` index the belief model used at steps 1..N of a belief trajectory (means (N+1, n), Sigma
-    and Lambda (N+1, n, n), step 0 the start) -> (N,): R(x_check_k) under the paper's rule; under the gated
-    rule the choice of `gated_choice` from the state's distribution at the measurement, N(x_check_k,
-    A Sigma_{k-1} A^T + Q + F Lambda_{k-1} F^T)."""
-    positions = np.asarray(means, dtype=float)[1:, model.position]
-    if model.noise_rule != "gated":
-        return noise_index(model, positions)
-    entries = len(model.noise_entry_starts)
-    choice = np.full(len(positions), entries, dtype=np.intp)
+@dataclass(frozen=True, eq=False)
+class NoiseSchedule:
+    """What the noise rule decides from nominal paths alone, before the covariances are known: for positions
+    (..., steps, d), `index` (..., steps) the `model.noise.R` entry of each step, R(x_check) under the paper's
+    rule (eq. (5)), the default under the gated rule; `weigh` (..., steps) the steps whose R `gated_choice`
+    picks instead from the predicted covariance (their `index` is the default until then; none under the
+    paper's rule), `margins` (..., steps, M_noise) the noise half-spaces' margins at the nominal (gated rule
+    only), and `weighed` (steps,) whether any path weighs step t (a list: the recursion tests it per step)."""
+
+    index: np.ndarray
+    weigh: np.ndarray
+    margins: np.ndarray | None
+    weighed: list[bool]
+
+
+def noise_schedule(model: BeliefModel, positions: np.ndarray) -> NoiseSchedule:
+    """The noise rule's `NoiseSchedule` for nominal positions (..., steps, d)."""
+    positions = np.asarray(positions, dtype=float)
+    if model.noise.rule != "gated":
+        index = noise_index(model, positions)
+        return NoiseSchedule(index, np.zeros(index.shape, dtype=bool), None, [False] * positions.shape[-2])
     margins = noise_margins(model, positions)
-    rows = np.flatnonzero(gated_candidates(model, margins))
+    weigh = gated_candidates(model, margins)
+    index = np.full(weigh.shape, model.noise.entries, dtype=np.intp)
+    return NoiseSchedule(index, weigh, margins, weigh.any(axis=tuple(range(weigh.ndim - 1))).tolist())
+
+
+def scheduled_noise(model: BeliefModel, means: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The `model.noise.R` index the belief model used at steps 1..N of a belief trajectory (means (N+1, n),
+    Sigma and Lambda (N+1, n, n), step 0 the start) and the risk it charged there -> (N,) twice: the
+    `noise_schedule` of the nominal, with the weighed steps' R chosen by `gated_choice` from the state's
+    distribution at the measurement, N(x_check_k, A Sigma_{k-1} A^T + Q + F Lambda_{k-1} F^T)."""
+    schedule = noise_schedule(model, np.asarray(means, dtype=float)[1:, model.position])
+    choice, risk = schedule.index, np.zeros(len(schedule.index))
+    rows = np.flatnonzero(schedule.weigh)
     if len(rows):
-        A, F = model.A, model.closed_loop
-        prior = A @ Sigma[:-1][rows] @ A.T + model.Q + F @ Lambda[:-1][rows] @ F.T
-        variances = prior.reshape(len(rows), -1)[:, model.upper] @ model.noise_quadratic
-        choice[rows] = gated_choice(model, margins[rows], variances)[0]
-    return choice
+        dyn = model.dynamics
+        prior = dyn.A @ Sigma[:-1][rows] @ dyn.A.T + dyn.Q + dyn.F @ Lambda[:-1][rows] @ dyn.F.T
+        choice[rows], risk[rows] = gated_choice(model, schedule.margins[rows], noise_variances(model, prior))
+    return choice, risk

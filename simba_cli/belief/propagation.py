@@ -8,12 +8,14 @@ the nominal control u_check:
     L        = Sigma^- C^T (C Sigma^- C^T + R)^-1
     Sigma^+  = Sigma^- - L C Sigma^-
     Lambda^+ = (A - B K) Lambda (A - B K)^T + L C Sigma^-
-with R picked by the problem's noise rule (`noise.py`): R(x_check') under the paper's rule, looked up for all
-steps in one call since the nominal means do not depend on the covariances (they are rolled out first); the
-gated rule weighs each step's predicted covariance inside the recursion, and only at steps where the nominal
-is in a listed noise region. A belief also carries its risk: the chance, accumulated over its measurements,
-that the executed closed loop has left the model (0 under the paper's rule); each label subtracts the risk
-accumulated before it. The covariance recursion runs once per step for a whole batch (k, n, n).
+with R picked by the problem's noise rule (`noise.py`). The nominal means do not depend on the covariances, so
+they are rolled out first, and `noise_schedule` fixes from them in one call the R of every step under the
+paper's rule (R(x_check'), eq. (5)) and, under the gated rule, of every step whose nominal is outside the
+listed noise regions; `gated_choice` picks the other steps' R from the step's predicted covariance, when the
+recursion (`_recursion`, which steps Sigma and Lambda with the scheduled R) reaches them. A belief also
+carries its risk: the chance, accumulated over its measurements, that the executed closed loop has left the
+model (0 under the paper's rule); each label subtracts the risk accumulated before it. The
+covariance recursion runs once per step for a whole batch (k, n, n).
 Everything is deterministic.
 """
 
@@ -26,7 +28,7 @@ import numpy as np
 
 from simba_cli.belief.chance import bounds, holds, symbols
 from simba_cli.belief.model import BeliefModel
-from simba_cli.belief.noise import gated_candidates, gated_choice, noise_index, noise_margins
+from simba_cli.belief.noise import NoiseSchedule, gated_choice, noise_schedule
 from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
@@ -127,9 +129,9 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
     -> (..., steps, n) (the noise-free model; the start is not repeated)."""
     x = np.asarray(x0, dtype=float)
     controls = np.asarray(controls, dtype=float)
-    drive = controls @ model.B.T
+    drive = controls @ model.dynamics.B.T
     out = np.empty(np.broadcast_shapes(x.shape[:-1], controls.shape[:-2]) + (controls.shape[-2], model.n))
-    At = model.A.T
+    At = model.dynamics.A.T
     for t in range(controls.shape[-2]):
         x = x @ At + drive[..., t, :]
         out[..., t, :] = x
@@ -141,8 +143,31 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sigma, Lambda and the risk after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk (k,)
     (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps, d)
-    the nominal positions, from which R is the problem's noise rule (`noise.py`) -> (k, steps, n, n) twice and
-    the risk (k, steps). Given R, or under the paper's rule, the risk stays at its start.
+    the nominal positions, from which the problem's noise rule picks R (eq. (5) or the gated rule, `noise.py`)
+    -> (k, steps, n, n) twice and the risk (k, steps). Given R, or under the paper's rule, the risk stays at
+    its start.
+
+    The rule's choice is `noise_schedule` for all steps at once, and `gated_choice` inside the recursion
+    (`_recursion`) at the steps whose R depends on the predicted covariance; the risk is the sum of the
+    charges of `gated_choice`."""
+    if (R is None) == (positions is None):
+        raise PlanningError("covariance_recursion takes either R or positions")
+    k, steps = (R if R is not None else positions).shape[:2]
+    if R is None:
+        schedule = noise_schedule(model, positions)
+        R = model.noise.R[schedule.index]
+    else:
+        schedule = None
+    Sigma, Lambda, charged = _recursion(model, Sigma, Lambda, R, schedule)
+    start = np.zeros(k) if risk is None else np.broadcast_to(np.asarray(risk, dtype=float), (k,))
+    return Sigma, Lambda, start[:, None] + np.cumsum(charged, axis=1)
+
+
+def _recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray,
+               schedule: NoiseSchedule | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sigma and Lambda after each step with the measurement noise R (k, steps, p, p), except at the steps
+    `schedule` weighs, where `gated_choice` picks R from the predicted covariance -> (k, steps, n, n) twice
+    and the risk charged at each step (k, steps) (0 where nothing is weighed).
 
     Both covariances are carried as upper triangles, so they are symmetric by construction. One product
     per step gives Sigma^- and the array [[S, C Sigma^-], [Sigma^- C^T, X]] with the innovation covariance
@@ -156,61 +181,48 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     Joseph's form (checked against filterpy's Joseph-form update to 1e-9). Both stay PSD over 10,000 steps
     with R switching between 1e6 and 1e-2.
 
-    The gated rule adds, at the steps where `gated_candidates` holds for some rows, one product for the
-    noise half-spaces' variances under Sigma^- + F Lambda F^T (the state's distribution at the measurement)
-    and `gated_choice` for those rows only; the default R is folded into the step's product for all rows
-    and the chosen R's difference from it added to the innovation block, or, where that addition would lose
-    the innovation covariance to rounding (`model.noise_fold_exact` False), those rows' product is redone with
-    their own R."""
-    if (R is None) == (positions is None):
-        raise PlanningError("covariance_recursion takes either R or positions")
-    n, p = model.n, model.p
-    k, steps = (R if R is not None else positions).shape[:2]
-    gated = R is None and model.noise_rule == "gated"
-    upper, full = model.upper, model.full_from_upper
+    At a weighed step, one product gives the noise half-spaces' variances under Sigma^- + F Lambda F^T (the
+    state's distribution at the measurement) for the weighed rows, whose R in the step's product is the
+    default (`NoiseSchedule`); the chosen R's difference from it is added to the innovation block or, where
+    that addition would lose the innovation covariance to rounding (`model.noise.fold_exact` False), those
+    rows' product is redone with their own R."""
+    dyn, noise = model.dynamics, model.noise
+    n, p = dyn.n, dyn.p
+    k, steps = R.shape[:2]
+    upper, full, predict_map, spread_map = dyn.upper, dyn.full_from_upper, dyn.predict_map, dyn.spread_map
     u, size = len(upper), p + n
     state = np.zeros((steps + 1, k, u + 1 + p * p))
     state[0, :, :u] = np.reshape(Sigma, (k, n * n))[:, upper]
     state[..., u] = 1.0
+    state[:steps, :, u + 1:] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
     charged = np.zeros((k, steps))
-    entries = len(model.noise_entry_starts)
-    if R is not None:
-        state[:steps, :, u + 1:] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
-    elif not gated:
-        state[:steps, :, u + 1:] = model.noise_R.reshape(-1, p * p)[noise_index(model, positions).T]
-    else:
-        state[:steps, :, u + 1:] = model.noise_R[entries].reshape(-1)
-        margins = noise_margins(model, positions)
-        weigh = gated_candidates(model, margins)
-        weighed = weigh.any(axis=0).tolist()
-        shift = model.noise_R - model.noise_R[entries]
+    weighed = [False] * steps if schedule is None else schedule.weighed
+    if any(weighed):
+        shift = noise.R - noise.R[noise.entries]
     Lambda = np.reshape(Lambda, (k, n * n))[:, upper]
     Lambda_out = np.empty((steps, k, u))
-    predicted = np.empty((k, model.predict_map.shape[1]))
+    predicted = np.empty((k, predict_map.shape[1]))
     spread = np.empty((k, u))
     array = predicted[:, u:].reshape(k, size, size)
     for t in range(steps):
-        np.matmul(state[t], model.predict_map, out=predicted)
-        np.matmul(Lambda, model.spread_map, out=spread)
-        if gated and weighed[t]:
-            rows = np.flatnonzero(weigh[:, t])
-            if len(rows):
-                variances = (predicted[rows, :u] + spread[rows]) @ model.noise_quadratic
-                choice, charged[rows, t] = gated_choice(model, margins[rows, t], variances)
-                if model.noise_fold_exact:
-                    array[rows, :p, :p] += shift[choice]
-                else:
-                    state[t, rows, u + 1:] = model.noise_R[choice].reshape(len(rows), -1)
-                    predicted[rows] = state[t, rows] @ model.predict_map
+        np.matmul(state[t], predict_map, out=predicted)
+        np.matmul(Lambda, spread_map, out=spread)
+        if weighed[t]:
+            rows = np.flatnonzero(schedule.weigh[:, t])
+            variances = (predicted[rows, :u] + spread[rows]) @ noise.quadratic
+            choice, charged[rows, t] = gated_choice(model, schedule.margins[rows, t], variances)
+            if noise.fold_exact:
+                array[rows, :p, :p] += shift[choice]
+            else:
+                state[t, rows, u + 1:] = noise.R[choice].reshape(len(rows), -1)
+                predicted[rows] = state[t, rows] @ predict_map
         W_T = np.linalg.cholesky(array)[:, p:, :p]
         correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
         np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])
         Lambda = np.add(spread, correction, out=Lambda_out[t])
     shape = (k, steps, n, n)
-    start = np.zeros(k) if risk is None else np.broadcast_to(np.asarray(risk, dtype=float), (k,))
     return (state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
-            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape),
-            start[:, None] + np.cumsum(charged, axis=1))
+            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape), charged)
 
 
 def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
@@ -267,7 +279,7 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     means = nominal_rollout(model, mean0, controls)
     Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position],
                                                risk=risk0)
-    before = risk_before(risk0, risk) if model.noise_rule == "gated" else None
+    before = risk_before(risk0, risk) if model.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, Sigma + Lambda, before if before is not None and before.any() else None)
     inside, outside = holds(model, p_in, p_out)
     fields = (controls, means, Sigma, Lambda, risk, p_in, p_out, inside, outside)

@@ -140,14 +140,14 @@ def _psd_root(S: np.ndarray) -> np.ndarray:
 
 
 def planned_noise(model: BeliefModel, verification) -> np.ndarray:
-    """The `noise_R` index the belief model assumed at steps 1..N (N,): its noise rule's choice."""
-    return scheduled_noise(model, verification.means, verification.Sigma, verification.Lambda)
+    """The `model.noise.R` index the belief model assumed at steps 1..N (N,): its noise rule's choice."""
+    return scheduled_noise(model, verification.means, verification.Sigma, verification.Lambda)[0]
 
 
 def _degradation(model: BeliefModel) -> tuple[np.ndarray, np.ndarray]:
-    """For every pair of `noise_R` entries (i, s): whether R_i <= R_s (Loewner), and a root of R_s - R_i there
-    (the noise that turns a measurement of quality R_i into one of quality R_s)."""
-    R = model.noise_R
+    """For every pair of `model.noise.R` entries (i, s): whether R_i <= R_s (Loewner), and a root of R_s - R_i
+    there (the noise that turns a measurement of quality R_i into one of quality R_s)."""
+    R = model.noise.R
     size, p = len(R), model.p
     below = np.zeros((size, size), dtype=bool)
     roots = np.zeros((size, size, p, p))
@@ -167,16 +167,17 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
 
     The filter's R (`filter_noise`): "true", the R of the measurement received (R at the true state); "plan",
     the execution model of the gated rule's guarantee: a measurement at least as good as the R the plan
-    scheduled (`planned`, the `noise_R` index per step) is degraded to it by added noise and filtered with
+    scheduled (`planned`, the `model.noise.R` index per step) is degraded to it by added noise and filtered with
     it, a worse one is filtered with its own R; "estimate", R at the predicted estimate (eq. (5));
     "nominal", the scheduled R whatever was received (default: R at the nominal state)."""
     n, pos = model.n, model.position
-    A, At, Bt, C, Ct, Kt = model.A, model.A.T, model.B.T, model.C, model.C.T, model.K.T
+    dyn = model.dynamics
+    A, At, Bt, C, Ct, Kt = dyn.A, dyn.A.T, dyn.B.T, dyn.C, dyn.C.T, dyn.K.T
     x_hat = nominal[0] + rng.standard_normal((runs, n)) @ _psd_root(b0.Lambda).T
     x = x_hat + rng.standard_normal((runs, n)) @ _psd_root(b0.Sigma).T
     P = np.asarray(b0.Sigma, dtype=float)[None]
-    Q_root = _psd_root(model.Q)
-    R_root = np.linalg.cholesky(model.noise_R)
+    Q_root = _psd_root(dyn.Q)
+    R_root = np.linalg.cholesky(model.noise.R)
     if filter_noise == "plan":
         below, extra = _degradation(model)
     eye = np.eye(n)
@@ -186,7 +187,7 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
         drive = u @ Bt
         x = x @ At + drive + rng.standard_normal((runs, n)) @ Q_root.T
         received = noise_index(model, x[:, pos])
-        R_true = model.noise_R[received]
+        R_true = model.noise.R[received]
         z = x @ Ct + np.einsum("ipq,iq->ip", R_root[received], rng.standard_normal((runs, model.p)))
         prediction = x_hat @ At + drive
         scheduled = noise_index(model, nominal[t + 1, pos]) if planned is None else planned[t]
@@ -196,12 +197,12 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
             degrade = below[received, scheduled]
             z[degrade] += np.einsum("ipq,iq->ip", extra[received[degrade], scheduled],
                                     rng.standard_normal((int(degrade.sum()), model.p)))
-            R = np.where(degrade[:, None, None], model.noise_R[scheduled], R_true)
+            R = np.where(degrade[:, None, None], model.noise.R[scheduled], R_true)
         elif filter_noise == "estimate":
             R = noise_at(model, prediction[:, pos])
         else:
-            R = model.noise_R[scheduled][None]
-        prior = A @ P @ At + model.Q
+            R = model.noise.R[scheduled][None]
+        prior = A @ P @ At + dyn.Q
         CP = C @ prior
         gain_t = np.linalg.solve(CP @ Ct + R, CP)
         x_hat = prediction + np.einsum("...p,...pn->...n", z - prediction @ Ct, gain_t)

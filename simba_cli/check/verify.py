@@ -76,12 +76,12 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         risk = np.concatenate([[b0.risk], path.risk])
     else:
         means, Sigma, Lambda, risk = b0.mean[None], b0.Sigma[None], b0.Lambda[None], np.array([b0.risk])
-    before = np.concatenate([[b0.risk], risk[:-1]]) if model.noise_rule == "gated" else None
+    before = np.concatenate([[b0.risk], risk[:-1]]) if model.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)
     result = dict(controls=U, means=means, Sigma=Sigma, Lambda=Lambda, risk=risk, symbols=labels, p_in=p_in,
-                  p_out=p_out, propositions=model.propositions, noise_rule=model.noise_rule)
+                  p_out=p_out, propositions=model.propositions, noise_rule=model.noise.rule)
 
     low, high = system.control_bounds[:, 0], system.control_bounds[:, 1]
     outside_u = np.flatnonzero(np.any((U < low - CONTROL_TOLERANCE) | (U > high + CONTROL_TOLERANCE), axis=1))

@@ -51,7 +51,7 @@ def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray
     if sba:
         start = risk
         S, L, risk = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
-        charged = risk_before(start, risk) if model.noise_rule == "gated" else None
+        charged = risk_before(start, risk) if model.noise.rule == "gated" else None
     else:
         S = np.zeros((k, s, model.n, model.n))
         L = S

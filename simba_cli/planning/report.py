@@ -9,7 +9,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from simba_cli.belief import bounds, gated_choice, noise_index
-from simba_cli.belief.noise import gated_candidates, noise_margins
+from simba_cli.belief.noise import gated_candidates, noise_margins, noise_variances
 from simba_cli.check.verify import shown_bound
 from simba_cli.geometry import spread_limit, sufficient_spread
 from simba_cli.planning.sampling import necessary_regions
@@ -156,7 +156,7 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     nxt = int(successor[q]) if q < len(successor) else -1
     ids = tree.state_ids(q)
     means, covariances = tree.mean[ids], tree.Sigma[ids] + tree.Lambda[ids]
-    risk = tree.risk[ids] if model.noise_rule == "gated" else None
+    risk = tree.risk[ids] if model.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, covariances, risk)
     index = {name: i for i, name in enumerate(model.propositions)}
     needed = []
@@ -197,8 +197,8 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     fixes, worst = _noise_use(space, tree)
     return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
                          needed=tuple(needed), blocked=shortfalls, localized=fixes,
-                         noise_regions=bool(len(model.noise_entry_starts)),
-                         better_regions=any(space.problem.noise.better), assumed_worst=worst, gate=model.noise_gate,
+                         noise_regions=bool(model.noise.entries),
+                         better_regions=any(space.problem.noise.better), assumed_worst=worst, gate=model.noise.gate,
                          tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
                          best_vertex=best_vertex)
 
@@ -226,12 +226,12 @@ def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
     worse-measuring listed regions near which some vertex's belief got the map's worst R (the gated rule's last
     resort: no candidate was safe enough)."""
     model = space.model
-    entries = len(model.noise_entry_starts)
+    entries = model.noise.entries
     if not entries:
         return False, ()
     better = np.array(space.problem.noise.better, dtype=bool)
     means = tree.mean[:tree.size][:, model.position]
-    if model.noise_rule != "gated":
+    if model.noise.rule != "gated":
         index = noise_index(model, means)
         return bool(better[index[index < entries]].any()), ()
     margins = noise_margins(model, means)
@@ -239,7 +239,7 @@ def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
     if not len(rows):
         return False, ()
     covariances = tree.Sigma[rows] + tree.Lambda[rows]
-    variances = covariances.reshape(len(rows), -1)[:, model.upper] @ model.noise_quadratic
+    variances = noise_variances(model, covariances)
     choice = gated_choice(model, margins[rows], variances)[0]
     fixes = bool(better[choice[choice < entries]].any())
     if not (choice == entries + 1).any():
