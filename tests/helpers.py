@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 from scipy.stats import beta
 
-from simba_cli.belief import belief_model, bounds, holds, initial_belief, propagate, symbols
+from simba_cli.belief import belief_model, bounds, holds, initial_belief, propagate, risk_before, symbols
 from simba_cli.logic.formula import Formula
 from simba_cli.problem.compiled import NoiseMap, Polytope, Proposition, Region
 
@@ -66,7 +66,7 @@ def handmade_plan(problem, controls: np.ndarray, formula: str) -> dict:
     Sigma = np.concatenate([b0.Sigma[None], path.Sigma])
     Lambda = np.concatenate([b0.Lambda[None], path.Lambda])
     risk = np.concatenate([[0.0], path.risk])
-    before = np.concatenate([[0.0], risk[:-1]]) if problem.noise.rule == "gated" else None
+    before = risk_before(0.0, risk) if problem.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     dfa = problem_dfa(problem, formula)[0]

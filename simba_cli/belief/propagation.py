@@ -14,7 +14,7 @@ paper's rule (R(x_check'), eq. (5)) and, under the gated rule, of every step who
 listed noise regions; `gated_choice` picks the other steps' R from the step's predicted covariance, when the
 recursion (`_recursion`, which steps Sigma and Lambda with the scheduled R) reaches them. A belief also
 carries its risk: the chance, accumulated over its measurements, that the executed closed loop has left the
-model (0 under the paper's rule); each label subtracts the risk accumulated before it. The
+model (0 under the paper's rule); each label subtracts the risk accumulated before it (`risk_before`). The
 covariance recursion runs once per step for a whole batch (k, n, n).
 Everything is deterministic.
 """
@@ -254,8 +254,11 @@ def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int
 
 def risk_before(start: np.ndarray, risk: np.ndarray) -> np.ndarray:
     """The risk each step's label must subtract: the risk accumulated before the step's own measurement
-    (which affects only later states), i.e. the start risk (k,) for the first step and risk[:, t-1] after."""
-    return np.concatenate([np.asarray(start, dtype=float).reshape(-1, 1), risk[:, :-1]], axis=1)
+    (which affects only later states), i.e. the start risk (...) for the first step and risk[..., t-1] after:
+    risk (..., steps) -> (..., steps)."""
+    risk = np.asarray(risk, dtype=float)
+    start = np.broadcast_to(np.asarray(start, dtype=float), risk.shape[:-1])
+    return np.concatenate([start[..., None], risk[..., :-1]], axis=-1)
 
 
 def _valid_lengths(mask: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, symbols
+from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, risk_before, symbols
 from simba_cli.belief import initial_belief as problem_initial_belief
 from simba_cli.logic import problem_dfa
 from simba_cli.logic.evaluate import satisfies
@@ -76,7 +76,7 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
         risk = np.concatenate([[b0.risk], path.risk])
     else:
         means, Sigma, Lambda, risk = b0.mean[None], b0.Sigma[None], b0.Lambda[None], np.array([b0.risk])
-    before = np.concatenate([[b0.risk], risk[:-1]]) if model.noise.rule == "gated" else None
+    before = risk_before(b0.risk, risk) if model.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)
