@@ -15,7 +15,8 @@ FREE = np.array([[-np.inf, np.inf], [-np.inf, np.inf], [-2.0, 2.0], [-2.0, 2.0]]
 
 @pytest.fixture(scope="module")
 def model(corridor):
-    return belief_model(corridor)
+    """The corridor's system model (A, B, K), as the belief layer holds it."""
+    return belief_model(corridor).dynamics
 
 
 def rollout(model, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
