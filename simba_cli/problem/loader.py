@@ -43,7 +43,7 @@ def read_document(path: str | Path) -> tuple[Any, bytes]:
     doc, raw = documents.read_document(path)
     if not isinstance(doc, dict):
         got = ("nothing (only comments or blank lines)" if doc is None else "a list" if isinstance(doc, list)
-               else f"a single value ({_shown(doc)})" if isinstance(doc, str | int | float) else type(doc).__name__)
+               else f"a single value ({quoted(doc)})" if isinstance(doc, str | int | float) else type(doc).__name__)
         raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got {got}", file=str(path))
     return doc, raw
 
@@ -100,14 +100,14 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
                    f"only), got {len(e['input'])}")
         elif e["type"] not in ("value_error", "assertion_error") and isinstance(e.get("input"), str | int | float):
             # pydantic's own checks (ranges, types: "Input should be a valid boolean") do not echo the value
-            msg = f"{msg} (got {_shown(e['input'])})"
+            msg = f"{msg} (got {quoted(e['input'])})"
         problems.append((e["type"] != "extra_forbidden", _field_path(loc), msg))
     # An unknown key usually explains a "missing" one next to it (a typo), so it comes first.
     return [(field, msg) for _, field, msg in sorted(problems, key=lambda p: p[0])]
 
 
-def _shown(value: str | int | float) -> str:
-    """A bad scalar as the message quotes it, cut to 60 characters."""
+def quoted(value: Any) -> str:
+    """A bad value as a message quotes it: its repr, cut to 60 characters (in problem and plan files alike)."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
