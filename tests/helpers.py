@@ -80,7 +80,7 @@ def handmade_plan(problem, controls: np.ndarray, formula: str) -> dict:
                          for j, name in enumerate(model.propositions)}}
              for k in range(len(means))]
     return {"format_version": 2, "problem": problem.name, "problem_sha256": problem.sha256, "formula": formula,
-            "planner": "handmade", "seed": 0, "noise_rule": problem.noise.rule, "gate": problem.noise.gate,
+            "planner": "steer", "seed": 0, "noise_rule": problem.noise.rule, "gate": problem.noise.gate,
             "options": {}, "success": states[-1] in dfa.accepting, "time_s": 0.0, "iterations": 0,
             "belief_tree_size": 0, "guide_tree_size": 0, "guide_found": False,
             "controls": [{"u_check": u.tolist(), "steps": 1} for u in controls], "steps": steps}

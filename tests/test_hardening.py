@@ -453,7 +453,7 @@ def _step(k, key, value):
     (_step(2, "symbol", "goal"), "steps[2].symbol", "expected a list of atoms"),
     (_step(2, "dfa_state", 1.5), "steps[2].dfa_state", "whole number"),
     (_step(2, "bounds", [1, 2]), "steps[2].bounds", "expected {proposition"),
-    (_step(2, "bounds", {"goal": 1}), "steps[2]", "malformed step"),
+    (_step(2, "bounds", {"goal": 1}), "steps[2].bounds", "expected {proposition: {inside, outside}}, got {'goal': 1}"),
     (lambda d: d["steps"][1].pop("Lambda"), "steps[1]", "missing field 'Lambda'"),
 ])
 def test_tampered_plans_are_refused_with_their_field(capsys, plan_file, mutate, field, reason):

@@ -8,7 +8,8 @@ from helpers import ROOT
 
 from simba_cli.check import verify_plan
 from simba_cli.errors import SpecError
-from simba_cli.io.plan import expand_controls, load_plan, plan_schema, plan_schema_text, read_plan, write_plan
+from simba_cli.io.plan import expand_controls, load_plan, read_plan, write_plan
+from simba_cli.io.planfile import plan_schema, plan_schema_text
 from simba_cli.planning import plan
 
 
@@ -18,7 +19,9 @@ def solved(corridor):
 
 
 def test_committed_schema_does_not_drift():
-    assert (ROOT / "schemas" / "plan.schema.json").read_text() == plan_schema_text()
+    assert (ROOT / "schemas" / "plan.schema.json").read_text() == plan_schema_text(), (
+        "regenerate it: python -c 'from simba_cli.io.planfile import plan_schema_text; print(plan_schema_text(), "
+        "end=\"\")' > schemas/plan.schema.json")
 
 
 def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):
@@ -29,7 +32,7 @@ def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):
     assert set(schema["required"]) <= set(doc) <= set(schema["properties"])
     assert doc["problem"] == "corridor" and doc["problem_sha256"] == problem.sha256
     assert doc["success"] is True and doc["formula"] == problem.formula("reach")
-    step_keys = set(schema["properties"]["steps"]["items"]["required"])
+    step_keys = set(schema["$defs"]["PlanStep"]["required"])
     assert all(set(st) == step_keys for st in doc["steps"])
     assert doc["steps"][-1]["nominal_control"] is None
     assert sum(seg["steps"] for seg in doc["controls"]) == len(doc["steps"]) - 1

@@ -1,0 +1,297 @@
+"""The plan-file model (pydantic v2): structure, types and per-field meaning. Its docs feed the JSON Schema
+(schemas/plan.schema.json), so the schema, the writers and the reader cannot drift apart.
+
+Every JSON plan simba writes is validated with `PlanFile` before it is written, and every plan read back is
+validated with it first (`plan_file`); `io.plan.stored_plan` then checks what needs the problem (the problem's
+hash, the formula, shapes against n and m, the propositions, the step numbers) and builds the arrays.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+
+from simba_cli.errors import SpecError
+from simba_cli.planning import PLANNERS
+from simba_cli.problem.compiled import NOISE_RULES
+from simba_cli.problem.loader import quoted, unknown_key
+from simba_cli.problem.model import MAX_PLAN_STEPS
+
+FORMAT_VERSION = 2
+PLAN_SOURCES = (*PLANNERS, "steer")
+"""What a plan file's `planner` names: one of the planners, or steer (`simba steer`'s plan through waypoints)."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+def _finite(x: Any) -> bool:
+    """A finite JSON number: not a bool, not text, not an integer beyond the float range."""
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        return False
+    try:
+        return math.isfinite(x)
+    except OverflowError:
+        return False
+
+
+# The before-validators below check a field whole, so that a message names the field (not an entry of it) and
+# says what the field expects; the schema comes from the type each one wraps.
+
+def _vector(value: Any) -> Any:
+    if not isinstance(value, list):
+        raise ValueError(f"expected a list of numbers, got {quoted(value)}")
+    _numbers(value, "")
+    return value
+
+
+def _matrix(value: Any) -> Any:
+    if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
+        raise ValueError(f"expected a list of rows of numbers, got {quoted(value)}")
+    if len({len(row) for row in value}) > 1:
+        raise ValueError(f"expected rows of one length, got rows of {sorted({len(row) for row in value})} numbers")
+    for i, row in enumerate(value):
+        _numbers(row, f"[{i}]")
+    return value
+
+
+def _numbers(values: list, where: str) -> None:
+    for j, x in enumerate(values):
+        if not _finite(x):
+            raise ValueError(f"entries must be finite numbers, got {quoted(x)} at {where}[{j}]")
+
+
+def _ltlf(value: Any) -> Any:
+    if not isinstance(value, str):
+        raise ValueError(f"expected the LTLf text, got {quoted(value)}")
+    return value
+
+
+def _atoms(value: Any) -> Any:
+    if not isinstance(value, list) or not all(isinstance(text, str) for text in value):
+        raise ValueError(f'expected a list of atoms such as ["a", "!b"], got {quoted(value)}')
+    return value
+
+
+def _bounds(value: Any) -> Any:
+    if not isinstance(value, dict) or not all(isinstance(pair, dict) for pair in value.values()):
+        raise ValueError(f"expected {{proposition: {{inside, outside}}}}, got {quoted(value)}")
+    return value
+
+
+def _version(value: Any) -> Any:
+    if isinstance(value, bool) or value not in range(1, FORMAT_VERSION + 1):
+        raise ValueError(f"this simba reads plan format versions 1 to {FORMAT_VERSION}, got {quoted(value)}")
+    return value
+
+
+def _steps(value: Any) -> Any:
+    if not isinstance(value, list) or not value:
+        raise ValueError("expected a non-empty list of steps")
+    if len(value) > MAX_PLAN_STEPS + 1:
+        raise ValueError(f"the plan has {len(value):,} steps; the limit is {MAX_PLAN_STEPS + 1:,} (k = 0 .. "
+                         f"{MAX_PLAN_STEPS:,})")
+    return value
+
+
+def segment_steps(segments, limit: int = MAX_PLAN_STEPS) -> list[int]:
+    """The steps of each control segment, (u_check, steps) or {u_check, steps}; ValueError for a segment whose steps
+    are not a whole number of at least one, or for segments that add up to more than `limit` steps."""
+    out, total = [], 0
+    for i, seg in enumerate(segments):
+        steps = seg["steps"] if isinstance(seg, dict) else seg[1]
+        if isinstance(steps, bool | np.bool_) or not isinstance(steps, int | np.integer):
+            raise ValueError(f"segment {i}: steps must be a whole number, got {steps!r}")
+        if steps < 1:
+            raise ValueError(f"segment {i} has {steps} steps; each segment needs at least one")
+        total += int(steps)
+        if total > limit:
+            raise ValueError(f"the segments add up to more than {limit:,} steps (the limit of a plan)")
+        out.append(int(steps))
+    return out
+
+
+def _segments(value: Any) -> Any:
+    """The `controls` list checked whole, so that a message names the segment and the field stays `controls`."""
+    if not isinstance(value, list) or not all(isinstance(seg, dict) for seg in value):
+        raise ValueError("expected a list of {u_check, steps} segments")
+    for seg in value:
+        for key in ("u_check", "steps"):
+            if key not in seg:
+                raise ValueError(f"a segment misses {key!r}")
+    segment_steps(value)
+    for i, seg in enumerate(value):
+        u = seg["u_check"]
+        if not isinstance(u, list) or not all(_finite(x) for x in u):
+            raise ValueError(f"segment {i}: u_check entries must be finite numbers, got {quoted(u)}")
+    return value
+
+
+Vector = Annotated[list[float], BeforeValidator(_vector)]
+Matrix = Annotated[list[list[float]], BeforeValidator(_matrix)]
+Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+Count = Annotated[int, Field(ge=0)]
+
+
+class ControlSegment(_Strict):
+    """A nominal control held for a number of steps."""
+
+    u_check: list[float] = Field(description="The nominal control u_check (m).")
+    steps: int = Field(ge=1, description="How many steps it is held.")
+
+
+class PropositionBounds(_Strict):
+    """Lower bounds on the chance that the executed closed loop is inside and outside a proposition's region."""
+
+    inside: Probability = Field(description="Lower bound on P(inside).")
+    outside: Probability = Field(description="Lower bound on P(outside).")
+
+
+class PlanStep(_Strict):
+    """The belief after step k (k = 0 is the initial belief)."""
+
+    k: int = Field(ge=0, description="Time step.")
+    nominal_state: Vector = Field(description="Nominal mean x_check_k (n).")
+    nominal_control: Vector | None = Field(
+        description="Control u_check_k applied from step k to k+1; null on the last step.")
+    Sigma: Matrix = Field(description="Estimation-error covariance Sigma_k (n x n).")
+    Lambda: Matrix = Field(description="Covariance Lambda_k of the state estimate around the nominal (n x n).")
+    risk: float = Field(
+        ge=0, allow_inf_nan=False,
+        description="Upper bound on the chance that the executed closed loop has left the belief model by this "
+                    "step's measurement (gated noise rule); the next step's bounds subtract it. 0 under the paper's "
+                    "rule.")
+    dfa_state: int | None = Field(description="DFA state after reading this step's symbol (null past a failure).")
+    symbol: Annotated[list[str], BeforeValidator(_atoms)] = Field(
+        description="Atoms that hold: `a` (inside with its probability) or `!a` (outside).")
+    bounds: Annotated[dict[str, PropositionBounds], BeforeValidator(_bounds)] = Field(
+        description="Per proposition: lower bounds on P(inside), P(outside) for the executed closed loop "
+                    "(docs/noise-rules.md).")
+
+
+class ExecutionRecord(_Strict):
+    """The execution judge's verdict (`check.execution`) from Monte Carlo runs with the realistic filter."""
+
+    runs: int = Field(ge=1, description="Simulated runs of the closed loop.")
+    refused: bool = Field(description="Whether a literal of the formula fell below its bound, refusing the plan.")
+    shortfalls: Count = Field(description="How many of the formula's literals fell short.")
+
+
+class PlanFile(_Strict):
+    """A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan` or `simba steer`."""
+
+    format_version: Annotated[int, BeforeValidator(_version)] = Field(
+        default=1, ge=1, le=FORMAT_VERSION,
+        description=f"Plan format version; simba writes {FORMAT_VERSION}. A plan without it is format 1 (before the "
+                    "noise rules), read as the paper's rule with zero risk.")
+    problem: str = Field(description="Name of the problem.")
+    problem_sha256: str = Field(description="SHA-256 of the problem file's bytes.")
+    formula: Annotated[str, BeforeValidator(_ltlf)] = Field(description="The LTLf formula planned for.")
+    planner: Literal[PLAN_SOURCES] = Field(
+        description="The planner that found the plan, or steer for `simba steer`'s plan through waypoints.")
+    seed: int = Field(description="Seed of the planner's random generator.")
+    noise_rule: Literal[NOISE_RULES] = Field(
+        description="How the belief model picks R: gated (default) or paper (eq. (5)).")
+    gate: float | None = Field(allow_inf_nan=False, description="The gated rule's per-step level (unused by paper).")
+    options: dict[str, Any] = Field(description="The planner options used (PlannerOptions).")
+    success: bool = Field(description="True iff the plan satisfies the formula (checked).")
+    partial: bool = Field(default=False, description="True for a best partial branch that does not satisfy.")
+    reason: str = Field(default="", description="`accepting`, or why no plan was found.")
+    time_s: float = Field(ge=0, allow_inf_nan=False, description="Planning wall-clock time in seconds.")
+    iterations: Count = Field(description="Planner iterations run.")
+    belief_tree_size: Count = Field(description="Vertices of the belief tree.")
+    guide_tree_size: Count = Field(description="Vertices of the last guide tree.")
+    guide_found: bool = Field(description="Whether a guide (SiMBA path or lead) was found.")
+    task_plan: list[int] = Field(default_factory=list, description="Last task plan T.")
+    execution: ExecutionRecord | None = Field(
+        default=None, description="The execution judge's verdict where it ran (an overshooting closed loop), else "
+                                  "null.")
+    controls: Annotated[list[ControlSegment], BeforeValidator(_segments)] = Field(
+        description="The nominal controls as segments held for `steps` steps.")
+    steps: Annotated[list[PlanStep], BeforeValidator(_steps)] = Field(
+        min_length=1, max_length=MAX_PLAN_STEPS + 1, description="One object per time step.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _format_1(cls, data: Any) -> Any:
+        """A format-1 plan (before the noise rules) follows the paper's rule and has no risk."""
+        if not isinstance(data, dict) or data.get("format_version", 1) != 1:
+            return data
+        steps = data.get("steps")
+        if isinstance(steps, list):
+            steps = [{**step, "risk": 0.0} if isinstance(step, dict) else step for step in steps]
+        return {"noise_rule": "paper", "gate": None, **data, "steps": steps}
+
+
+REQUIRED = tuple(name for name, field in PlanFile.model_fields.items() if field.is_required())
+"""The fields every plan file has."""
+
+
+def plan_file(doc: Any, *, file: str | None = None) -> PlanFile:
+    """`doc` (a plan file's parsed JSON) validated with the model: SpecError naming the file, the field and what is
+    wrong with it, an unknown key first (a typo usually explains a field missing beside it)."""
+    if not isinstance(doc, dict):
+        raise SpecError("a plan must be a JSON object", file=file)
+    try:
+        return PlanFile.model_validate(doc)
+    except ValidationError as err:
+        errors = err.errors(include_url=False)
+        field, reason = _problem(next((e for e in errors if e["type"] == "extra_forbidden"), errors[0]))
+        raise SpecError(reason, file=file, field=field) from None
+
+
+_EXPECTED = {"bool_type": "true or false", "int_type": "a whole number", "float_type": "a finite number",
+             "finite_number": "a finite number", "string_type": "text", "list_type": "a list",
+             "dict_type": "an object", "model_type": "an object"}
+"""What a field of a pydantic type error's kind expects, as the message says it."""
+
+
+def _problem(error: dict) -> tuple[str, str]:
+    """(field path, one-line reason) of one pydantic error."""
+    loc, kind, ctx = tuple(error["loc"]), error["type"], error.get("ctx", {})
+    if kind == "missing":
+        return _path(loc[:-1]), f"missing field {loc[-1]!r}"
+    if kind == "extra_forbidden":
+        return _path(loc), unknown_key(loc[-1], _keys(loc[:-1]))
+    if kind == "value_error":
+        return _path(loc), error["msg"].removeprefix("Value error, ")
+    expected = (_EXPECTED.get(kind) or ctx.get("expected") or ("ge" in ctx and f"at least {ctx['ge']:g}")
+                or ("le" in ctx and f"at most {ctx['le']:g}"))
+    if not expected:
+        return _path(loc), f"{error['msg']} (got {quoted(error['input'])})"
+    return _path(loc), f"expected {expected}, got {quoted(error['input'])}"
+
+
+def _path(loc: tuple) -> str:
+    return "".join(f"[{part}]" if isinstance(part, int) else f".{part}" for part in loc).removeprefix(".")
+
+
+def _keys(loc: tuple) -> list[str]:
+    """The field names of the model at `loc` (list indices and proposition names stay at their item's model)."""
+    model: type[BaseModel] = PlanFile
+    for part in loc:
+        if isinstance(part, str) and part in model.model_fields:
+            model = _inner_model(model.model_fields[part].annotation) or model
+    return list(model.model_fields)
+
+
+def _inner_model(annotation: Any) -> type[BaseModel] | None:
+    """The model inside a field's annotation such as `X | None`, `list[X]` or `dict[str, X]`, if any."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    return next((model for arg in getattr(annotation, "__args__", ()) if (model := _inner_model(arg))), None)
+
+
+def plan_schema() -> dict:
+    """The plan file's JSON Schema (draft 2020-12) with every field's description."""
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", **PlanFile.model_json_schema()}
+
+
+def plan_schema_text() -> str:
+    """The schema as the exact text committed under schemas/plan.schema.json."""
+    return json.dumps(plan_schema(), indent=2) + "\n"
