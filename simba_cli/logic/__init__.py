@@ -10,10 +10,11 @@ from simba_cli.logic.pruning import (
     problem_dfa,
     problem_notes,
     prune_transitions,
+    read_problem,
     unsatisfiable,
 )
 
 __all__ = ["Dfa", "Formula", "PruneReport", "atoms_of", "build_dfa", "check_formulas", "consistent_symbols",
            "dfa_to_dot", "dfa_to_json", "dfa_to_text", "formula_notes", "formula_roles", "guard_symbols", "guard_text",
-           "hopcroft", "parse", "problem_dfa", "problem_notes", "propositions_of", "prune_transitions", "to_nnf",
-           "to_text", "transitions", "unsatisfiable"]
+           "hopcroft", "parse", "problem_dfa", "problem_notes", "propositions_of", "prune_transitions", "read_problem",
+           "to_nnf", "to_text", "transitions", "unsatisfiable"]

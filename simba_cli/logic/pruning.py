@@ -11,10 +11,12 @@ label per time step, which is how the planner runs it.
 
 from __future__ import annotations
 
+import difflib
 import itertools
 import math
 from collections import deque
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -32,6 +34,7 @@ from simba_cli.geometry import (
 from simba_cli.logic.dfa import MAX_DFA_ATOMS, Dfa, build_dfa
 from simba_cli.logic.formula import Formula, atoms_of, formula_roles, parse, proposition_positions, propositions_of
 from simba_cli.problem.compiled import Atom, Problem
+from simba_cli.problem.loader import load_problem
 
 DISTANCE_SLACK = 1e-9
 
@@ -76,14 +79,17 @@ class PruneReport:
 
 
 def check_names(problem: Problem, text: str, f: Formula, field: str | None = None) -> None:
-    """FormulaError (with a caret) for the first proposition the problem does not define."""
+    """FormulaError (with a caret, and the closest defined name) for the first proposition the problem does not
+    define: the one check of a formula's names, for the problem's formulas and any other."""
     unknown = [name for name in propositions_of(f) if name not in problem.propositions]
     if unknown:
         positions = proposition_positions(text)
         name = min(unknown, key=lambda n: positions.get(n, 0))
         pos = positions.get(name, 0)
+        close = difflib.get_close_matches(name, list(problem.propositions), n=1)
         raise FormulaError(f"unknown proposition '{name}' at column {pos + 1} (the problem defines "
-                           f"{', '.join(sorted(problem.propositions))})", formula=text, position=pos,
+                           f"{', '.join(sorted(problem.propositions)) or 'none'}"
+                           + (f"; did you mean '{close[0]}'?)" if close else ")"), formula=text, position=pos,
                            file=problem.path, field=field)
 
 
@@ -92,6 +98,15 @@ def in_context(err: FormulaError, file: str | None, field: str | None) -> Formul
     if err.file is not None or err.field is not None:
         return err
     return FormulaError(err.reason, formula=err.formula, position=err.position, file=file, field=field)
+
+
+def read_problem(path: str | Path) -> Problem:
+    """The problem at `path` as every command reads it: the file model and its cross-field checks
+    (`problem.load_problem`), then every formula's syntax and propositions (`check_formulas`: a malformed formula
+    is bad input even if it is not the one used)."""
+    problem = load_problem(path)
+    check_formulas(problem)
+    return problem
 
 
 def check_formulas(problem: Problem) -> None:

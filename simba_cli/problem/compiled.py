@@ -6,6 +6,7 @@ layer reads only these, never the raw file model.
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -262,8 +263,9 @@ class Problem:
                             field="--noise-rule")
         return replace(self, noise=replace(self.noise, rule=rule))
 
-    def formula(self, name: str | None = None) -> str:
-        """The LTLf text of formula `name` (default: `default_formula`, else the only one)."""
+    def formula_name(self, name: str | None = None) -> str:
+        """The name of formula `name`, checked; the one place the default is decided: `default_formula`, else the
+        only one (SpecError when several have no default)."""
         if name is None:
             name = self.default_formula or (next(iter(self.formulas)) if len(self.formulas) == 1 else None)
             if name is None:
@@ -272,4 +274,21 @@ class Problem:
         if name not in self.formulas:
             raise SpecError(f"no formula named {name!r}; the problem defines {', '.join(self.formulas)}",
                             file=self.path, field="formulas")
-        return self.formulas[name]
+        return name
+
+    def formula(self, name: str | None = None) -> str:
+        """The LTLf text of formula `name` (default: see `formula_name`)."""
+        return self.formulas[self.formula_name(name)]
+
+    def formula_or_text(self, word: str, field: str) -> tuple[str, str | None]:
+        """`word` read as a formula of this problem: the text of the formula so named and its name, or `word`
+        itself and None when it is an LTLf text; SpecError (naming `field`) for a bare word that names neither a
+        formula nor a proposition of the problem (a typo of one)."""
+        if word in self.formulas:
+            return self.formulas[word], word
+        if word.isidentifier() and word not in self.propositions and word not in ("true", "false"):
+            close = difflib.get_close_matches(word, [*self.formulas, *self.propositions], n=1)
+            raise SpecError(f"{word!r} is neither a formula of the problem (it defines {', '.join(self.formulas)}) "
+                            f"nor one of its propositions ({', '.join(self.propositions)})"
+                            + (f"; did you mean {close[0]!r}?" if close else ""), file=self.path, field=field)
+        return word, None

@@ -1,6 +1,8 @@
 """Load a problem file (YAML or JSON): parse, validate with the pydantic model, compile to a `Problem`.
 
-Every failure raises `SpecError` naming the file, the field path and what is wrong.
+Every failure raises `SpecError` naming the file, the field path and what is wrong. Formulas stay text here: their
+syntax and the propositions they name are checked by the logic layer (`logic.check_formulas`; every command reads
+a problem with `logic.read_problem`, which does both).
 """
 
 from __future__ import annotations
@@ -28,13 +30,11 @@ from simba_cli.problem.compiled import (
     Region,
     System,
 )
-from simba_cli.problem.model import MAX_DIMENSION, ProblemFile, planner_budget_problems
+from simba_cli.problem.model import MAX_DIMENSION, PlannerOptions, ProblemFile, planner_budget_problems
 from simba_cli.problem.shapes import ShapeProblem, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
-_FORMULA_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_FORMULA_KEYWORDS = {"true", "false", "X", "N", "WX", "F", "G", "U", "R", "W", "M"}
 
 
 def read_document(path: str | Path) -> tuple[Any, bytes]:
@@ -56,8 +56,24 @@ def load_problem(path: str | Path) -> Problem:
     try:
         spec = ProblemFile.model_validate(doc)
     except ValidationError as err:
-        raise SpecError("invalid problem file", file=file, problems=_pydantic_problems(err, doc)) from None
+        raise SpecError("invalid problem file", file=file, problems=_pydantic_problems(err)) from None
     return build_problem(spec, file, hashlib.sha256(raw).hexdigest())
+
+
+def planner_options(problem: Problem, update: dict[str, Any], source: str) -> PlannerOptions:
+    """The problem's planner options with the fields in `update` replaced (values as given, e.g. text from the
+    command line), validated by the model and against the limits that depend on the problem
+    (`planner_budget_problems`); SpecError naming each bad field as `source NAME` (e.g. `--set max_steps`)."""
+    try:
+        options = PlannerOptions.model_validate({**problem.planner.model_dump(), **update})
+    except ValidationError as err:
+        raise SpecError("invalid planner option", field=source, problems=[
+            (f"{source} {field}", message) for field, message in _pydantic_problems(err, PlannerOptions)]) from None
+    budget = planner_budget_problems(options, problem.system.n, problem.dim)
+    if budget:
+        raise SpecError("invalid planner option", field=source,
+                        problems=[(f"{source} {option}", message) for option, message in budget])
+    return options
 
 
 MAX_MAGNITUDE = 1e15
@@ -83,7 +99,9 @@ def _check_magnitudes(doc: Any, file: str) -> None:
                                 file=file, field=_field_path(loc))
 
 
-def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
+def _pydantic_problems(err: ValidationError, model: type[BaseModel] = ProblemFile) -> list[tuple[str, str]]:
+    """(field path, message) per error of validating `model`, in the file's terms: an unknown key with the closest
+    allowed one, a missing field, a bad value quoted."""
     problems = []
     for e in err.errors(include_url=False):
         loc = tuple(e["loc"])
@@ -91,7 +109,7 @@ def _pydantic_problems(err: ValidationError, doc: Any) -> list[tuple[str, str]]:
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             key = loc[-1]
-            msg = unknown_key(key, _allowed_keys(loc[:-1]))
+            msg = unknown_key(key, _allowed_keys(loc[:-1], model))
             loc = loc[:-1] + (key,)
         elif e["type"] == "missing":
             msg = "required field is missing"
@@ -112,11 +130,11 @@ def _shown(value: str | int | float) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _allowed_keys(loc: tuple) -> list[str]:
-    """The field names of the model at `loc`, for suggesting the closest key to an unknown one.
+def _allowed_keys(loc: tuple, root: type[BaseModel]) -> list[str]:
+    """The field names of the model at `loc` in `root`, for suggesting the closest key to an unknown one.
 
     Dict keys (regions.NAME) and list indices (union[i]) stay at the container's item model."""
-    model: type[BaseModel] | None = ProblemFile
+    model: type[BaseModel] | None = root
     for part in loc:
         if isinstance(part, str) and part in model.model_fields:
             model = _field_model(model.model_fields[part].annotation)
@@ -191,7 +209,7 @@ class _Builder:
         propositions = self.propositions(regions)
         noise = self.noise(system.p, regions)
         initial = self.initial(system, workspace)
-        formulas = self.formulas(propositions)
+        formulas = self.formulas()
         for name, region in regions.items():
             if region.dim != d:
                 self.fail(f"regions.{name}", f"has {region.dim} dimensions, the workspace {d}")
@@ -355,12 +373,8 @@ class _Builder:
                                definite=False))
         return InitialBelief(mean=mean, covariance=cov, estimate_covariance=est)
 
-    def formulas(self, propositions: dict[str, Proposition]) -> dict[str, str]:
-        for name, text in self.spec.formulas.items():
-            for word in _FORMULA_WORD.findall(text):
-                if word not in _FORMULA_KEYWORDS and word not in propositions:
-                    self.fail(f"formulas.{name}", f"{_unknown('proposition', word, propositions)} "
-                                                  f"in {text!r}")
+    def formulas(self) -> dict[str, str]:
+        """The formulas as text, with the default among them (what they say is `logic.check_formulas`'s to check)."""
         default = self.spec.default_formula
         if default is not None and default not in self.spec.formulas:
             self.fail("default_formula", _unknown("formula", default, self.spec.formulas))
