@@ -1,6 +1,7 @@
-"""The abs-based baseline's grid x DFA product (planning.grid.GridLead), built as the planner builds it (from
-the run's search space) on the corridor, against independent oracles: the grid, node_of and cell boxes, every
-product edge from the cells' centre labels, hop distances, the lead and the sampling toward it."""
+"""The abs-based baseline's grid x DFA product (planning.grid.product_graph) and its lead (GridLead), built as
+the planner builds them (from the run's search space) on the corridor, against independent oracles: the grid,
+node_of and cell boxes, every product edge from the cells' centre labels, hop distances, the lead and the
+sampling toward it."""
 
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ class Run:
         self.search = BeliefSearch(self.space)
         self.tree = self.search.tree
         self.sampler = GuidedSampler(self.rng, self.space.workspace, self.options)
-        self.abstraction = GridLead(self.space, self.rng)
+        self.abstraction = GridLead(self.space)
         self.abstraction.added(self.tree, [0])
 
 
@@ -58,27 +59,27 @@ def centre_label(problem, dfa, centre: np.ndarray) -> int:
 def test_the_grid_covers_the_workspace(run):
     ab = run.abstraction
     cells = run.options.abs_cells
-    assert ab.cells == cells == 20 and ab.nq == run.dfa.num_states
-    np.testing.assert_array_equal(ab.size, [1.0, 1.0])                  # 20 m / 20 cells
-    assert ab.grid.shape == (cells ** 2, 2) and len({tuple(c) for c in ab.grid}) == cells ** 2
-    assert ab.grid.min() == 0 and ab.grid.max() == cells - 1
-    assert ab.n_nodes == cells ** 2 * ab.nq
+    assert ab.graph.cells == cells == 20 and ab.graph.nq == run.dfa.num_states
+    np.testing.assert_array_equal(ab.graph.size, [1.0, 1.0])                  # 20 m / 20 cells
+    assert ab.graph.grid.shape == (cells ** 2, 2) and len({tuple(c) for c in ab.graph.grid}) == cells ** 2
+    assert ab.graph.grid.min() == 0 and ab.graph.grid.max() == cells - 1
+    assert ab.graph.n_nodes == cells ** 2 * ab.graph.nq
 
 
 def test_node_of_and_cell_box(run):
     ab = run.abstraction
     rng = np.random.default_rng(1)
     for position in rng.uniform(0, 20, size=(200, 2)):
-        for q in range(ab.nq):
-            node = ab.node_of(position, q)
-            assert node % ab.nq == q
-            box = ab.cell_box(node)
+        for q in range(ab.graph.nq):
+            node = ab.graph.node_of(position, q)
+            assert node % ab.graph.nq == q
+            box = ab.graph.cell_box(node)
             assert np.all(box[:, 0] <= position) and np.all(position <= box[:, 1])
-            np.testing.assert_array_equal(ab.grid[node // ab.nq], np.floor(position).astype(int))
+            np.testing.assert_array_equal(ab.graph.grid[node // ab.graph.nq], np.floor(position).astype(int))
     # the upper edge belongs to the last cell, and positions outside the workspace to the nearest cell
-    assert ab.node_of(np.array([20.0, 20.0]), 1) == ((19 * 20 + 19) * ab.nq + 1)
-    assert ab.grid[ab.node_of(np.array([-5.0, 3.5]), 0) // ab.nq].tolist() == [0, 3]
-    assert ab.grid[ab.node_of(np.array([7.2, 40.0]), 0) // ab.nq].tolist() == [7, 19]
+    assert ab.graph.node_of(np.array([20.0, 20.0]), 1) == ((19 * 20 + 19) * ab.graph.nq + 1)
+    assert ab.graph.grid[ab.graph.node_of(np.array([-5.0, 3.5]), 0) // ab.graph.nq].tolist() == [0, 3]
+    assert ab.graph.grid[ab.graph.node_of(np.array([7.2, 40.0]), 0) // ab.graph.nq].tolist() == [7, 19]
 
 
 def test_product_edges_follow_grid_adjacency_and_the_dfa(run, corridor):
@@ -86,9 +87,9 @@ def test_product_edges_follow_grid_adjacency_and_the_dfa(run, corridor):
     DFA's successor of q on the label of cell's centre, when that is neither the sink nor outside the
     alphabet."""
     ab, dfa = run.abstraction, run.dfa
-    cells = ab.cells
-    index = {tuple(c): i for i, c in enumerate(ab.grid.tolist())}
-    letters = [centre_label(corridor, dfa, ab.low + (c + 0.5) * ab.size) for c in ab.grid]
+    cells = ab.graph.cells
+    index = {tuple(c): i for i, c in enumerate(ab.graph.grid.tolist())}
+    letters = [centre_label(corridor, dfa, ab.graph.low + (c + 0.5) * ab.graph.size) for c in ab.graph.grid]
     want = set()
     for (cx, cy), i in index.items():
         for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
@@ -100,47 +101,47 @@ def test_product_edges_follow_grid_adjacency_and_the_dfa(run, corridor):
                     continue
                 r = dfa.step_bits(q, letters[j])
                 if r >= 0 and r != dfa.sink:
-                    want.add((i * ab.nq + q, j * ab.nq + r))
-    got = set(zip(ab.u.tolist(), ab.v.tolist(), strict=True))
-    assert got == want and len(got) == len(ab.u)
+                    want.add((i * ab.graph.nq + q, j * ab.graph.nq + r))
+    got = set(zip(ab.graph.u.tolist(), ab.graph.v.tolist(), strict=True))
+    assert got == want and len(got) == len(ab.graph.u)
     # the wall's cells are entered only by the sink, i.e. never
     wall = corridor.regions["wall"]
-    entered = {v // ab.nq for _, v in got}
-    assert not any(wall.contains((ab.low + (ab.grid[c] + 0.5) * ab.size)[None])[0] for c in entered)
+    entered = {v // ab.graph.nq for _, v in got}
+    assert not any(wall.contains((ab.graph.low + (ab.graph.grid[c] + 0.5) * ab.graph.size)[None])[0] for c in entered)
     assert cells ** 2 > len(entered) > 0.8 * cells ** 2
 
 
 def test_hops_are_product_distances_to_acceptance(run):
     ab = run.abstraction
-    g = nx.DiGraph(list(zip(ab.u.tolist(), ab.v.tolist(), strict=True)))
-    accepting = set(ab.accepting_nodes.tolist())
-    assert accepting == {n for n in range(ab.n_nodes) if n % ab.nq in run.dfa.accepting}
+    g = nx.DiGraph(list(zip(ab.graph.u.tolist(), ab.graph.v.tolist(), strict=True)))
+    accepting = set(ab.graph.accepting_nodes.tolist())
+    assert accepting == {n for n in range(ab.graph.n_nodes) if n % ab.graph.nq in run.dfa.accepting}
     lengths = nx.multi_source_dijkstra_path_length(g.reverse(), accepting & set(g), weight=lambda u, v, d: 1)
-    for node in range(ab.n_nodes):
+    for node in range(ab.graph.n_nodes):
         if node in accepting:
-            assert ab.hops[node] == ACCEPTING_EPSILON
+            assert ab.graph.hops[node] == ACCEPTING_EPSILON
         elif node in lengths:
-            assert ab.hops[node] == lengths[node]
+            assert ab.graph.hops[node] == lengths[node]
         else:
-            assert ab.hops[node] == np.inf
+            assert ab.graph.hops[node] == np.inf
 
 
 def test_the_lead_runs_from_the_start_to_acceptance_and_is_cheapest(corridor):
     run = corridor_run(corridor)
     ab = run.abstraction
-    start = ab.node_of(run.b0.mean[:2], int(run.q0))
+    start = ab.graph.node_of(run.b0.mean[:2], int(run.q0))
     assert ab.start == start and ab.members == {start: [0]} and ab.coverage[start] == 1
     ab.update(run.search)
     lead = ab.lead
-    assert lead[0] == start and run.accepting[lead[-1] % ab.nq]
-    edges = set(zip(ab.u.tolist(), ab.v.tolist(), strict=True))
+    assert lead[0] == start and run.accepting[lead[-1] % ab.graph.nq]
+    edges = set(zip(ab.graph.u.tolist(), ab.graph.v.tolist(), strict=True))
     assert all((a, b) in edges for a, b in itertools.pairwise(lead))
     # cheapest under edge costs 1 / (w(s) w(s')), against networkx's Dijkstra on the same weights
     w = ab.weights()
     g = nx.DiGraph()
     g.add_weighted_edges_from((a, b, 1.0 / (w[a] * w[b])) for a, b in edges)
     dist = nx.single_source_dijkstra_path_length(g, start)
-    best = min(dist[n] for n in ab.accepting_nodes.tolist() if n in dist)
+    best = min(dist[n] for n in ab.graph.accepting_nodes.tolist() if n in dist)
     cost = sum(1.0 / (w[a] * w[b]) for a, b in itertools.pairwise(lead))
     assert cost == pytest.approx(best, rel=1e-9)
     # selections make a product state expensive: the lead moves off a much-selected state
@@ -157,22 +158,39 @@ def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
     ab.update(run.search)
     # eq. (9) per product state: cov 1 (the root), numsel 0, 17 hops = the Manhattan distance from cell (3, 3)
     # to the goal's nearest cell (15, 8), through the gap in the wall without a detour
-    assert ab.hops[ab.start] == 17
+    assert ab.graph.hops[ab.start] == 17
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (0 + 1) ** 2), rel=1e-15)
     parents, points = ab.select(run.search, run.sampler, None, 16, run.rng)
     assert parents.tolist() == [0] * 16                     # the root is the only vertex
     assert ab.numsel[ab.start] == 16
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (16 + 1) ** 2), rel=1e-15)
-    (goal_node,) = [n for n in ab.lead if run.accepting[n % ab.nq]]
+    (goal_node,) = [n for n in ab.lead if run.accepting[n % ab.graph.nq]]
     assert ab.weights()[goal_node] == pytest.approx(1 / ACCEPTING_EPSILON, rel=1e-15)
-    box = ab.cell_box(ab.lead[1])
+    box = ab.graph.cell_box(ab.lead[1])
     assert np.all(points >= box[:, 0]) and np.all(points <= box[:, 1])
     # vertices added to the tree are recorded in their product states
     vid = run.tree.add(np.array([15.5, 10.5, 0.0, 0.0]), run.b0.Sigma, run.b0.Lambda, int(run.q0), 0,
                        np.zeros((1, 2)))
     ab.added(run.tree, [vid])
-    node = ab.node_of(np.array([15.5, 10.5]), int(run.q0))
+    node = ab.graph.node_of(np.array([15.5, 10.5]), int(run.q0))
     assert ab.members[node] == [vid] and ab.coverage[node] == 1
+
+
+def test_both_leads_are_leads_and_strategies_hold_factories(run):
+    """The loop follows a `Lead`: the grid lead and the task lead implement it, and each planner's strategy builds
+    its lead (and guide) from the run's search space."""
+    from simba_cli.planning.guide import Guide
+    from simba_cli.planning.lead import Lead, TaskLead
+    from simba_cli.planning.planner import PLANNERS, strategy_of
+
+    assert isinstance(run.abstraction, Lead) and isinstance(TaskLead(run.space), Lead)
+    assert GridLead.guides and not TaskLead.guides
+    assert len(vars(run.abstraction)) <= 15
+    for planner in PLANNERS:
+        strategy = strategy_of(planner)
+        assert isinstance(strategy.lead(run.space), Lead)
+        assert strategy.guide is None or isinstance(strategy.guide(run.space), Guide)
+        assert strategy.guided == (planner != "simba-free")
 
 
 def test_abs_based_planner_solves_the_corridor(corridor):

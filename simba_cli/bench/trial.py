@@ -28,8 +28,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))
         mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction,
               "mc_violations": len(report.violations)}
-    strategy = strategy_of(spec.planner)
-    guided = strategy.guide is not None or strategy.lead == "grid"
+    guided = strategy_of(spec.planner).guided
     return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, result.success,
                        result.time_s, result.iterations, result.belief_tree_size, result.guide_tree_size, steps,
                        error, spec.problem.noise.rule, **mc, guide_found=result.guide_found if guided else None)

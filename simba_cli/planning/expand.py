@@ -16,10 +16,10 @@ from simba_cli.planning.tree import HybridTree
 
 def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarray,
              allowed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Run the DFA from q_start (k,) over each row's letters (k, s) for lengths[r] steps.
+    """Run the DFA from q_start (k,) over each row's symbols' bits (k, s) for lengths[r] steps.
 
     Returns the state after each step (k, s) and the valid length of each row: cut before the first step
-    that reaches the sink or a letter outside the alphabet (-1), or, with `allowed` (states, states) bool, a
+    that reaches the sink or a symbol outside the alphabet (-1), or, with `allowed` (states, states) bool, a
     step from q to a state q' with allowed[q, q'] False (the guide's task-plan constraint); cut after the
     first accepting step (the search stops there)."""
     k, s = bits.shape

@@ -70,7 +70,7 @@ def guide_path(tree, vid: int) -> tuple[np.ndarray, np.ndarray]:
     points = [tree.mean[branch[0], pos][None, :]]
     states = [np.array([tree.q[branch[0]]])]
     for v in branch[1:]:
-        edge = tree.controls[v]
+        edge = tree.edges[v]
         points.append(edge)
         q_edge = np.full(len(edge), tree.q[tree.parent[v]], dtype=np.intp)
         q_edge[-1] = tree.q[v]

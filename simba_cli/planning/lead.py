@@ -1,16 +1,58 @@
 """Leads: what the search layers follow. The task lead is the paper's task plan T, the shortest accepting run on
 the pruned DFA under the feasibility weights of eq. (9) (section III.B), recomputed every iteration; it says
 which DFA states a tree grows from (drawn by weight), which transition each should make next, and which
-regions that transition needs. The grid lead of the abs-based baseline lives in `grid.py`."""
+regions that transition needs. The grid lead of the abs-based baseline lives in `grid.py`; both implement
+`Lead`, the interface the planner's loop follows."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, ClassVar, Protocol, runtime_checkable
+
 import numpy as np
 
-from simba_cli.planning.sampling import necessary_regions
+from simba_cli.planning.sampling import GuidedSampler, necessary_regions
+from simba_cli.planning.search import BeliefSearch
 from simba_cli.planning.space import SearchSpace
 from simba_cli.planning.task import state_weights, task_plan
 from simba_cli.planning.tree import HybridTree
+
+if TYPE_CHECKING:
+    from simba_cli.planning.guide import Guide  # guide.py imports this module (a guide follows a task lead)
+
+
+@runtime_checkable
+class Lead(Protocol):
+    """What the belief search follows (section III.B): each iteration `update` recomputes it from the belief tree,
+    `select` chooses a batch's parent vertices and samples, and `added` hears of the new vertices. `plan` is the
+    sequence of DFA states it runs through and `successor` the next one per state; `guides` says whether the lead
+    is a guide itself (then `found`: it reaches acceptance), so that a run without a guide layer still reports it."""
+
+    guides: ClassVar[bool]
+
+    def __init__(self, space: SearchSpace) -> None: ...
+
+    @property
+    def plan(self) -> list[int]: ...
+
+    @property
+    def found(self) -> bool: ...
+
+    def update(self, search: BeliefSearch) -> bool:
+        """Recompute the lead; True when what follows it (the guide) must be rebuilt."""
+        ...
+
+    def select(self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int,
+               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """k (parent vertex, sample) pairs for the next batch of extensions."""
+        ...
+
+    def added(self, tree: HybridTree, vids) -> None:
+        """Record the vertices just added to the belief tree."""
+        ...
+
+    def successor(self) -> np.ndarray:
+        """The next DFA state along the lead, per DFA state (-1 where it does not continue)."""
+        ...
 
 
 def plan_successor(plan: list[int], states: int) -> np.ndarray:
@@ -22,11 +64,10 @@ def plan_successor(plan: list[int], states: int) -> np.ndarray:
 
 
 class TaskLead:
-    """The task plan T of one run: which DFA states the trees grow from and where their samples go.
+    """The task plan T of one run (a `Lead`): which DFA states the trees grow from and where their samples go. It
+    is no guide itself: the SiMBA guide layer (`guide.Guide`) follows it."""
 
-    The leads share one interface with the grid lead (`grid.GridLead`): `update`, `select`, `added`, `plan`
-    (the DFA states the lead runs through) and `found` (whether the lead itself is a guide: not this one)."""
-
+    guides: ClassVar[bool] = False
     found = False
 
     def __init__(self, space: SearchSpace):
@@ -34,7 +75,7 @@ class TaskLead:
         self.plan: list[int] = []
         self._targets: dict[tuple[int, int], list] = {}
 
-    def update(self, search) -> bool:
+    def update(self, search: BeliefSearch) -> bool:
         """Recompute T from the belief tree's coverage and selections (eq. (9)); True if it changed."""
         space = self.space
         weights = state_weights(space.graph.nodes, search.tree.coverage(), search.numsel, space.distance)
@@ -49,8 +90,8 @@ class TaskLead:
 
     def allowed(self) -> np.ndarray:
         """(states, states) bool: the DFA moves a tree that follows T may make: stay, take T's next transition,
-        or move to another state no farther from acceptance. A sideways move is needed where the letters of T's
-        transition cannot follow the current state's letters in one step: from `!a` (surely outside a) to
+        or move to another state no farther from acceptance. A sideways move is needed where the symbols of T's
+        transition cannot follow the current state's symbols in one step: from `!a` (surely outside a) to
         `a` (surely inside) a belief passes states where neither holds, which some formulas read (e.g. the
         drone's G (a -> G !c) must then keep out of c)."""
         space = self.space
@@ -64,7 +105,7 @@ class TaskLead:
         return ok
 
     def targets(self, q: int) -> list:
-        """The regions every letter of T's next transition from q is inside (empty at its end)."""
+        """The regions every symbol of T's next transition from q is inside (empty at its end)."""
         nxt = int(self.successor()[q])
         key = (int(q), nxt)
         if key not in self._targets:
@@ -82,7 +123,8 @@ class TaskLead:
             numsel[q] = numsel.get(q, 0) + 1
         return chosen
 
-    def select(self, search, sampler, guide, k: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def select(self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int,
+               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs for the belief search: states of T drawn by weight, samples near the
         guide's segment of each (if there is a guide), in its target regions or uniform, and for each the
         nearest vertex of its state within the sample's covariance level."""

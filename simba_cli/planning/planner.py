@@ -3,8 +3,9 @@
 Each iteration updates the lead (the task plan T from the weights of eq. (9), or the abs-based grid x DFA
 product's lead), gives the guide layer its bound (the guide tree is rebuilt when T changes) and then the belief
 search its own; the belief tree is kept across iterations and its growth feeds back into the weights. As in
-OMPL's Syclop family the loop is shared and the planners differ only in their strategies (`STRATEGIES`): which
-lead chooses the parents and samples, and which guide, if any, biases the samples.
+OMPL's Syclop family the loop is shared and the planners differ only in their strategies (`STRATEGIES`): the
+factory of the lead (`lead.Lead`) that chooses the parents and samples, and of the guide, if any, that biases
+the samples.
 
 Bounds and reproducibility. With `max_iterations` unset, the layers get wall-clock bounds (guide_time,
 search_time) and the run stops at `time_limit`. With `max_iterations` set, nothing reads the clock to
@@ -19,8 +20,10 @@ from __future__ import annotations
 import math
 import numbers
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import partial
 
 import numpy as np
 
@@ -31,7 +34,7 @@ from simba_cli.errors import PlanningError
 from simba_cli.logic import problem_dfa, unsatisfiable
 from simba_cli.planning.grid import GridLead
 from simba_cli.planning.guide import Guide
-from simba_cli.planning.lead import TaskLead
+from simba_cli.planning.lead import Lead, TaskLead
 from simba_cli.planning.report import FailureReport, failure_report
 from simba_cli.planning.sampling import GuidedSampler
 from simba_cli.planning.search import BeliefSearch
@@ -42,18 +45,24 @@ from simba_cli.problem.model import PlannerOptions
 
 @dataclass(frozen=True)
 class Strategy:
-    """A planner as a configuration of the shared loop: its lead ("task": the DFA task plan; "grid": the
-    abs-based grid x DFA product) and its guide (None, "sba" or "geo")."""
+    """A planner as a configuration of the shared loop: the factories that build its lead from the run's search
+    space (a `Lead` class: the DFA task plan, or the abs-based grid x DFA product's lead) and its guide layer
+    (None: no guide)."""
 
-    lead: str
-    guide: str | None
+    lead: type[Lead]
+    guide: Callable[[SearchSpace], Guide] | None = None
+
+    @property
+    def guided(self) -> bool:
+        """Whether a run reports a guide found: it has a guide layer, or its lead is a guide itself (`Lead.guides`)."""
+        return self.guide is not None or self.lead.guides
 
 
 STRATEGIES = {
-    "sba-simba": Strategy("task", "sba"),
-    "geo-simba": Strategy("task", "geo"),
-    "simba-free": Strategy("task", None),
-    "abs-based": Strategy("grid", None),
+    "sba-simba": Strategy(TaskLead, partial(Guide, sba=True)),
+    "geo-simba": Strategy(TaskLead, partial(Guide, sba=False)),
+    "simba-free": Strategy(TaskLead),
+    "abs-based": Strategy(GridLead),
 }
 PLANNERS = tuple(STRATEGIES)
 
@@ -91,12 +100,14 @@ class PlanStatus:
     guide_found: bool
     best_distance: int
     layer: str
+    time_limit: float | None = None
 
 
 @dataclass(eq=False)
 class PlanResult:
     """The outcome of `plan`. On success the per-step fields hold the verified plan; on failure they hold
-    the best partial branch (`partial` True, not satisfying) or nothing."""
+    the best partial branch (`partial` True, not satisfying) or nothing. `unsatisfiable`: the formula cannot be
+    satisfied in the problem, as its automaton shows (`logic.unsatisfiable`, the reason): nothing was searched."""
 
     success: bool
     reason: str
@@ -113,6 +124,7 @@ class PlanResult:
     guide_found: bool
     task_plan: list[int]
     partial: bool = False
+    unsatisfiable: bool = False
     verification: Verification | None = None
     report: FailureReport | None = None
     execution: MonteCarloReport | None = None
@@ -121,6 +133,11 @@ class PlanResult:
     @property
     def has_steps(self) -> bool:
         return self.verification is not None
+
+    def written(self, partial: bool) -> bool:
+        """Whether a plan file is written for this result: a found plan always; the best partial branch (which the
+        writer marks as not satisfying) only when one is asked for (`partial`) and the run has one."""
+        return self.success or (partial and self.has_steps)
 
     @property
     def nominal_controls(self) -> np.ndarray:
@@ -177,7 +194,7 @@ class _Budget:
         return n
 
 
-def _search_layer(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None, sampler: GuidedSampler,
+def _search_layer(space: SearchSpace, search: BeliefSearch, lead: Lead, guide: Guide | None, sampler: GuidedSampler,
                   rng: np.random.Generator, budget: _Budget, status) -> bool:
     """Grow the belief tree until a vertex accepts (True) or the budget is spent (False). A batch of
     `batch_size` expansions is chosen by the lead (and guide), steered and propagated together; its rows share
@@ -214,16 +231,19 @@ def _check_bounds(seed, max_iterations, time_limit) -> None:
 
 def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", options: PlannerOptions | None = None,
          seed: int = 0, max_iterations: int | None = None, time_limit: float | None = None,
-         progress=None) -> PlanResult:
+         progress=None, field: str | None = None) -> PlanResult:
     """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts and, for a
-    problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`).
+    problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`). A formula
+    the problem cannot satisfy (`logic.unsatisfiable`) is a result with `unsatisfiable` set, found before any
+    search.
 
     time_limit: overall seconds (default options.time_limit; with max_iterations, none unless given).
-    Options left null in `options` (default: the problem's) are derived from the problem (`resolve_options`)."""
+    Options left null in `options` (default: the problem's) are derived from the problem (`resolve_options`).
+    field: where the formula came from, named by a FormulaError (e.g. `formulas.NAME`)."""
     start = time.perf_counter()
     strategy = strategy_of(planner)
     _check_bounds(seed, max_iterations, time_limit)
-    dfa, _ = problem_dfa(problem, formula_text)
+    dfa, _ = problem_dfa(problem, formula_text, field=field)
     space = search_space(problem, dfa, options or problem.planner)
     options = space.options
     if time_limit is None and max_iterations is None:
@@ -232,8 +252,8 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
     rng = np.random.default_rng(seed)
     search = BeliefSearch(space)
     sampler = GuidedSampler(rng, space.workspace, options)
-    lead = GridLead(space, rng) if strategy.lead == "grid" else TaskLead(space)
-    guide = Guide(space, strategy.guide == "sba") if strategy.guide is not None else None
+    lead = strategy.lead(space)
+    guide = strategy.guide(space) if strategy.guide is not None else None
     if search.tree.size:
         lead.added(search.tree, [0])
     iteration = 0
@@ -251,7 +271,7 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         best = space.distance.get(int(search.tree.q[search.best]), -1) if search.tree.size else -1
         progress(PlanStatus(planner, now - start, iteration, tuple(lead.plan), search.tree.size,
                             guide.tree.size if guide is not None and guide.tree is not None else 0, found, best,
-                            layer))
+                            layer, time_limit))
 
     def layer_budget(seconds: float, expansions: int) -> _Budget:
         if max_iterations is not None:
@@ -260,7 +280,8 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
 
     stop, reason = None, ""
     judged = _Judged()
-    if space.dfa.dist_to_accepting[space.dfa.initial] == math.inf:
+    impossible = space.dfa.dist_to_accepting[space.dfa.initial] == math.inf
+    if impossible:
         stop, reason = StopReason.NO_TASK_PLAN, (unsatisfiable(problem, formula_text) or "the formula has no "
                                                  "accepting run: every accepting run needs a region change no robot "
                                                  "can make")
@@ -296,7 +317,8 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
             sampler.stalled()
         iteration += 1
         status("iteration")
-    return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged)
+    return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged,
+                   impossible)
 
 
 @dataclass
@@ -322,10 +344,11 @@ def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: i
     return False
 
 
-def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None, planner: str, formula_text: str,
-            seed: int, stop: StopReason, reason: str, iteration: int, start: float, judged: _Judged) -> PlanResult:
+def _result(space: SearchSpace, search: BeliefSearch, lead: Lead, guide: Guide | None, planner: str,
+            formula_text: str, seed: int, stop: StopReason, reason: str, iteration: int, start: float,
+            judged: _Judged, impossible: bool) -> PlanResult:
     """The PlanResult of a finished loop: the solution re-checked by `verify_plan`, or the best partial branch
-    with the failure report."""
+    with the failure report (none when the formula is `impossible` in the problem: nothing was searched)."""
     tree = search.tree
     trees = {"belief_tree": tree}
     if guide is not None and guide.tree is not None:
@@ -337,7 +360,7 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
                         noise_rule=space.problem.noise.rule, options=space.options, time_s=0.0,
                         iterations=iteration, belief_tree_size=tree.size,
                         guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
-                        guide_found=found, task_plan=list(lead.plan), trees=trees)
+                        guide_found=found, task_plan=list(lead.plan), unsatisfiable=impossible, trees=trees)
     if search.solution is None and judged.refused is not None:
         result.verification, result.execution, refusal = judged.refused
         count = judged.count
@@ -353,7 +376,7 @@ def _result(space: SearchSpace, search: BeliefSearch, lead, guide: Guide | None,
         else:
             result.stop = StopReason.CHECK_FAILED
             result.reason = f"internal error: the found plan fails the independent check: {check.reason}"
-    elif tree.size:
+    elif tree.size and not impossible:
         best = search.best
         if stop in (StopReason.TIME_LIMIT, StopReason.MAX_ITERATIONS):
             result.report = failure_report(space, search, lead)

@@ -30,17 +30,10 @@ def sample_in_region(rng: np.random.Generator, region: Region, workspace: np.nda
 
 
 def necessary_regions(dfa, problem, q: int, target: int) -> list[Region]:
-    """Regions of the inside atoms held by every letter that moves the DFA from q to `target` (the
-    places a sample must reach for that transition); empty if none is forced."""
-    table = np.asarray(dfa.table)
-    letters = np.flatnonzero(table[q] == target)
-    if not len(letters):
-        return []
-    out = []
-    for j, atom in enumerate(dfa.atoms):
-        if atom.inside and np.all(letters & (1 << j)):
-            out.append(problem.regions[problem.propositions[atom.name].region])
-    return out
+    """Regions of the inside atoms every symbol that moves the DFA from q to `target` holds (`Dfa.necessary_atoms`:
+    the places a sample must reach for that transition); empty if none is forced."""
+    return [problem.regions[problem.propositions[atom.name].region]
+            for atom in dfa.necessary_atoms(q, lambda r: r == target) if atom.inside]
 
 
 class GuidedSampler:

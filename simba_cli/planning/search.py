@@ -52,7 +52,7 @@ class BeliefSearch:
 
     def extend(self, parents: np.ndarray, points: np.ndarray, horizon: int) -> list[int]:
         """Steer each parent toward its sample for `horizon` steps (one batch), propagate the beliefs, cut each
-        row before its first invalid step (the sink, a letter off the alphabet), add the valid prefixes and
+        row before its first invalid step (the sink, a symbol off the alphabet), add the valid prefixes and
         return the new vertex ids."""
         space, tree = self.space, self.tree
         system = space.problem.system
@@ -97,11 +97,11 @@ class BeliefSearch:
         for r in rows.tolist():
             t = int(valid[r])
             q = int(q_start[r]) if t == 0 else int(q_runs[r, t - 1])
-            letter = int(bits[r, t])
+            read = int(bits[r, t])
             for j, atom in enumerate(dfa.atoms):
-                if letter >> j & 1:
+                if read >> j & 1:
                     continue
-                nxt = int(dfa.table[q, letter | 1 << j])
+                nxt = int(dfa.table[q, read | 1 << j])
                 if nxt < 0 or nxt == dfa.sink or space.distance_of(nxt) > space.distance_of(q):
                     continue
                 i = index[atom.name]

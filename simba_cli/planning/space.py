@@ -1,6 +1,6 @@
 """What every layer of one planner run reads (OMPL's SpaceInformation and ProblemDefinition in one): the belief
-model, the pruned DFA with its letters and task graph, the start, and the planner options with every default
-derived from the problem."""
+model, the pruned DFA with its map from labels to bits and its task graph, the start, and the planner options with
+every default derived from the problem."""
 
 from __future__ import annotations
 
@@ -137,9 +137,9 @@ def position_step(problem: Problem, lookahead: float, steps: int = 120) -> np.nd
 @dataclass(frozen=True, eq=False)
 class SearchSpace:
     """The read-only data of one planner run: the problem and its belief model, the (pruned) DFA, the map from
-    labels to its letters, the task graph (DFA without the rejecting sink) with DistFromAcc on it, the start
-    belief and the DFA state after its label (None when that label already violates the formula), and the
-    resolved options."""
+    labels to the bits of its symbols (`letters`), the task graph (DFA without the rejecting sink) with
+    DistFromAcc on it, the start belief and the DFA state after its label (None when that label already violates
+    the formula), and the resolved options."""
 
     problem: Problem
     model: BeliefModel

@@ -1,6 +1,6 @@
 """Hybrid trees over (belief, DFA state) (paper section III.C): vertex arrays in growing numpy buffers.
 
-Vertices live in one set of global buffers (mean, Sigma, Lambda, DFA state, parent, incoming controls);
+Vertices live in one set of global buffers (mean, Sigma, Lambda, DFA state, parent, incoming edge);
 each DFA state keeps its own growing buffers of vertex ids, positions and covariance summaries so that
 the nearest-neighbour query of an expansion is a single vectorized scan with no array rebuilt per
 iteration (a 4x iteration rate, docs/architecture.md).
@@ -34,10 +34,13 @@ def level_caps(levels: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndar
     return np.where(np.isnan(levels), np.inf, cap * (1.0 + 1e-12))
 
 
-def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
-    """For each sample r (points (r, d), caps (r, d)): the index of the vertex (positions (v, d), per-axis
-    position standard deviations spread (v, d)) nearest to it among those within the sample's caps on every
-    axis (`level_caps`), or the nearest of all where none is -> (r,) indices.
+def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, caps: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The nearest-vertex choice of an expansion, by a scan: for each sample r (points (r, d), caps (r, d)) the
+    index of the vertex (positions (v, d), per-axis position standard deviations spread (v, d)) nearest to it
+    among those within the sample's caps on every axis (`level_caps`) and its distance (inf where none is), and
+    the index and distance of the nearest of all -> four (r,) arrays. Where no vertex is within the caps the
+    choice is the nearest of all.
 
     This replaces a distance that adds a covariance term to the position distance: a sample that asks for a
     belief well localized along some axes is extended from the nearest such vertex however far it is, so such
@@ -45,11 +48,13 @@ def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray
     axis, because what a task needs is often a fix along one direction (a beacon line, a depth sensor), and a
     belief localized along x and one localized along y are not better or worse than each other."""
     diff = positions[None, :, :] - points[:, None, :]
-    dist = np.einsum("rij,rij->ri", diff, diff)
+    dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
+    rows = np.arange(len(points))
     nearest = np.argmin(dist, axis=1)
+    nearest_dist = dist[rows, nearest]
     dist[np.any(spread[None, :, :] > caps[:, None, :], axis=-1)] = np.inf
     within = np.argmin(dist, axis=1)
-    return np.where(np.isfinite(dist[np.arange(len(points)), within]), within, nearest)
+    return within, dist[rows, within], nearest, nearest_dist
 
 
 class _StateBucket:
@@ -67,9 +72,9 @@ class _StateBucket:
 
     def nearest(self, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
         """Bucket index of the vertex nearest to each point (r, d) among those within caps (r, d) on every axis
-        (the same answer as `nearest_within`, up to ties; where no vertex is, the nearest of all): a k-d tree
-        query of the indexed vertices, a scan of the tight-enough ones where none of the NEIGHBOURS nearest is,
-        and a scan of the vertices added since."""
+        (`nearest_within`'s choice, up to ties; where no vertex is, the nearest of all): a k-d tree query of the
+        indexed vertices, `nearest_within` over the tight-enough ones where none of the NEIGHBOURS nearest is, and
+        over the vertices added since."""
         n = self.size
         if n - self.indexed > max(128, self.indexed // 8):
             self.index, self.indexed = cKDTree(self.positions[:n]), n
@@ -92,21 +97,15 @@ class _StateBucket:
             if len(rows):
                 tight = np.flatnonzero(np.all(self.spread[:m] <= caps[rows].max(axis=0), axis=-1))
                 if len(tight):
-                    diff = self.positions[tight][None, :, :] - points[rows, None, :]
-                    far = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-                    far[np.any(self.spread[tight][None, :, :] > caps[rows, None, :], axis=-1)] = np.inf
-                    j = np.argmin(far, axis=1)
-                    best[rows], best_dist[rows] = tight[j], far[np.arange(len(rows)), j]
+                    j, far, _, _ = nearest_within(self.positions[tight], self.spread[tight], points[rows], caps[rows])
+                    best[rows], best_dist[rows] = tight[j], far
         if n > m:
-            diff = self.positions[None, m:n, :] - points[:, None, :]
-            dist = np.sqrt(np.einsum("rij,rij->ri", diff, diff))
-            j = np.argmin(dist, axis=1)
-            closer = dist[np.arange(r), j] < any_dist
-            any_best[closer], any_dist[closer] = m + j[closer], dist[np.arange(r), j][closer]
-            dist[np.any(self.spread[None, m:n, :] > caps[:, None, :], axis=-1)] = np.inf
-            j = np.argmin(dist, axis=1)
-            closer = dist[np.arange(r), j] < best_dist
-            best[closer], best_dist[closer] = m + j[closer], dist[np.arange(r), j][closer]
+            within, within_dist, nearest, nearest_dist = nearest_within(self.positions[m:n], self.spread[m:n],
+                                                                        points, caps)
+            closer = nearest_dist < any_dist
+            any_best[closer], any_dist[closer] = m + nearest[closer], nearest_dist[closer]
+            closer = within_dist < best_dist
+            best[closer], best_dist[closer] = m + within[closer], within_dist[closer]
         return np.where(np.isfinite(best_dist), best, any_best)
 
     def append(self, vid: int, position: np.ndarray, spread: np.ndarray) -> None:
@@ -122,8 +121,8 @@ class _StateBucket:
 class HybridTree:
     """A tree of vertices v = (x_check, Sigma, Lambda, risk, q, parent, edge), indexed per DFA state.
 
-    `controls[v]` holds the per-step payload (steps x m) of the edge from the parent to v: the nominal
-    controls in the belief tree, the kinematic positions in the guide tree; the root has none.
+    `edges[v]` holds the per-step payload (steps x m) of the edge from the parent to v: the nominal controls in
+    the belief tree, the kinematic positions in the guide tree; the root has none.
     `position` lists the state indices that map onto the workspace."""
 
     def __init__(self, n: int, m: int, position, capacity: int = 1024):
@@ -139,10 +138,10 @@ class HybridTree:
         self.steps = np.empty(capacity, dtype=np.intp)
         self.spread = np.empty(capacity)
         self.axis_spread = np.empty((capacity, len(self.position)))
-        self.controls: list[np.ndarray] = []
+        self.edges: list[np.ndarray] = []
         self.buckets: dict[int, _StateBucket] = {}
 
-    def add(self, mean, Sigma, Lambda, q: int, parent: int = -1, controls: np.ndarray | None = None,
+    def add(self, mean, Sigma, Lambda, q: int, parent: int = -1, edge: np.ndarray | None = None,
             risk: float = 0.0) -> int:
         """Append a vertex (its belief, DFA state, parent, incoming edge and risk) and return its id."""
         vid = self.size
@@ -154,9 +153,9 @@ class HybridTree:
         self.spread, self.axis_spread = _grow(self.spread, k), _grow(self.axis_spread, k)
         self.mean[vid], self.Sigma[vid], self.Lambda[vid] = mean, Sigma, Lambda
         self.q[vid], self.parent[vid] = q, parent
-        ctrl = np.zeros((0, self.m)) if controls is None else np.asarray(controls, dtype=float)
-        self.controls.append(ctrl)
-        self.steps[vid] = len(ctrl) + (self.steps[parent] if parent >= 0 else 0)
+        payload = np.zeros((0, self.m)) if edge is None else np.asarray(edge, dtype=float)
+        self.edges.append(payload)
+        self.steps[vid] = len(payload) + (self.steps[parent] if parent >= 0 else 0)
         self.size = k
         pos = self.position
         variances = np.maximum(np.diagonal(Sigma)[pos] + np.diagonal(Lambda)[pos], 0.0)
@@ -181,8 +180,8 @@ class HybridTree:
         (`nearest_within`, the range of levels spanning these vertices)."""
         spread = self.axis_spread[ids]
         caps = level_caps(np.asarray(level, dtype=float)[None], spread.min(axis=0), spread.max(axis=0))
-        index = nearest_within(self.mean[ids][:, self.position], spread, point[None], caps)
-        return int(ids[int(index[0])])
+        within, within_dist, nearest, _ = nearest_within(self.mean[ids][:, self.position], spread, point[None], caps)
+        return int(ids[int(within[0] if np.isfinite(within_dist[0]) else nearest[0])])
 
     def nearest_batch(self, qs: np.ndarray, points: np.ndarray, levels: np.ndarray) -> np.ndarray:
         """The vertex of DFA state qs[r] nearest to sample r with covariance levels levels[r] per axis
@@ -208,8 +207,8 @@ class HybridTree:
         return ids[::-1]
 
     def branch_controls(self, vid: int) -> np.ndarray:
-        """The per-step nominal controls (steps x m) from the root to `vid`."""
-        parts = [self.controls[v] for v in self.branch(vid)]
+        """The per-step payloads (steps x m) from the root to `vid`: in the belief tree, the nominal controls."""
+        parts = [self.edges[v] for v in self.branch(vid)]
         return np.concatenate(parts, axis=0) if parts else np.zeros((0, self.m))
 
     def export(self) -> dict:

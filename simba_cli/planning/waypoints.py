@@ -14,7 +14,7 @@ from simba_cli.belief import initial_belief
 from simba_cli.check.execution import judge_execution
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
-from simba_cli.logic import problem_dfa
+from simba_cli.logic import problem_dfa, unsatisfiable
 from simba_cli.planning.planner import PlanResult, StopReason
 from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
@@ -85,11 +85,19 @@ def _rollout(system, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
 
 
 def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: float | None = None,
-               lookahead: float | None = None, hold: int = 0) -> PlanResult:
+               lookahead: float | None = None, hold: int = 0, field: str | None = None) -> PlanResult:
     """A plan through `waypoints` (see `waypoint_controls`), verified like `plan`'s: success iff the
-    re-check accepts; otherwise `verification` says at which step and why it fails."""
+    re-check accepts; otherwise `verification` says at which step and why it fails. As in `plan`, a formula the
+    problem cannot satisfy is a result with `unsatisfiable` set (and no steps); `field` names the formula's
+    origin in a FormulaError."""
     start = time.perf_counter()
-    dfa, _ = problem_dfa(problem, formula_text)
+    dfa, _ = problem_dfa(problem, formula_text, field=field)
+    impossible = unsatisfiable(problem, formula_text, field=field)
+    if impossible:
+        return PlanResult(success=False, reason=impossible, stop=StopReason.NO_TASK_PLAN, planner="steer",
+                          formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
+                          time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
+                          guide_found=False, task_plan=[], unsatisfiable=True)
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
     execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
