@@ -68,7 +68,8 @@ def planner_options(problem: Problem, update: dict[str, Any], source: str) -> Pl
         options = PlannerOptions.model_validate({**problem.planner.model_dump(), **update})
     except ValidationError as err:
         raise SpecError("invalid planner option", field=source, problems=[
-            (f"{source} {field}", message) for field, message in _pydantic_problems(err, PlannerOptions)]) from None
+            (f"{source} {field}".rstrip(), message)              # a check of the whole model names no field
+            for field, message in _pydantic_problems(err, PlannerOptions)]) from None
     budget = planner_budget_problems(options, problem.system.n, problem.dim)
     if budget:
         raise SpecError("invalid planner option", field=source,
