@@ -1,82 +1,43 @@
-"""The `simba` command line: parse flags, call the library, print. No algorithm lives here.
-
-Exit codes: 0 ok; 1 the job ran but did not succeed (no plan found, a check failed); 2 bad input;
-130 interrupted (SIGINT, Ctrl-C); 143 terminated (SIGTERM).
+"""The `simba` command line: parse flags, call the library, print. No algorithm and no rule of the library lives
+here; how a run ends (exit codes, signals, error messages) is `exits.py`'s.
 """
 
 from __future__ import annotations
 
-import difflib
 import json
-import os
-import signal
 import sys
-import threading
-import traceback
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Literal, Optional
 
 import numpy as np
 import typer
-from pydantic import ValidationError
-from rich.console import Console
-from rich.live import Live
 from rich.markup import escape
-from rich.table import Table
 from typer.core import TyperGroup
 
 from simba_cli import __version__
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
-from simba_cli.errors import CheckError, FormulaError, PlanningError, SimbaError, SpecError, Terminated
-from simba_cli.geometry import spread_limit, sufficient_spread, tightest_spread
+from simba_cli.errors import FormulaError, PlanningError, SpecError
+from simba_cli.exits import EXIT_BAD_INPUT, EXIT_FAILED, Session, console, err, run_app
 from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
-from simba_cli.logic import (
-    atoms_of,
-    build_dfa,
-    check_formulas,
-    dfa_to_dot,
-    dfa_to_json,
-    dfa_to_text,
-    parse,
-    problem_dfa,
-    problem_notes,
-    unsatisfiable,
-)
-from simba_cli.planning import PLANNERS, PlanStatus
+from simba_cli.logic import build_dfa, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, problem_notes, read_problem
+from simba_cli.planning import PLANNERS
 from simba_cli.planning import plan as run_plan
-from simba_cli.planning.space import resolve_options
+from simba_cli.planning.info import problem_info
 from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
-from simba_cli.problem.loader import load_problem as _read_problem
-from simba_cli.problem.loader import unknown_key
-from simba_cli.problem.model import MAX_SECONDS, PlannerOptions, planner_budget_problems
+from simba_cli.problem.loader import planner_options
+from simba_cli.problem.model import MAX_SECONDS, PlannerOptions
 from simba_cli.problem.schema import problem_json_schema_text
-from simba_cli.problem.summary import problem_summary
+from simba_cli.render import LiveStatus, show_check, show_info
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 PlannerName = Literal[PLANNERS]
 MAX_MC_RUNS, MAX_PLOT_RUNS = 10_000_000, 10_000
 
-def _console(stderr: bool) -> Console:
-    """Stdout or stderr (looked up when printing, so redirection works); piped output gets 120 columns
-    (COLUMNS overrides) so tables stay readable in logs and files."""
-    stream = sys.stderr if stderr else sys.stdout
-    width = None if stream.isatty() or "COLUMNS" in os.environ else 120
-    return Console(stderr=stderr, width=width)
-
-
-out = _console(stderr=False)
-err = _console(stderr=True)
-
-
-class _State:
-    debug = False
-    terminated = False
-    """Set by the SIGTERM handler, so that a SIGTERM another library turned into its own error still exits 143."""
+out = console(stderr=False)
 
 
 class _WorkflowOrder(TyperGroup):
@@ -114,15 +75,7 @@ def _main(
                                  help="Print the version and exit."),
     debug: bool = typer.Option(False, "--debug", help="Show the full traceback on errors."),
 ) -> None:
-    _State.debug = debug
-
-
-def load_problem(path: Path):
-    """The problem at `path`, read the same way by every command: the file model, the cross-field checks and
-    every formula's syntax and propositions (a malformed formula is bad input even if it is not the one used)."""
-    problem = _read_problem(path)
-    check_formulas(problem)
-    return problem
+    Session.debug = debug
 
 
 def _writable(path: Optional[Path], option: str) -> None:
@@ -155,11 +108,15 @@ def _naming_the_problem(problem, field: str):
         raise SpecError(str(exc), file=problem.path, field=field) from None
 
 
-def _formula_field(problem, name: Optional[str], ltlf: Optional[str]) -> str:
-    """Where the planned formula comes from, for error messages: --ltlf or formulas.NAME."""
+def _task(problem, name: Optional[str], ltlf: Optional[str]) -> tuple[str, str]:
+    """The LTLf text to plan for (--ltlf, or the formula `name`, default `Problem.formula_name`'s) and where it
+    comes from, for error messages: --ltlf or formulas.NAME."""
+    if name is not None and ltlf is not None:
+        raise SpecError("give --formula or --ltlf, not both", field="--formula")
     if ltlf is not None:
-        return "--ltlf"
-    return f"formulas.{name or problem.default_formula or next(iter(problem.formulas))}"
+        return ltlf, "--ltlf"
+    name = problem.formula_name(name)
+    return problem.formulas[name], f"formulas.{name}"
 
 
 @app.command()
@@ -173,7 +130,7 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
     failed = 0
     for path in files:
         try:
-            problem = load_problem(path)
+            problem = read_problem(path)
         except (SpecError, FormulaError) as exc:
             failed += 1
             err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, markup=True, soft_wrap=True)
@@ -192,80 +149,11 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
 
     Example: simba info problems/underwater.yaml
     """
-    problem = load_problem(file)
-    summary = problem_summary(problem)
-    summary["notes"] = problem_notes(problem)
-    summary["planner"] = resolve_options(problem, problem.planner).model_dump()
-    summary["tightest_spread"] = tightest_spread(problem)
-    inside = {atom.name for text in problem.formulas.values() for atom in atoms_of(parse(text)) if atom.inside}
-    for prop in summary["propositions"]:
-        prop["spread_limit"] = spread_limit(problem.regions[prop["region"]], prop["probability"])[1]
-        prop["spread_enough"] = sufficient_spread(problem.regions[prop["region"]], prop["probability"])
-        prop["needed_inside"] = prop["name"] in inside
+    summary = problem_info(read_problem(file))
     if as_json:
         out.print_json(json.dumps(summary))
         return
-    dims = summary["dimensions"]
-    out.print(f"[bold]{escape(summary['name'])}[/bold]  {escape(str(summary['file']))}")
-    if summary["description"]:
-        out.print(summary["description"], highlight=False)
-    out.print(f"state n={dims['n']}, control m={dims['m']}, measurement p={dims['p']}, "
-              f"workspace {dims['workspace']}D {summary['workspace']}, dt={summary['dt']:g} s", highlight=False)
-    for note in summary["notes"]:
-        out.print(f"note: {note}", highlight=False)
-    ctrl = summary["controller"]
-    out.print(f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): "
-              f"{np.round(np.asarray(ctrl['K']), 4).tolist()}", highlight=False)
-    out.print(f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable); overshoot "
-              f"{ctrl['fix_overshoot']:.3g} of a position offset past the nominal"
-              + (" (found plans are run in simulation before they are returned)" if ctrl["execution_judged"] else ""),
-              highlight=False)
-
-    measure = "area" if dims["workspace"] == 2 else "volume"
-    regions = Table("region", "kind", "pieces", measure, title="Regions", title_justify="left")
-    for r in summary["regions"]:
-        regions.add_row(r["name"], r["kind"], str(r["pieces"]), f"{r[measure]:g}")
-    out.print(regions)
-
-    props = Table("proposition", "region", "probability", "inside needs std <=", "std that suffices",
-                  title="Propositions", title_justify="left")
-    tightest = summary["tightest_spread"]
-    for p in summary["propositions"]:
-        never = " (no belief is that tight)" if tightest > p["spread_limit"] else ""
-        needs = f"{p['spread_limit']:.3g}{never}" if p["needed_inside"] else "- (no formula needs it inside)"
-        props.add_row(p["name"], p["region"], f"{p['probability']:g}", needs,
-                      f"{p['spread_enough']:.3g}" if p["needed_inside"] else "-")
-    out.print(props)
-    out.print(f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
-              "with the map's smallest R everywhere)", highlight=False)
-
-    noise_rule = summary["noise"]["rule"]
-    rule = (f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
-            "the rest charged to later labels" if noise_rule == "gated"
-            else "paper: the R of the first region containing the nominal mean")
-    matrices = [entry["R"] for entry in summary["noise"]["regions"]] + [summary["noise"]["default"]]
-    diagonal = all(np.count_nonzero(np.asarray(R) - np.diag(np.diag(R))) == 0 for R in matrices)
-    noise = Table("where", "R (diagonal)" if diagonal else "R (rows)", title="Measurement noise R(x)",
-                  title_justify="left")
-    names = [f"in {entry['region']}" for entry in summary["noise"]["regions"]] + ["elsewhere"]
-    for name, R in zip(names, matrices, strict=True):
-        noise.add_row(name, _fmt_vec(np.diag(R)) if diagonal else "; ".join(_fmt_vec(row) for row in R))
-    out.print(noise)
-    out.print(f"noise rule: {rule}", highlight=False)
-
-    formulas = Table("formula", "LTLf", title="Formulas", title_justify="left")
-    for name, text in summary["formulas"].items():
-        mark = " (default)" if name == summary["default_formula"] else ""
-        formulas.add_row(name + mark, text)
-    out.print(formulas)
-    planner = summary["planner"]
-    out.print(f"planner defaults: steer_lookahead {planner['steer_lookahead']:.3g}, max_steps {planner['max_steps']}, "
-              f"guide_max_steps {planner['guide_max_steps']}, guide_radius {planner['guide_radius']:.3g}, time_limit "
-              f"{planner['time_limit']:g} s (derived from the problem where the file leaves them out)", highlight=False)
-
-
-def _fmt_vec(values: list[float]) -> str:
-    return "[" + ", ".join(f"{v:g}" for v in values) + "]"
+    show_info(out, summary)
 
 
 @app.command()
@@ -303,17 +191,9 @@ def dfa(
         raise SpecError("give --json or --dot, not both", field="--json")
     report = None
     if problem_file is not None:
-        problem = load_problem(problem_file)
-        if formula.isidentifier() and formula not in problem.formulas and formula not in problem.propositions \
-                and formula not in ("true", "false"):
-            close = difflib.get_close_matches(formula, [*problem.formulas, *problem.propositions], n=1)
-            raise SpecError(f"{formula!r} is neither a formula of the problem (it defines "
-                            f"{', '.join(problem.formulas)}) nor one of its propositions "
-                            f"({', '.join(problem.propositions)})" + (f"; did you mean {close[0]!r}?" if close else ""),
-                            file=problem.path, field="FORMULA")
-        text = problem.formulas.get(formula, formula)
-        automaton, report = problem_dfa(problem, text,
-                                        field=f"formulas.{formula}" if formula in problem.formulas else "FORMULA")
+        problem = read_problem(problem_file)
+        text, name = problem.formula_or_text(formula, "FORMULA")
+        automaton, report = problem_dfa(problem, text, field="FORMULA" if name is None else f"formulas.{name}")
     else:
         automaton = build_dfa(formula)
     if as_json:
@@ -357,7 +237,7 @@ def check(
 
     Example: simba check problems/corridor.yaml out/plan.json --monte-carlo 10000
     """
-    problem = load_problem(problem_file)
+    problem = read_problem(problem_file)
     plan = load_plan(plan_file, problem)
     report = check_plan(problem, plan)
     mc = monte_carlo(problem, plan, runs, np.random.default_rng(seed), filter_noise) if runs else None
@@ -367,44 +247,9 @@ def check(
             doc["monte_carlo"] = mc.to_dict()
         sys.stdout.write(json.dumps(doc, indent=1) + "\n")
     else:
-        _print_check(report, mc)
+        show_check(out, report, mc)
     if not report.ok or (mc is not None and not mc.ok):
         raise typer.Exit(EXIT_FAILED)
-
-
-def _print_check(report, mc) -> None:
-    style = "green" if report.ok else "bold red"
-    out.print(f"[{style}]{report.summary}[/{style}]  (largest relative belief difference "
-              f"{report.max_relative_error:.1e})", highlight=False)
-    if report.differences:
-        table = Table("step", "field", "what differs", title="Differences", title_justify="left")
-        for d in report.differences:
-            table.add_row(str(d.k), d.field, d.message)
-        out.print(table)
-    if mc is None:
-        return
-    filter_text = {"true": "R at the true state", "plan": "the plan's R, better fixes degraded",
-                   "estimate": "R at the estimate", "nominal": "the plan's R"}[mc.filter_noise]
-    table = Table("literal", "read", "step", "empirical", f"{mc.confidence:.0%} interval", "bound",
-                  "threshold", title=f"Monte Carlo: {mc.runs} runs, filter noise {filter_text}",
-                  title_justify="left")
-    for c in mc.worst():
-        mark = "bold red" if c.below_threshold and c.in_formula else ("yellow" if c.below_threshold else "")
-        cells = [c.atom, "yes" if c.in_formula else "no", str(c.k), f"{c.probability:.4f}",
-                 f"[{c.low:.4f}, {c.high:.4f}]", f"{c.bound:.4f}", f"{c.threshold:g}"]
-        table.add_row(*(f"[{mark}]{x}[/{mark}]" if mark else x for x in cells))
-    out.print(table)
-    out.print("per literal its worst step; read: whether the formula's DFA reads it; bound: the plan's lower "
-              "bound", highlight=False)
-    out.print(f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
-              f"[{mc.satisfied_low:.4f}, {mc.satisfied_high:.4f}] (the guarantee is per step, not joint)",
-              highlight=False)
-    for c in mc.violations:
-        out.print(f"[bold red]VIOLATION step {c.k} {c.atom}: {c.probability:.4f} < {c.threshold:g} beyond "
-                  f"sampling error (interval [{c.low:.4f}, {c.high:.4f}])[/bold red]", highlight=False)
-    if mc.other_shortfalls:
-        out.print(f"[yellow]{len(mc.other_shortfalls)} claimed literals the formula does not read fall below "
-                  "their threshold[/yellow]", highlight=False)
 
 
 @app.command()
@@ -433,7 +278,7 @@ def plot(
 
     _writable(output, "--output")
     _distinct({"the problem file": problem_file, "the plan file": plan_file, "--tree": tree}, {"--output": output})
-    problem = load_problem(problem_file)
+    problem = read_problem(problem_file)
     plan = load_plan(plan_file, problem) if plan_file is not None else None
     trees = check_trees(_read_json(tree, "tree file"), problem, str(tree)) if tree is not None else None
     paths = None
@@ -528,54 +373,14 @@ def _check_time_limit(seconds: float | None, option: str) -> None:
 
 
 def _planner_options(problem, settings: list[str]) -> PlannerOptions:
-    """The problem's planner defaults with `--set key=value` overrides, validated by the model and against the
-    limits that depend on the problem."""
-    problem_options = problem.planner
+    """The problem's planner defaults with `--set key=value` overrides (`problem.loader.planner_options`)."""
     update = {}
     for item in settings:
         key, sep, value = item.partition("=")
         if not sep:
             raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
         update[key.strip()] = value.strip()
-    allowed = list(PlannerOptions.model_fields)
-    unknown = [key for key in update if key not in allowed]
-    if unknown:
-        raise SpecError("invalid planner option", field="--set",
-                        problems=[(f"--set {key}", unknown_key(key, allowed)) for key in unknown])
-    try:
-        options = PlannerOptions.model_validate({**problem_options.model_dump(), **update})
-    except ValidationError as exc:
-        raise SpecError("invalid planner option", field="--set", problems=[
-            (" ".join(["--set", *(str(x) for x in e["loc"])]), e["msg"].removeprefix("Value error, "))
-            for e in exc.errors(include_url=False)]) from None
-    budget = planner_budget_problems(options, problem.system.n, problem.dim)
-    if budget:
-        raise SpecError("invalid planner option", field="--set",
-                        problems=[(f"--set {option}", message) for option, message in budget])
-    return options
-
-
-class _LiveStatus:
-    """Renders `PlanStatus` updates as one refreshing line on stderr (only on a terminal)."""
-
-    def __init__(self, total: float | None):
-        self.total = total
-        self.live = Live(console=err, refresh_per_second=8, transient=True)
-
-    def __enter__(self):
-        self.live.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        self.live.__exit__(*exc)
-
-    def __call__(self, status: PlanStatus) -> None:
-        limit = f"/{self.total:g}" if self.total else ""
-        guide = "found" if status.guide_found else "searching"
-        self.live.update(
-            f"[bold]{status.planner}[/bold] {status.elapsed:6.1f}{limit} s  iteration {status.iteration}  "
-            f"task plan {'-'.join(map(str, status.task_plan)) or '-'}  belief tree {status.belief_tree_size}  "
-            f"guide tree {status.guide_tree_size} ({guide})  best distance {status.best_distance}")
+    return planner_options(problem, update, "--set")
 
 
 @app.command("plan")
@@ -619,36 +424,26 @@ def plan_cmd(
     _writable(tree, "--tree")
     _distinct({"the problem file": problem_file}, {"--output": output, "--tree": tree})
     _check_time_limit(time_limit, "--time-limit")
-    problem = load_problem(problem_file).with_noise_rule(noise_rule)
-    if formula is not None and ltlf is not None:
-        raise SpecError("give --formula or --ltlf, not both", field="--formula")
-    text = ltlf if ltlf is not None else problem.formula(formula)
+    problem = read_problem(problem_file).with_noise_rule(noise_rule)
+    text, field = _task(problem, formula, ltlf)
     if as_json and output is not None and str(output) == "-":
         raise SpecError("--json prints the summary on stdout: write the plan to a file with -o", field="--json")
     options = _planner_options(problem, settings)
-    impossible = unsatisfiable(problem, text, field=_formula_field(problem, formula, ltlf))
-    if impossible:
-        if as_json:
-            sys.stdout.write(json.dumps({"success": False, "reason": impossible, "stop": "no_task_plan",
-                                         "report": None}, indent=1) + "\n")
-        else:
-            (err if quiet or (output is not None and str(output) == "-") else out).print(
-                f"no plan: {impossible}", highlight=False)
-        raise typer.Exit(EXIT_FAILED)
-    show_live = not quiet and not as_json and err.is_terminal
-    limit = time_limit if time_limit is not None else (None if max_iterations else options.time_limit)
-    live = _LiveStatus(limit) if show_live else None
-    with _naming_the_problem(problem, f"--planner {planner}"):
-        if live is not None:
-            with live:
-                result = run_plan(problem, text, planner=planner, options=options, seed=seed,
-                                  max_iterations=max_iterations, time_limit=time_limit, progress=live)
-        else:
-            result = run_plan(problem, text, planner=planner, options=options, seed=seed,
-                              max_iterations=max_iterations, time_limit=time_limit)
+    live = LiveStatus(err) if not quiet and not as_json and err.is_terminal else None
+    with _naming_the_problem(problem, f"--planner {planner}"), live if live is not None else nullcontext():
+        result = run_plan(problem, text, planner=planner, options=options, seed=seed, max_iterations=max_iterations,
+                          time_limit=time_limit, progress=live, field=field)
     to_stdout = output is not None and str(output) == "-"
     say = err if to_stdout else out
-    if output is not None and (result.success or (write_partial and result.has_steps)):
+    if result.unsatisfiable:
+        if as_json:
+            sys.stdout.write(json.dumps({"success": False, "reason": result.reason, "stop": result.stop.value,
+                                         "report": None}, indent=1) + "\n")
+        else:
+            (err if quiet else say).print(f"no plan: {result.reason}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
+    written = output is not None and result.written(write_partial)
+    if written:
         document = plan_text(result, problem, fmt)
         if to_stdout:
             sys.stdout.write(document)
@@ -667,7 +462,7 @@ def plan_cmd(
                   + (f", {steps - 1} steps" if result.success else "") + ")", highlight=False)
         if result.report is not None:
             say.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
-        if output is not None and not to_stdout and (result.success or (write_partial and result.has_steps)):
+        if written and not to_stdout:
             say.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
                       highlight=False)
         if tree is not None:
@@ -715,17 +510,15 @@ def steer_cmd(
     _writable(output, "--output")
     _json_path(output, "the plan", "--output")
     _distinct({"the problem file": problem_file}, {"--output": output})
-    problem = load_problem(problem_file).with_noise_rule(noise_rule)
-    if formula is not None and ltlf is not None:
-        raise SpecError("give --formula or --ltlf, not both", field="--formula")
-    text = ltlf if ltlf is not None else problem.formula(formula)
-    impossible = unsatisfiable(problem, text, field=_formula_field(problem, formula, ltlf))
-    if impossible:
-        out.print(f"[bold red]plan fails[/bold red]: {escape(impossible)}", highlight=False)
-        raise typer.Exit(EXIT_FAILED)
+    problem = read_problem(problem_file).with_noise_rule(noise_rule)
+    text, field = _task(problem, formula, ltlf)
     with _naming_the_problem(problem, "--via"):
-        result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold)
-    if output is not None:
+        result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold, field=field)
+    if result.unsatisfiable:
+        out.print(f"[bold red]plan fails[/bold red]: {escape(result.reason)}", highlight=False)
+        raise typer.Exit(EXIT_FAILED)
+    written = output is not None and result.written(partial=True)
+    if written:
         atomic_write_text(output, plan_text(result, problem, "json"))
     steps = len(result.nominal_controls)
     through = f"through {len(via)} waypoint{'s' if len(via) != 1 else ''}"
@@ -736,7 +529,7 @@ def steer_cmd(
     else:
         out.print(f"[bold red]plan fails[/bold red] ({steps} steps {through}): {escape(result.reason)}",
                   highlight=False, soft_wrap=True)
-    if output is not None:
+    if written:
         out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
                   highlight=False)
     if not result.success:
@@ -744,90 +537,8 @@ def steer_cmd(
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    """Console-script entry point: run the app and map errors to messages and exit codes.
-
-    Typer runs in standalone mode, so its own usage errors (an unknown command or option, a bad value) are
-    printed by typer and exit 2 whatever its version; our typed errors come out of the command and are
-    turned into one message here. SIGTERM raises `Terminated`, handled as Ctrl-C is (every output is
-    written atomically, so nothing is half-written) but exiting 143. `--debug` may follow the command too."""
-    _State.debug = False
-    _State.terminated = False
-    previous = _on_sigterm()
-    args = list(sys.argv[1:] if argv is None else argv)
-    if "--debug" in args[1:]:        # `simba plan FILE --debug` as well as `simba --debug plan FILE`
-        args = ["--debug", *(a for a in args if a != "--debug")]
-    try:
-        app(args=args, prog_name="simba")
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
-        stop = _interrupt_of(exc) if code == EXIT_INTERRUPTED else None
-        return code if stop is None else _stopped(stop)
-    except KeyboardInterrupt as exc:
-        return _stopped(exc)
-    except (SpecError, FormulaError) as exc:
-        _report(exc)
-        return EXIT_BAD_INPUT
-    except CheckError as exc:
-        _report(exc)
-        return EXIT_FAILED
-    except SimbaError as exc:
-        _report(exc)
-        return EXIT_BAD_INPUT
-    except Exception as exc:
-        # numpy can turn an exception raised inside one of its calls into its own (a SIGTERM during np.unique
-        # on structured arrays became "TypeError: Cannot compare structured arrays"): a signal still ends the
-        # run as a signal; anything else is a bug and keeps its traceback.
-        stop = _interrupt_of(exc) or (Terminated("SIGTERM") if _State.terminated else None)
-        if stop is None:
-            raise
-        return _stopped(stop)
-    finally:
-        if previous is not _NOT_INSTALLED:
-            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
-    return EXIT_OK
-
-
-_NOT_INSTALLED = object()
-
-
-def _on_sigterm():
-    """Make SIGTERM raise `Terminated` (main thread only); returns the handler to restore (None: one installed
-    outside Python), or _NOT_INSTALLED."""
-    if threading.current_thread() is not threading.main_thread():
-        return _NOT_INSTALLED
-
-    def terminate(signum, frame):
-        _State.terminated = True
-        raise Terminated("SIGTERM")
-
-    return signal.signal(signal.SIGTERM, terminate)
-
-
-def _interrupt_of(exc: BaseException) -> BaseException | None:
-    """The KeyboardInterrupt behind typer's Exit(130), if that is what it is."""
-    seen = 0
-    while exc is not None and seen < 8:
-        if isinstance(exc, KeyboardInterrupt):
-            return exc
-        exc = exc.__cause__ or exc.__context__
-        seen += 1
-    return None
-
-
-def _stopped(exc: BaseException) -> int:
-    """'interrupted' and 130 for Ctrl-C; 'terminated' and 143 for SIGTERM (ours, or the bench's, which raises a
-    KeyboardInterrupt naming it)."""
-    terminated = isinstance(exc, Terminated) or "SIGTERM" in str(exc)
-    if _State.debug:
-        traceback.print_exception(exc)
-    err.print("terminated" if terminated else "interrupted", highlight=False)
-    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
-
-
-def _report(exc: BaseException) -> None:
-    if _State.debug:
-        traceback.print_exception(exc)
-    err.print(f"error: {exc}", highlight=False, markup=False, soft_wrap=True)
+    """Console-script entry point: the app, run by `exits.run_app` (errors to messages and exit codes)."""
+    return run_app(app, argv)
 
 
 def run() -> None:

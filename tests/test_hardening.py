@@ -680,19 +680,20 @@ def test_a_sigterm_that_numpy_turned_into_its_own_error_still_exits_143(monkeypa
     """A SIGTERM's exception raised inside a numpy call can come out as numpy's TypeError; the run still ends
     as terminated (exit 143, no traceback), while the same error without a signal stays a bug."""
     import simba_cli.cli as cli
+    from simba_cli.exits import Session
 
     def signalled(path):
-        cli._State.terminated = True
+        Session.terminated = True
         raise TypeError("Cannot compare structured arrays unless they have a common dtype")
 
-    monkeypatch.setattr(cli, "load_problem", signalled)
+    monkeypatch.setattr(cli, "read_problem", signalled)
     assert main(["validate", str(CORRIDOR)]) == 143
     assert capsys.readouterr().err.strip() == "terminated"
 
     def broken(path):
         raise TypeError("a bug")
 
-    monkeypatch.setattr(cli, "load_problem", broken)
+    monkeypatch.setattr(cli, "read_problem", broken)
     with pytest.raises(TypeError, match="a bug"):
         main(["validate", str(CORRIDOR)])
 

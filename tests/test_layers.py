@@ -5,7 +5,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "simba_cli"
 ORDER = [{"__init__", "errors", "system"}, {"problem"}, {"logic", "belief", "geometry"}, {"check"}, {"planning"},
-         {"io"}, {"viz"}, {"bench"}, {"cli"}]
+         {"io"}, {"viz"}, {"bench"}, {"cli", "exits", "render"}]
 LEVEL = {name: level for level, names in enumerate(ORDER) for name in names}
 
 

@@ -112,6 +112,7 @@ def test_no_plan_reports_a_partial_branch(corridor):
                                                               "batch_size": 1, "max_steps": 2}))
     assert not result.success and result.stop == "max_iterations"
     assert result.partial and not result.verification.accepting
+    assert result.written(partial=True) and not result.written(partial=False)    # a partial plan only when asked
 
 
 def test_time_limit_is_honoured_on_a_hard_formula(underwater):
@@ -268,6 +269,8 @@ def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
         result = plan(corridor, formula, seed=0, max_iterations=3)
         assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
         assert "unsatisfiable" in result.reason and result.report is None
+        assert result.unsatisfiable and not result.has_steps and not result.written(partial=True)
+    assert not plan(corridor, corridor.formula("reach"), seed=0, max_iterations=1).unsatisfiable
 
 
 def test_planner_defaults_are_derived_from_the_problem(corridor, underwater):

@@ -68,6 +68,35 @@ def test_bad_input_raises_typed_error_with_field():
     assert info.value.file == str(BAD / "matrix_size.yaml")
 
 
+def test_formula_names_and_planner_overrides_are_the_library_s(corridor, underwater):
+    """One default formula (`Problem.formula_name`), one reading of a word as a formula name or text, and `--set`
+    overrides validated with the loader's messages (`planner_options`)."""
+    from dataclasses import replace
+
+    from simba_cli.problem.loader import planner_options
+
+    assert corridor.formula_name() == "reach" and underwater.formula_name("phi2") == "phi2"
+    assert corridor.formula() == corridor.formulas["reach"]
+    with pytest.raises(SpecError, match="several formulas"):
+        replace(corridor, default_formula=None).formula_name()
+    with pytest.raises(SpecError, match="no formula named 'phi9'"):
+        corridor.formula_name("phi9")
+    assert corridor.formula_or_text("via_beacon", "FORMULA") == (corridor.formulas["via_beacon"], "via_beacon")
+    assert corridor.formula_or_text("F goal", "FORMULA") == ("F goal", None)
+    assert corridor.formula_or_text("goal", "FORMULA") == ("goal", None)         # a proposition is a formula
+    with pytest.raises(SpecError, match="did you mean 'via_beacon'") as info:
+        corridor.formula_or_text("via_beacn", "FORMULA")
+    assert info.value.field == "FORMULA"
+    assert planner_options(corridor, {"max_steps": "12"}, "--set").max_steps == 12
+    with pytest.raises(SpecError) as info:
+        planner_options(corridor, {"max_step": "12", "min_steps": "50", "batch_size": "x"}, "--set")
+    fields = [field for field, _ in info.value.problems]
+    assert fields[0] == "--set max_step" and "--set batch_size" in fields
+    with pytest.raises(SpecError) as info:
+        planner_options(corridor, {"min_steps": "50", "max_steps": "10"}, "--set")
+    assert info.value.problems == [("--set", "min_steps (50) must not exceed max_steps (10)")]
+
+
 def test_console_script_exit_code_and_no_traceback():
     proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", "validate", str(BAD / "unstable.yaml")],
                           capture_output=True, text=True)
