@@ -72,6 +72,7 @@ def rates(variants: list[tuple[str, object, int]], min_time: float, rounds: int)
 
 def filterpy_loop(model, b0, control, steps: int):
     """The covariance recursion of `steps` held-control steps written with filterpy's KalmanFilter."""
+
     def run():
         from filterpy.kalman import KalmanFilter
 
@@ -85,20 +86,25 @@ def filterpy_loop(model, b0, control, steps: int):
             prior = kf.P
             kf.update(z, R=noise_at(model, x[model.position]))
             Lam = F @ Lam @ F.T + kf.K @ model.dynamics.C @ prior
+
     return run
 
 
 def table(results: list[tuple[str, tuple[float, float, float]]]) -> list[str]:
     """Markdown rows: best rates and the median per-round ratio to the first (filterpy) row's CPU rate."""
-    return ["| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU, median of rounds) |",
-            "|---|---:|---:|---:|",
-            *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {ratio:.1f}x |" for name, (wall, cpu, ratio) in results)]
+    return [
+        "| variant | belief steps / s (wall) | belief steps / CPU s | vs filterpy (CPU, median of rounds) |",
+        "|---|---:|---:|---:|",
+        *(f"| {name} | {wall:,.0f} | {cpu:,.0f} | {ratio:.1f}x |" for name, (wall, cpu, ratio) in results),
+    ]
 
 
 def describe(name: str, model, steps: int) -> str:
-    return (f"{name} problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
-            f"{len(model.regions.piece_starts)} convex pieces ({len(model.regions.b)} half-spaces), {steps} steps "
-            "per control")
+    return (
+        f"{name} problem: n = {model.n}, p = {model.p}, {len(model.propositions)} propositions over "
+        f"{len(model.regions.piece_starts)} convex pieces ({len(model.regions.b)} half-spaces), {steps} steps "
+        "per control"
+    )
 
 
 def main(argv: list[str] | None = None) -> str:
@@ -136,20 +142,32 @@ def main(argv: list[str] | None = None) -> str:
         holds(model, p_in, p_out)
 
     variants = [
-        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)",
-         filterpy_loop(model, b0, control, steps), 1),
+        (
+            "filterpy KalmanFilter predict/update per step (covariances only, no labels)",
+            filterpy_loop(model, b0, control, steps),
+            1,
+        ),
         ("per-step loop: `step` + `bounds` each step", per_step_loop, 1),
         ("`propagate`, one held control (batched over steps)", single_call, 1),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(model, b0, controls[32]), 32),
         ("`propagate_batch`, 256 controls", lambda: propagate_batch(model, b0, controls[256]), 256),
-        ("`propagate_batch`, 32 controls, start in the surface region c (every step weighed)",
-         lambda: propagate_batch(model, surface, controls[32]), 32),
+        (
+            "`propagate_batch`, 32 controls, start in the surface region c (every step weighed)",
+            lambda: propagate_batch(model, surface, controls[32]),
+            32,
+        ),
         ("`propagate_batch`, 32 controls, paper's noise rule", lambda: propagate_batch(paper, b0, controls[32]), 32),
         ("labels only (32 x 20 beliefs): single half-space bounds", single_bounds, 32),
-        ("labels only (32 x 20 beliefs): `bounds`, pairs where they can change a label",
-         lambda: holds(model, *bounds(model, means, covariances)), 32),
-        ("labels only (32 x 20 beliefs): pairwise outside bound everywhere",
-         lambda: outside_pairwise(model, means, covariances), 32),
+        (
+            "labels only (32 x 20 beliefs): `bounds`, pairs where they can change a label",
+            lambda: holds(model, *bounds(model, means, covariances)),
+            32,
+        ),
+        (
+            "labels only (32 x 20 beliefs): pairwise outside bound everywhere",
+            lambda: outside_pairwise(model, means, covariances),
+            32,
+        ),
     ]
     results = rates([(name, run, steps * k) for name, run, k in variants], args.time, args.rounds)
 
@@ -161,14 +179,23 @@ def main(argv: list[str] | None = None) -> str:
     drone_paper = belief_model(drone.with_noise_rule("paper"))
     above = dataclasses.replace(d0, mean=np.array([50.0, 50.0, 15.0, 0.0, 0.0, 0.0]))
     drone_variants = [
-        ("filterpy KalmanFilter predict/update per step (covariances only, no labels)",
-         filterpy_loop(drone_model, d0, drone_control, steps), 1),
+        (
+            "filterpy KalmanFilter predict/update per step (covariances only, no labels)",
+            filterpy_loop(drone_model, d0, drone_control, steps),
+            1,
+        ),
         ("`propagate_batch`, 32 controls", lambda: propagate_batch(drone_model, d0, drone_controls[32]), 32),
         ("`propagate_batch`, 256 controls", lambda: propagate_batch(drone_model, d0, drone_controls[256]), 256),
-        ("`propagate_batch`, 32 controls, start in the GPS layer c (every step weighed)",
-         lambda: propagate_batch(drone_model, above, drone_controls[32]), 32),
-        ("`propagate_batch`, 32 controls, paper's noise rule",
-         lambda: propagate_batch(drone_paper, d0, drone_controls[32]), 32),
+        (
+            "`propagate_batch`, 32 controls, start in the GPS layer c (every step weighed)",
+            lambda: propagate_batch(drone_model, above, drone_controls[32]),
+            32,
+        ),
+        (
+            "`propagate_batch`, 32 controls, paper's noise rule",
+            lambda: propagate_batch(drone_paper, d0, drone_controls[32]),
+            32,
+        ),
     ]
     drone_results = rates([(name, run, steps * k) for name, run, k in drone_variants], args.time, args.rounds)
     lines = [

@@ -7,7 +7,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SECTIONS = [
     ("dfa.md", "benchmarks/dfa.py", ""),
-    ("belief.md", "benchmarks/belief.py", """\
+    (
+        "belief.md",
+        "benchmarks/belief.py",
+        """\
 Against the goal of 20x filterpy per CPU second under the default (gated) rule: underwater reaches
 21.1x with 32 controls and 32.6x with 256; the drone 9.1x and 10.0x, **short of the goal**. The ratios are
 medians over five interleaved rounds; on this shared VM the filterpy row alone has read from 16,600 to
@@ -32,7 +35,8 @@ compiled by numba runs 0.76-1.08 million belief steps per CPU second against 0.4
 later process loads numba's cache in about 0.3 s. The whole batch's step is 4.5-6.5 us per belief, of
 which the plain recursion is 1.7 us: the rest is the gated rule's choice, the labels and the rollout, so
 reaching 20x on the drone would take compiling the whole step, not only the recursion, and every plan's
-low bits would change with it (so would every committed table)."""),
+low bits would change with it (so would every committed table).""",
+    ),
     ("montecarlo.md", "benchmarks/montecarlo.py", ""),
 ]
 HEAD = """# Benchmarks

@@ -60,13 +60,13 @@ def _recursion(A, C, Q, F, R, Sigma0, Lambda0):
         for t in range(steps):
             _product(A, Sigma, T)
             _product(T, At, P)
-            P += Q                                  # Sigma^- = A Sigma A^T + Q
+            P += Q  # Sigma^- = A Sigma A^T + Q
             _product(F, Lambda, T)
-            _product(T, Ft, FL)                      # F Lambda F^T
+            _product(T, Ft, FL)  # F Lambda F^T
             _product(C, P, CP)
             _product(CP, Ct, S)
-            S += R[r, t]                            # innovation covariance C Sigma^- C^T + R
-            for j in range(p):                      # S = L L^T
+            S += R[r, t]  # innovation covariance C Sigma^- C^T + R
+            for j in range(p):  # S = L L^T
                 d = S[j, j]
                 for m in range(j):
                     d -= L[j, m] * L[j, m]
@@ -76,7 +76,7 @@ def _recursion(A, C, Q, F, R, Sigma0, Lambda0):
                     for m in range(j):
                         e -= L[i, m] * L[j, m]
                     L[i, j] = e / L[j, j]
-            for c in range(n):                      # W = L^-1 C Sigma^-, so L C Sigma^- = W^T W
+            for c in range(n):  # W = L^-1 C Sigma^-, so L C Sigma^- = W^T W
                 for i in range(p):
                     e = CP[i, c]
                     for m in range(i):
@@ -108,11 +108,15 @@ def main() -> None:
     ours = _recursion(*args)
     print(f"first call (compile or load the cache): {time.perf_counter() - start:.2f} s")
     numpy_sigma, numpy_lambda, _ = covariance_recursion(model, Sigma0, Lambda0, R=R)
-    diff = max(np.abs(ours[0] - numpy_sigma).max() / np.abs(numpy_sigma).max(),
-               np.abs(ours[1] - numpy_lambda).max() / np.abs(numpy_lambda).max())
+    diff = max(
+        np.abs(ours[0] - numpy_sigma).max() / np.abs(numpy_sigma).max(),
+        np.abs(ours[1] - numpy_lambda).max() / np.abs(numpy_lambda).max(),
+    )
     print(f"largest relative difference to covariance_recursion: {diff:.1e}")
-    runs = {"numba loops": lambda: _recursion(*args),
-            "covariance_recursion (numpy)": lambda: covariance_recursion(model, Sigma0, Lambda0, R=R)}
+    runs = {
+        "numba loops": lambda: _recursion(*args),
+        "covariance_recursion (numpy)": lambda: covariance_recursion(model, Sigma0, Lambda0, R=R),
+    }
     best = dict.fromkeys(runs, 0.0)
     for _ in range(5):
         for name, run in runs.items():

@@ -28,8 +28,10 @@ STRESS_NEST = "F (p1 & " + " & ".join(f"F (p{i}" for i in range(2, 8)) + " & F p
 
 def stress_problem(base):
     """Eight disjoint 10x10 boxes in a row and an obstacle strip below them."""
-    regions = {f"p{i}": Region(f"p{i}", (box_polytope(np.array([[10.0 * i, 10.0 * i + 8], [80.0, 90.0]])),))
-               for i in range(1, 9)}
+    regions = {
+        f"p{i}": Region(f"p{i}", (box_polytope(np.array([[10.0 * i, 10.0 * i + 8], [80.0, 90.0]])),))
+        for i in range(1, 9)
+    }
     regions["o"] = Region("o", (box_polytope(np.array([[0.0, 100.0], [40.0, 50.0]])),))
     props = {n: Proposition(n, n, 0.95) for n in regions}
     return replace(base, regions=regions, propositions=props)
@@ -49,11 +51,13 @@ def spot_ms(text: str, repeat: int):
         import spot
     except ImportError:
         return None, None
-    spot_text = text.replace("X ", "X[!] ")   # our X is strong: Spot's X[!] under from_ltlf
+    spot_text = text.replace("X ", "X[!] ")  # our X is strong: Spot's X[!] under from_ltlf
 
     def run():
-        return spot.to_finite(spot.translate(spot.from_ltlf(spot.formula(spot_text)), "Buchi", "deterministic",
-                                             "SBAcc"))
+        return spot.to_finite(
+            spot.translate(spot.from_ltlf(spot.formula(spot_text)), "Buchi", "deterministic", "SBAcc")
+        )
+
     aut = run()
     states = (spot.complete(aut) if not spot.is_complete(aut) else aut).num_states()
     return best_ms(run, repeat), states
@@ -69,8 +73,10 @@ def main() -> None:
     cases += [(name, text, drone) for name, text in drone.formulas.items()]
     stress = stress_problem(underwater)
     cases += [("stress-and", STRESS_AND, stress), ("stress-nested", STRESS_NEST, stress)]
-    print("| formula | states (full) | ms (full, 2^AP) | symbols pruned | states (pruned) | ms (pruned) "
-          "| Spot states | Spot ms |")
+    print(
+        "| formula | states (full) | ms (full, 2^AP) | symbols pruned | states (pruned) | ms (pruned) "
+        "| Spot states | Spot ms |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for name, text, problem in cases:
         f = parse(text)
@@ -81,12 +87,16 @@ def main() -> None:
         t_pruned = best_ms(lambda f=f, s=symbols: build_dfa(f, s), args.repeat)
         s_ms, s_states = spot_ms(text, args.repeat)
         spot_cols = "n/a | n/a" if s_ms is None else f"{s_states} | {s_ms:.1f}"
-        print(f"| {name} | {full.num_states} | {t_full:.1f} | {len(full.alphabet)} -> {len(pruned.alphabet)} "
-              f"| {pruned.num_states} | {t_pruned:.1f} | {spot_cols} |")
+        print(
+            f"| {name} | {full.num_states} | {t_full:.1f} | {len(full.alphabet)} -> {len(pruned.alphabet)} "
+            f"| {pruned.num_states} | {t_pruned:.1f} | {spot_cols} |"
+        )
     print()
-    print("Times are medians of build_dfa (parse excluded; the pruned column excludes computing the realizable "
-          "symbols, done once per problem). Spot: from_ltlf + translate(Buchi, deterministic, SBAcc) + "
-          "to_finite, states counted after completion.")
+    print(
+        "Times are medians of build_dfa (parse excluded; the pruned column excludes computing the realizable "
+        "symbols, done once per problem). Spot: from_ltlf + translate(Buchi, deterministic, SBAcc) + "
+        "to_finite, states counted after completion."
+    )
 
 
 if __name__ == "__main__":

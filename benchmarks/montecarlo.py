@@ -61,10 +61,15 @@ def main() -> None:
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for filter_noise, runs, median, best, report in rows:
-        lines.append(f"| {filter_noise} | {runs:,} | {median:.3f} | {best:.3f} | {runs / median:,.0f} | "
-                     f"{report.satisfaction:.4f} | {len(report.violations)} |")
-    lines += ["", f"Machine: {platform.machine()}, {platform.python_version()}, numpy {np.__version__}; "
-              f"{time.strftime('%Y-%m-%d')}. Command: `.venv/bin/python benchmarks/montecarlo.py`."]
+        lines.append(
+            f"| {filter_noise} | {runs:,} | {median:.3f} | {best:.3f} | {runs / median:,.0f} | "
+            f"{report.satisfaction:.4f} | {len(report.violations)} |"
+        )
+    lines += [
+        "",
+        f"Machine: {platform.machine()}, {platform.python_version()}, numpy {np.__version__}; "
+        f"{time.strftime('%Y-%m-%d')}. Command: `.venv/bin/python benchmarks/montecarlo.py`.",
+    ]
     text = "\n".join(lines) + "\n"
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(text)

@@ -54,7 +54,7 @@ app = typer.Typer(
     name="simba",
     cls=_WorkflowOrder,
     help="Motion planning under motion and sensing uncertainty for LTLf tasks (Planning with SiMBA).\n\n"
-         "Exit codes: 0 ok; 1 the job ran but did not succeed; 2 bad input; 130 interrupted; 143 terminated.",
+    "Exit codes: 0 ok; 1 the job ran but did not succeed; 2 bad input; 130 interrupted; 143 terminated.",
     no_args_is_help=True,
     add_completion=False,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -71,8 +71,9 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _main(
-    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                 help="Print the version and exit."),
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
     debug: bool = typer.Option(False, "--debug", help="Show the full traceback on errors."),
 ) -> None:
     Session.debug = debug
@@ -87,15 +88,20 @@ def _writable(path: Optional[Path], option: str) -> None:
 def _distinct(inputs: dict[str, Optional[Path]], outputs: dict[str, Optional[Path]]) -> None:
     """Bad input when an output file is also an input file, or two outputs are one file (the second write would
     replace the first)."""
+
     def files(given: dict[str, Optional[Path]]) -> list[tuple[str, Path]]:
-        return [(option, path.resolve()) for option, path in given.items()
-                if path is not None and str(path) != "-" and (path.is_file() or not path.exists())]
+        return [
+            (option, path.resolve())
+            for option, path in given.items()
+            if path is not None and str(path) != "-" and (path.is_file() or not path.exists())
+        ]
 
     seen = {path: option for option, path in files(inputs)}
     for option, path in files(outputs):
         if path in seen:
-            raise SpecError(f"is also given as {seen[path]}; give each output its own file", file=str(path),
-                            field=option)
+            raise SpecError(
+                f"is also given as {seen[path]}; give each output its own file", file=str(path), field=option
+            )
         seen[path] = option
 
 
@@ -120,8 +126,7 @@ def _task(problem, name: Optional[str], ltlf: Optional[str]) -> tuple[str, str]:
 
 
 @app.command()
-def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML or JSON).", show_default=False)
-             ) -> None:
+def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML or JSON).", show_default=False)) -> None:
     """Check problem files: prints "ok" per file (with any notes about it) or each error with its file, field
     and reason.
 
@@ -143,8 +148,10 @@ def validate(files: list[Path] = typer.Argument(..., help="Problem files (YAML o
 
 
 @app.command()
-def info(file: Path = typer.Argument(..., help="A problem file.", show_default=False),
-         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON.")) -> None:
+def info(
+    file: Path = typer.Argument(..., help="A problem file.", show_default=False),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
     """Summarize a problem: dimensions, regions, propositions, formulas, gain, stability, noise map.
 
     Example: simba info problems/underwater.yaml
@@ -157,8 +164,11 @@ def info(file: Path = typer.Argument(..., help="A problem file.", show_default=F
 
 
 @app.command()
-def schema(output: Path = typer.Option(Path("schemas/problem.schema.json"), "-o", "--output",
-                                       help="Where to write the schema ('-' for stdout).")) -> None:
+def schema(
+    output: Path = typer.Option(
+        Path("schemas/problem.schema.json"), "-o", "--output", help="Where to write the schema ('-' for stdout)."
+    ),
+) -> None:
     """Write the problem file's JSON Schema (generated from the model, so it never drifts).
 
     Example: simba schema -o schemas/problem.schema.json
@@ -175,12 +185,15 @@ def schema(output: Path = typer.Option(Path("schemas/problem.schema.json"), "-o"
 
 @app.command()
 def dfa(
-    formula: str = typer.Argument(..., help="An LTLf formula, or with --problem the name of one of its formulas.",
-                                  show_default=False),
+    formula: str = typer.Argument(
+        ..., help="An LTLf formula, or with --problem the name of one of its formulas.", show_default=False
+    ),
     problem_file: Optional[Path] = typer.Option(
-        None, "--problem", help="Build over this problem's realizable symbols, with adjacency pruning."),
-    as_json: bool = typer.Option(False, "--json", help="Print JSON: propositions, states, initial, accepting, "
-                                                       "sink, transitions with guards."),
+        None, "--problem", help="Build over this problem's realizable symbols, with adjacency pruning."
+    ),
+    as_json: bool = typer.Option(
+        False, "--json", help="Print JSON: propositions, states, initial, accepting, sink, transitions with guards."
+    ),
     as_dot: bool = typer.Option(False, "--dot", help="Print Graphviz DOT (render with `dot -Tsvg`)."),
 ) -> None:
     """Translate an LTLf formula into its minimal complete DFA and print it.
@@ -219,15 +232,23 @@ def _read_json(path: Path, what: str) -> dict:
 def check(
     problem_file: Path = typer.Argument(..., help="The problem file the plan was made for.", show_default=False),
     plan_file: Path = typer.Argument(..., help="A plan written by `simba plan -o` (JSON).", show_default=False),
-    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_MC_RUNS,
-                             help="Also execute the plan N times in simulation (true state, noisy "
-                                  "measurements, Kalman filter, feedback controller); at most 10,000,000."),
+    runs: int = typer.Option(
+        0,
+        "--monte-carlo",
+        "-n",
+        min=0,
+        max=MAX_MC_RUNS,
+        help="Also execute the plan N times in simulation (true state, noisy "
+        "measurements, Kalman filter, feedback controller); at most 10,000,000.",
+    ),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the Monte Carlo generator."),
     filter_noise: FilterNoise = typer.Option(
-        "true", "--filter-noise",
+        "true",
+        "--filter-noise",
         help="R the simulated filter uses: at the true state (what a real sensor reports; default); plan, the "
-             "execution model of the gated rule's guarantee (a fix better than planned is degraded to the plan's "
-             "R); at the estimate (the paper's eq. (5)); or nominal, the plan's R whatever was received."),
+        "execution model of the gated rule's guarantee (a fix better than planned is degraded to the plan's "
+        "R); at the estimate (the paper's eq. (5)); or nominal, the plan's R whatever was received.",
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
 ) -> None:
     """Check a plan: re-propagate, relabel and run the DFA; optionally execute it by Monte Carlo.
@@ -256,14 +277,17 @@ def check(
 def plot(
     problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
     plan_file: Optional[Path] = typer.Argument(None, help="A plan to draw (JSON).", show_default=False),
-    output: Optional[Path] = typer.Option(None, "-o", "--output",
-                                          help="Figure file: .png, .svg or .pdf (default out/<problem>.png)."),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", help="Figure file: .png, .svg or .pdf (default out/<problem>.png)."
+    ),
     tree: Optional[Path] = typer.Option(None, "--tree", help="Search trees written by `simba plan --tree`."),
-    runs: int = typer.Option(0, "--monte-carlo", "-n", min=0, max=MAX_PLOT_RUNS,
-                             help="Overlay N simulated executions (at most 10,000)."),
+    runs: int = typer.Option(
+        0, "--monte-carlo", "-n", min=0, max=MAX_PLOT_RUNS, help="Overlay N simulated executions (at most 10,000)."
+    ),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the Monte Carlo generator."),
     view: Literal["auto", "top", "side"] = typer.Option(
-        "auto", "--view", help="3D problems: top and side views side by side (auto), or one of them."),
+        "auto", "--view", help="3D problems: top and side views side by side (auto), or one of them."
+    ),
 ) -> None:
     """Draw the workspace, regions by role, and a plan with its confidence ellipses (headless).
 
@@ -306,32 +330,43 @@ def _names(value: str | None, every: tuple[str, ...] | None, what: str) -> tuple
 @app.command()
 def bench(
     problems: list[Path] = typer.Argument(..., help="Problem files.", show_default=False),
-    formulas: Optional[str] = typer.Option(None, "--formulas", help="Comma-separated formula names, or all "
-                                                                    "(default: every formula of each problem)."),
+    formulas: Optional[str] = typer.Option(
+        None, "--formulas", help="Comma-separated formula names, or all (default: every formula of each problem)."
+    ),
     planners: str = typer.Option("all", "--planners", help=f"Comma-separated: {', '.join(PLANNERS)}, or all."),
-    trials: int = typer.Option(10, "--trials", "-n", min=1, max=100_000,
-                               help="Trials per problem, formula and planner (at most 100,000)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t",
-                                               help="Seconds per trial, above 0 (default: each problem's "
-                                                    "time_limit)."),
-    max_iterations: Optional[int] = typer.Option(None, "--max-iterations", min=1,
-                                                 help="Deterministic iteration budget per trial."),
+    trials: int = typer.Option(
+        10, "--trials", "-n", min=1, max=100_000, help="Trials per problem, formula and planner (at most 100,000)."
+    ),
+    time_limit: Optional[float] = typer.Option(
+        None, "--time-limit", "-t", help="Seconds per trial, above 0 (default: each problem's time_limit)."
+    ),
+    max_iterations: Optional[int] = typer.Option(
+        None, "--max-iterations", min=1, help="Deterministic iteration budget per trial."
+    ),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Bench seed; each trial's seed is spawned from it."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", min=1, max=1024,
-                                       help="Worker processes (default: the number of cores)."),
-    out_dir: Path = typer.Option(Path("bench"), "--out", "-o", help="Output folder: trials.csv, summary.json, "
-                                                                    "summary.md."),
+    jobs: Optional[int] = typer.Option(
+        None, "--jobs", "-j", min=1, max=1024, help="Worker processes (default: the number of cores)."
+    ),
+    out_dir: Path = typer.Option(
+        Path("bench"), "--out", "-o", help="Output folder: trials.csv, summary.json, summary.md."
+    ),
     resume: bool = typer.Option(False, "--resume", help="Keep the finished trials in --out and run the rest."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler",
-                                            help="Send trials to a Dask cluster (tcp://HOST:PORT; needs the "
-                                                 "dask extra)."),
+    scheduler: Optional[str] = typer.Option(
+        None, "--scheduler", help="Send trials to a Dask cluster (tcp://HOST:PORT; needs the dask extra)."
+    ),
     ompl_log: bool = typer.Option(False, "--ompl-log", help="Also write OMPL benchmark logs (Planner Arena)."),
     noise_rule: Optional[NoiseRule] = typer.Option(
-        None, "--noise-rule", help="Belief model's noise rule for every problem (default: each problem's own)."),
-    mc_runs: int = typer.Option(0, "--monte-carlo", min=0, max=MAX_MC_RUNS,
-                                help="Execute each found plan N times on the realistic closed loop and add the "
-                                     "fraction of runs whose trace satisfies the formula (a 'traces' column); at "
-                                     "most 10,000,000."),
+        None, "--noise-rule", help="Belief model's noise rule for every problem (default: each problem's own)."
+    ),
+    mc_runs: int = typer.Option(
+        0,
+        "--monte-carlo",
+        min=0,
+        max=MAX_MC_RUNS,
+        help="Execute each found plan N times on the realistic closed loop and add the "
+        "fraction of runs whose trace satisfies the formula (a 'traces' column); at "
+        "most 10,000,000.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run many planner trials and print a success/time table like the paper's Table I.
@@ -343,11 +378,23 @@ def bench(
     """
     check_writable_dir(out_dir, "--out")
     _check_time_limit(time_limit, "--time-limit")
-    config = BenchConfig(problems=tuple(problems), formulas=_names(formulas, None, "formulas"),
-                         planners=_names(planners, PLANNERS, "planners"), trials=trials, time_limit=time_limit,
-                         max_iterations=max_iterations, seed=seed, jobs=jobs, out=out_dir, resume=resume,
-                         scheduler=scheduler, ompl_log=ompl_log, noise_rule=noise_rule, monte_carlo=mc_runs,
-                         command=" ".join(["simba", *sys.argv[1:]]))
+    config = BenchConfig(
+        problems=tuple(problems),
+        formulas=_names(formulas, None, "formulas"),
+        planners=_names(planners, PLANNERS, "planners"),
+        trials=trials,
+        time_limit=time_limit,
+        max_iterations=max_iterations,
+        seed=seed,
+        jobs=jobs,
+        out=out_dir,
+        resume=resume,
+        scheduler=scheduler,
+        ompl_log=ompl_log,
+        noise_rule=noise_rule,
+        monte_carlo=mc_runs,
+        command=" ".join(["simba", *sys.argv[1:]]),
+    )
     if quiet or not err.is_terminal:
         summary = run_bench(config)
     else:
@@ -361,8 +408,9 @@ def _json_path(output: Path | None, what: str, option: str, *, stdout: bool = Fa
     """A JSON output must be named .json (or, where `stdout`, be -): a .csv or .yaml name would hold JSON."""
     if output is None or (stdout and str(output) == "-") or output.suffix.lower() == ".json":
         return
-    raise SpecError(f"{what} is JSON: give a .json path{' or - for stdout' if stdout else ''}, not {output}",
-                    field=option)
+    raise SpecError(
+        f"{what} is JSON: give a .json path{' or - for stdout' if stdout else ''}, not {output}", field=option
+    )
 
 
 def _check_time_limit(seconds: float | None, option: str) -> None:
@@ -388,29 +436,40 @@ def plan_cmd(
     problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
     formula: Optional[str] = typer.Option(None, "--formula", "-f", help="Name of a formula of the problem."),
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
-    planner: PlannerName = typer.Option("sba-simba", "--planner", "-p",
-                                        help="Which planner (the rows of the paper's Table I)."),
-    time_limit: Optional[float] = typer.Option(None, "--time-limit", "-t",
-                                               help="Overall seconds, above 0 (default: the problem's "
-                                                    "planner.time_limit)."),
+    planner: PlannerName = typer.Option(
+        "sba-simba", "--planner", "-p", help="Which planner (the rows of the paper's Table I)."
+    ),
+    time_limit: Optional[float] = typer.Option(
+        None, "--time-limit", "-t", help="Overall seconds, above 0 (default: the problem's planner.time_limit)."
+    ),
     max_iterations: Optional[int] = typer.Option(
-        None, "--max-iterations", min=1,
+        None,
+        "--max-iterations",
+        min=1,
         help="Deterministic budget: with --seed, a run is bit-for-bit reproducible (layers get expansion "
-             "budgets instead of time bounds)."),
+        "budgets instead of time bounds).",
+    ),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the run's numpy Generator."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Write the plan here ('-' for stdout)."),
     fmt: Literal["json", "csv"] = typer.Option("json", "--format", help="Plan format."),
     tree: Optional[Path] = typer.Option(None, "--tree", help="Also write the search trees (JSON) for plotting."),
-    settings: list[str] = typer.Option([], "--set", metavar="KEY=VALUE",
-                                       help="Override a planner option (see `simba schema`), repeatable."),
-    write_partial: bool = typer.Option(False, "--write-partial",
-                                       help="If no plan is found, write the best partial branch (marked as "
-                                            "not satisfying)."),
+    settings: list[str] = typer.Option(
+        [], "--set", metavar="KEY=VALUE", help="Override a planner option (see `simba schema`), repeatable."
+    ),
+    write_partial: bool = typer.Option(
+        False, "--write-partial", help="If no plan is found, write the best partial branch (marked as not satisfying)."
+    ),
     noise_rule: Optional[NoiseRule] = typer.Option(
-        None, "--noise-rule", help="Belief model's noise rule (default: the problem's measurement_noise.rule): "
-                                   "gated, whose plans hold when the robot runs them, or paper (eq. (5))."),
-    as_json: bool = typer.Option(False, "--json", help="Print the run's summary as JSON (with the failure "
-                                                       "report when no plan is found) instead of the text."),
+        None,
+        "--noise-rule",
+        help="Belief model's noise rule (default: the problem's measurement_noise.rule): "
+        "gated, whose plans hold when the robot runs them, or paper (eq. (5)).",
+    ),
+    as_json: bool = typer.Option(
+        False,
+        "--json",
+        help="Print the run's summary as JSON (with the failure report when no plan is found) instead of the text.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
 ) -> None:
     """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
@@ -431,14 +490,27 @@ def plan_cmd(
     options = _planner_options(problem, settings)
     live = LiveStatus(err) if not quiet and not as_json and err.is_terminal else None
     with _naming_the_problem(problem, f"--planner {planner}"), live if live is not None else nullcontext():
-        result = run_plan(problem, text, planner=planner, options=options, seed=seed, max_iterations=max_iterations,
-                          time_limit=time_limit, progress=live, field=field)
+        result = run_plan(
+            problem,
+            text,
+            planner=planner,
+            options=options,
+            seed=seed,
+            max_iterations=max_iterations,
+            time_limit=time_limit,
+            progress=live,
+            field=field,
+        )
     to_stdout = output is not None and str(output) == "-"
     say = err if to_stdout else out
     if result.unsatisfiable:
         if as_json:
-            sys.stdout.write(json.dumps({"success": False, "reason": result.reason, "stop": result.stop.value,
-                                         "report": None}, indent=1) + "\n")
+            sys.stdout.write(
+                json.dumps(
+                    {"success": False, "reason": result.reason, "stop": result.stop.value, "report": None}, indent=1
+                )
+                + "\n"
+            )
         else:
             (err if quiet else say).print(f"no plan: {result.reason}", highlight=False)
         raise typer.Exit(EXIT_FAILED)
@@ -456,21 +528,29 @@ def plan_cmd(
     elif not quiet:
         steps = len(result.nominal_states) if result.has_steps else 0
         head = "plan found" if result.success else f"no plan: {result.reason}"
-        say.print(f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.time_s:.2f} s, "
-                  f"{result.iterations} iterations, "
-                  f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
-                  + (f", {steps - 1} steps" if result.success else "") + ")", highlight=False)
+        say.print(
+            f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.time_s:.2f} s, "
+            f"{result.iterations} iterations, "
+            f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
+            + (f", {steps - 1} steps" if result.success else "")
+            + ")",
+            highlight=False,
+        )
         if result.report is not None:
             say.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
         if written and not to_stdout:
-            say.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
-                      highlight=False)
+            say.print(
+                f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"), highlight=False
+            )
         if tree is not None:
             say.print(f"wrote {tree} (search trees)", highlight=False)
     if not result.success:
         if quiet:
-            err.print(f"no plan: {result.reason}" + (f"; {result.report.text}" if result.report else ""),
-                      highlight=False, soft_wrap=True)
+            err.print(
+                f"no plan: {result.reason}" + (f"; {result.report.text}" if result.report else ""),
+                highlight=False,
+                soft_wrap=True,
+            )
         raise typer.Exit(EXIT_FAILED)
 
 
@@ -478,27 +558,44 @@ def _waypoint(text: str) -> list[float]:
     try:
         return [float(x) for x in text.split(",")]
     except ValueError:
-        raise SpecError(f"a waypoint is comma-separated coordinates such as 12.5,40, got {text!r}",
-                        field="--via") from None
+        raise SpecError(
+            f"a waypoint is comma-separated coordinates such as 12.5,40, got {text!r}", field="--via"
+        ) from None
 
 
 @app.command("steer")
 def steer_cmd(
     problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
-    via: list[str] = typer.Option(..., "--via", metavar="X,Y[,Z]",
-                                  help="A waypoint in workspace coordinates; repeat it, in order.", show_default=False),
+    via: list[str] = typer.Option(
+        ...,
+        "--via",
+        metavar="X,Y[,Z]",
+        help="A waypoint in workspace coordinates; repeat it, in order.",
+        show_default=False,
+    ),
     formula: Optional[str] = typer.Option(None, "--formula", "-f", help="Name of a formula of the problem."),
     ltlf: Optional[str] = typer.Option(None, "--ltlf", help="An LTLf formula given inline instead."),
-    output: Optional[Path] = typer.Option(None, "-o", "--output",
-                                          help="Write the plan here, also when it fails (then marked partial)."),
-    hold: int = typer.Option(0, "--hold", min=0, max=MAX_PLAN_STEPS,
-                             help="Extra steps toward the last waypoint at the end (at most 100,000)."),
-    tolerance: Optional[float] = typer.Option(None, "--tolerance", min=0.0,
-                                              help="Distance at which a waypoint counts as reached and steering "
-                                                   "turns to the next (default: the position's one-step reach); "
-                                                   "give less to pass through a small box on the way."),
-    noise_rule: Optional[NoiseRule] = typer.Option(None, "--noise-rule",
-                                                   help="Belief model's noise rule (default: the problem's)."),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", help="Write the plan here, also when it fails (then marked partial)."
+    ),
+    hold: int = typer.Option(
+        0,
+        "--hold",
+        min=0,
+        max=MAX_PLAN_STEPS,
+        help="Extra steps toward the last waypoint at the end (at most 100,000).",
+    ),
+    tolerance: Optional[float] = typer.Option(
+        None,
+        "--tolerance",
+        min=0.0,
+        help="Distance at which a waypoint counts as reached and steering "
+        "turns to the next (default: the position's one-step reach); "
+        "give less to pass through a small box on the way.",
+    ),
+    noise_rule: Optional[NoiseRule] = typer.Option(
+        None, "--noise-rule", help="Belief model's noise rule (default: the problem's)."
+    ),
 ) -> None:
     """Steer through waypoints with the planner's steering law and verify the plan exactly as `simba plan` does.
 
@@ -523,15 +620,21 @@ def steer_cmd(
     steps = len(result.nominal_controls)
     through = f"through {len(via)} waypoint{'s' if len(via) != 1 else ''}"
     if result.success:
-        out.print(f"[green]plan holds[/green]: {steps} steps {through}, the DFA accepts in state "
-                  f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
-                  highlight=False)
+        out.print(
+            f"[green]plan holds[/green]: {steps} steps {through}, the DFA accepts in state "
+            f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
+            highlight=False,
+        )
     else:
-        out.print(f"[bold red]plan fails[/bold red] ({steps} steps {through}): {escape(result.reason)}",
-                  highlight=False, soft_wrap=True)
+        out.print(
+            f"[bold red]plan fails[/bold red] ({steps} steps {through}): {escape(result.reason)}",
+            highlight=False,
+            soft_wrap=True,
+        )
     if written:
-        out.print(f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"),
-                  highlight=False)
+        out.print(
+            f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"), highlight=False
+        )
     if not result.success:
         raise typer.Exit(EXIT_FAILED)
 

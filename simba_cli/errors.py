@@ -10,8 +10,14 @@ class SimbaError(Exception):
 class SpecError(SimbaError):
     """A problem file (or plan file) is malformed: names the file, the field path and what is wrong."""
 
-    def __init__(self, message: str, *, file: str | None = None, field: str | None = None,
-                 problems: list[tuple[str, str]] | None = None):
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        field: str | None = None,
+        problems: list[tuple[str, str]] | None = None,
+    ):
         self.file = file
         self.field = field
         self.reason = message
@@ -29,8 +35,15 @@ class SpecError(SimbaError):
 class FormulaError(SimbaError):
     """An LTLf formula does not parse or names an unknown proposition; carries the column and a caret line."""
 
-    def __init__(self, message: str, *, formula: str = "", position: int | None = None,
-                 file: str | None = None, field: str | None = None):
+    def __init__(
+        self,
+        message: str,
+        *,
+        formula: str = "",
+        position: int | None = None,
+        file: str | None = None,
+        field: str | None = None,
+    ):
         self.reason = message
         self.formula = formula
         self.position = position

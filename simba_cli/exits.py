@@ -50,7 +50,7 @@ def run_app(app, argv: list[str] | None) -> int:
     Session.terminated = False
     previous = _on_sigterm()
     args = list(sys.argv[1:] if argv is None else argv)
-    if "--debug" in args[1:]:        # `simba plan FILE --debug` as well as `simba --debug plan FILE`
+    if "--debug" in args[1:]:  # `simba plan FILE --debug` as well as `simba --debug plan FILE`
         args = ["--debug", *(a for a in args if a != "--debug")]
     try:
         app(args=args, prog_name="simba")

@@ -18,17 +18,25 @@ def show_info(out: Console, summary: dict) -> None:
     out.print(f"[bold]{escape(summary['name'])}[/bold]  {escape(str(summary['file']))}")
     if summary["description"]:
         out.print(summary["description"], highlight=False)
-    out.print(f"state n={dims['n']}, control m={dims['m']}, measurement p={dims['p']}, "
-              f"workspace {dims['workspace']}D {summary['workspace']}, dt={summary['dt']:g} s", highlight=False)
+    out.print(
+        f"state n={dims['n']}, control m={dims['m']}, measurement p={dims['p']}, "
+        f"workspace {dims['workspace']}D {summary['workspace']}, dt={summary['dt']:g} s",
+        highlight=False,
+    )
     for note in summary["notes"]:
         out.print(f"note: {note}", highlight=False)
     ctrl = summary["controller"]
-    out.print(f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): "
-              f"{np.round(np.asarray(ctrl['K']), 4).tolist()}", highlight=False)
-    out.print(f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable); overshoot "
-              f"{ctrl['fix_overshoot']:.3g} of a position offset past the nominal"
-              + (" (found plans are run in simulation before they are returned)" if ctrl["execution_judged"] else ""),
-              highlight=False)
+    out.print(
+        f"controller K ({'from LQR weights' if ctrl['source'] == 'lqr' else 'given'}): "
+        f"{np.round(np.asarray(ctrl['K']), 4).tolist()}",
+        highlight=False,
+    )
+    out.print(
+        f"closed loop A - BK: spectral radius {ctrl['closed_loop_spectral_radius']:.4f} (stable); overshoot "
+        f"{ctrl['fix_overshoot']:.3g} of a position offset past the nominal"
+        + (" (found plans are run in simulation before they are returned)" if ctrl["execution_judged"] else ""),
+        highlight=False,
+    )
 
     measure = "area" if dims["workspace"] == 2 else "volume"
     regions = Table("region", "kind", "pieces", measure, title="Regions", title_justify="left")
@@ -36,26 +44,45 @@ def show_info(out: Console, summary: dict) -> None:
         regions.add_row(r["name"], r["kind"], str(r["pieces"]), f"{r[measure]:g}")
     out.print(regions)
 
-    props = Table("proposition", "region", "probability", "inside needs std <=", "std that suffices",
-                  title="Propositions", title_justify="left")
+    props = Table(
+        "proposition",
+        "region",
+        "probability",
+        "inside needs std <=",
+        "std that suffices",
+        title="Propositions",
+        title_justify="left",
+    )
     tightest = summary["tightest_spread"]
     for p in summary["propositions"]:
         never = " (no belief is that tight)" if tightest > p["spread_limit"] else ""
         needs = f"{p['spread_limit']:.3g}{never}" if p["needed_inside"] else "- (no formula needs it inside)"
-        props.add_row(p["name"], p["region"], f"{p['probability']:g}", needs,
-                      f"{p['spread_enough']:.3g}" if p["needed_inside"] else "-")
+        props.add_row(
+            p["name"],
+            p["region"],
+            f"{p['probability']:g}",
+            needs,
+            f"{p['spread_enough']:.3g}" if p["needed_inside"] else "-",
+        )
     out.print(props)
-    out.print(f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
-              "with the map's smallest R everywhere)", highlight=False)
+    out.print(
+        f"no belief's position std gets below {tightest:.3g} in any direction (the start's, or the filter's "
+        "with the map's smallest R everywhere)",
+        highlight=False,
+    )
 
     noise_rule = summary["noise"]["rule"]
-    rule = (f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
-            "the rest charged to later labels" if noise_rule == "gated"
-            else "paper: the R of the first region containing the nominal mean")
+    rule = (
+        f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
+        "the rest charged to later labels"
+        if noise_rule == "gated"
+        else "paper: the R of the first region containing the nominal mean"
+    )
     matrices = [entry["R"] for entry in summary["noise"]["regions"]] + [summary["noise"]["default"]]
     diagonal = all(np.count_nonzero(np.asarray(R) - np.diag(np.diag(R))) == 0 for R in matrices)
-    noise = Table("where", "R (diagonal)" if diagonal else "R (rows)", title="Measurement noise R(x)",
-                  title_justify="left")
+    noise = Table(
+        "where", "R (diagonal)" if diagonal else "R (rows)", title="Measurement noise R(x)", title_justify="left"
+    )
     names = [f"in {entry['region']}" for entry in summary["noise"]["regions"]] + ["elsewhere"]
     for name, R in zip(names, matrices, strict=True):
         noise.add_row(name, _fmt_vec(np.diag(R)) if diagonal else "; ".join(_fmt_vec(row) for row in R))
@@ -68,9 +95,12 @@ def show_info(out: Console, summary: dict) -> None:
         formulas.add_row(name + mark, text)
     out.print(formulas)
     planner = summary["planner"]
-    out.print(f"planner defaults: steer_lookahead {planner['steer_lookahead']:.3g}, max_steps {planner['max_steps']}, "
-              f"guide_max_steps {planner['guide_max_steps']}, guide_radius {planner['guide_radius']:.3g}, time_limit "
-              f"{planner['time_limit']:g} s (derived from the problem where the file leaves them out)", highlight=False)
+    out.print(
+        f"planner defaults: steer_lookahead {planner['steer_lookahead']:.3g}, max_steps {planner['max_steps']}, "
+        f"guide_max_steps {planner['guide_max_steps']}, guide_radius {planner['guide_radius']:.3g}, time_limit "
+        f"{planner['time_limit']:g} s (derived from the problem where the file leaves them out)",
+        highlight=False,
+    )
 
 
 def _fmt_vec(values: list[float]) -> str:
@@ -80,8 +110,10 @@ def _fmt_vec(values: list[float]) -> str:
 def show_check(out: Console, report, mc) -> None:
     """`simba check`'s text: the static check's verdict and differences, and the Monte Carlo table if run."""
     style = "green" if report.ok else "bold red"
-    out.print(f"[{style}]{report.summary}[/{style}]  (largest relative belief difference "
-              f"{report.max_relative_error:.1e})", highlight=False)
+    out.print(
+        f"[{style}]{report.summary}[/{style}]  (largest relative belief difference {report.max_relative_error:.1e})",
+        highlight=False,
+    )
     if report.differences:
         table = Table("step", "field", "what differs", title="Differences", title_justify="left")
         for d in report.differences:
@@ -89,28 +121,57 @@ def show_check(out: Console, report, mc) -> None:
         out.print(table)
     if mc is None:
         return
-    filter_text = {"true": "R at the true state", "plan": "the plan's R, better fixes degraded",
-                   "estimate": "R at the estimate", "nominal": "the plan's R"}[mc.filter_noise]
-    table = Table("literal", "read", "step", "empirical", f"{mc.confidence:.0%} interval", "bound",
-                  "threshold", title=f"Monte Carlo: {mc.runs} runs, filter noise {filter_text}",
-                  title_justify="left")
+    filter_text = {
+        "true": "R at the true state",
+        "plan": "the plan's R, better fixes degraded",
+        "estimate": "R at the estimate",
+        "nominal": "the plan's R",
+    }[mc.filter_noise]
+    table = Table(
+        "literal",
+        "read",
+        "step",
+        "empirical",
+        f"{mc.confidence:.0%} interval",
+        "bound",
+        "threshold",
+        title=f"Monte Carlo: {mc.runs} runs, filter noise {filter_text}",
+        title_justify="left",
+    )
     for c in mc.worst():
         mark = "bold red" if c.below_threshold and c.in_formula else ("yellow" if c.below_threshold else "")
-        cells = [c.atom, "yes" if c.in_formula else "no", str(c.k), f"{c.probability:.4f}",
-                 f"[{c.low:.4f}, {c.high:.4f}]", f"{c.bound:.4f}", f"{c.threshold:g}"]
+        cells = [
+            c.atom,
+            "yes" if c.in_formula else "no",
+            str(c.k),
+            f"{c.probability:.4f}",
+            f"[{c.low:.4f}, {c.high:.4f}]",
+            f"{c.bound:.4f}",
+            f"{c.threshold:g}",
+        ]
         table.add_row(*(f"[{mark}]{x}[/{mark}]" if mark else x for x in cells))
     out.print(table)
-    out.print("per literal its worst step; read: whether the formula's DFA reads it; bound: the plan's lower "
-              "bound", highlight=False)
-    out.print(f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
-              f"[{mc.satisfied_low:.4f}, {mc.satisfied_high:.4f}] (the guarantee is per step, not joint)",
-              highlight=False)
+    out.print(
+        "per literal its worst step; read: whether the formula's DFA reads it; bound: the plan's lower bound",
+        highlight=False,
+    )
+    out.print(
+        f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
+        f"[{mc.satisfied_low:.4f}, {mc.satisfied_high:.4f}] (the guarantee is per step, not joint)",
+        highlight=False,
+    )
     for c in mc.violations:
-        out.print(f"[bold red]VIOLATION step {c.k} {c.atom}: {c.probability:.4f} < {c.threshold:g} beyond "
-                  f"sampling error (interval [{c.low:.4f}, {c.high:.4f}])[/bold red]", highlight=False)
+        out.print(
+            f"[bold red]VIOLATION step {c.k} {c.atom}: {c.probability:.4f} < {c.threshold:g} beyond "
+            f"sampling error (interval [{c.low:.4f}, {c.high:.4f}])[/bold red]",
+            highlight=False,
+        )
     if mc.other_shortfalls:
-        out.print(f"[yellow]{len(mc.other_shortfalls)} claimed literals the formula does not read fall below "
-                  "their threshold[/yellow]", highlight=False)
+        out.print(
+            f"[yellow]{len(mc.other_shortfalls)} claimed literals the formula does not read fall below "
+            "their threshold[/yellow]",
+            highlight=False,
+        )
 
 
 class LiveStatus:
@@ -132,4 +193,5 @@ class LiveStatus:
         self.live.update(
             f"[bold]{status.planner}[/bold] {status.elapsed:6.1f}{limit} s  iteration {status.iteration}  "
             f"task plan {'-'.join(map(str, status.task_plan)) or '-'}  belief tree {status.belief_tree_size}  "
-            f"guide tree {status.guide_tree_size} ({guide})  best distance {status.best_distance}")
+            f"guide tree {status.guide_tree_size} ({guide})  best distance {status.best_distance}"
+        )

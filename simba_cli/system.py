@@ -14,8 +14,7 @@ def lqr_gain(A: np.ndarray, B: np.ndarray, Qw: np.ndarray, Rw: np.ndarray) -> np
     return np.linalg.solve(Rw + B.T @ P @ B, B.T @ P @ A)
 
 
-def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray,
-                                                                               np.ndarray]:
+def discretize(A: np.ndarray, B: np.ndarray, Q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Zero-order-hold A, B (scipy.signal.cont2discrete) and Van Loan's integral for the process noise Q."""
     # Imported here: scipy.signal takes 0.6 s to import and only continuous-time problems need it.
     from scipy.signal import cont2discrete
@@ -51,8 +50,15 @@ def noise_floor(Rs: list[np.ndarray]) -> np.ndarray:
     return min(float(np.linalg.eigvalsh(R)[0]) for R in Rs) * np.eye(len(Rs[0]))
 
 
-def covariance_floor(A: np.ndarray, Q: np.ndarray, C: np.ndarray, R_floor: np.ndarray, Sigma0: np.ndarray,
-                     limit: int = 10_000, tol: float = 1e-12):
+def covariance_floor(
+    A: np.ndarray,
+    Q: np.ndarray,
+    C: np.ndarray,
+    R_floor: np.ndarray,
+    Sigma0: np.ndarray,
+    limit: int = 10_000,
+    tol: float = 1e-12,
+):
     """Loewner lower bounds on the state's covariance Sigma_t + Lambda_t around the nominal after each step
     t >= 1 (eq. (6)-(8)), yielded until they converge. Sigma^+ + Lambda^+ = Sigma^- + F Lambda F^T >= Sigma^- =
     A Sigma_{t-1} A^T + Q; the update Sigma^+ = Sigma^- - Sigma^- C^T (C Sigma^- C^T + R)^-1 C Sigma^- grows

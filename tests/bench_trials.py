@@ -22,9 +22,20 @@ def fake_trial(spec: TrialSpec) -> TrialRecord:
     success = bool(rng.random() < 0.6)
     limit = spec.time_limit or 10.0
     time_s = round(float(rng.uniform(0.1, limit)), 6) if success else limit
-    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, success, time_s,
-                       int(rng.integers(1, 100)), int(rng.integers(1, 5000)), int(rng.integers(0, 300)),
-                       int(rng.integers(10, 200)) if success else None, "")
+    return TrialRecord(
+        spec.problem.name,
+        spec.formula,
+        spec.planner,
+        spec.trial,
+        spec.seed,
+        success,
+        time_s,
+        int(rng.integers(1, 100)),
+        int(rng.integers(1, 5000)),
+        int(rng.integers(0, 300)),
+        int(rng.integers(10, 200)) if success else None,
+        "",
+    )
 
 
 def slow_trial(spec: TrialSpec) -> TrialRecord:

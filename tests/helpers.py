@@ -24,9 +24,9 @@ PROBLEMS = ROOT / "problems"
 DATA = Path(__file__).resolve().parent / "data"
 
 # Waypoints of a double integrator (state [p, v], |u| <= 1, dt = 0.5) through the shipped problems.
-CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]            # beacon, the gap, the goal
-DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]                             # underwater: straight up the gap
-SURFACE = [(60, -30), (60, -60), (87.5, 40), (87.5, 80), (10, 90)]      # underwater: via the surface c
+CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]  # beacon, the gap, the goal
+DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]  # underwater: straight up the gap
+SURFACE = [(60, -30), (60, -60), (87.5, 40), (87.5, 80), (10, 90)]  # underwater: via the surface c
 DRONE_WAYPOINTS = [(50, 50, 14), (10, 10, 14), (10, 10, 1.5), (75, 90, 1.5)]
 
 
@@ -71,19 +71,42 @@ def handmade_plan(problem, controls: np.ndarray, formula: str) -> dict:
     labels = symbols(model, *holds(model, p_in, p_out))
     dfa = problem_dfa(problem, formula)[0]
     states = dfa.run(labels)[1:]
-    steps = [{"k": k, "nominal_state": means[k].tolist(),
-              "nominal_control": controls[k].tolist() if k < len(controls) else None,
-              "Sigma": Sigma[k].tolist(), "Lambda": Lambda[k].tolist(), "risk": float(risk[k]),
-              "dfa_state": int(states[k]),
-              "symbol": sorted(str(a) for a in labels[k]),
-              "bounds": {name: {"inside": float(p_in[k, j]), "outside": float(p_out[k, j])}
-                         for j, name in enumerate(model.propositions)}}
-             for k in range(len(means))]
-    return {"format_version": 2, "problem": problem.name, "problem_sha256": problem.sha256, "formula": formula,
-            "planner": "steer", "seed": 0, "noise_rule": problem.noise.rule, "gate": problem.noise.gate,
-            "options": {}, "success": states[-1] in dfa.accepting, "time_s": 0.0, "iterations": 0,
-            "belief_tree_size": 0, "guide_tree_size": 0, "guide_found": False,
-            "controls": [{"u_check": u.tolist(), "steps": 1} for u in controls], "steps": steps}
+    steps = [
+        {
+            "k": k,
+            "nominal_state": means[k].tolist(),
+            "nominal_control": controls[k].tolist() if k < len(controls) else None,
+            "Sigma": Sigma[k].tolist(),
+            "Lambda": Lambda[k].tolist(),
+            "risk": float(risk[k]),
+            "dfa_state": int(states[k]),
+            "symbol": sorted(str(a) for a in labels[k]),
+            "bounds": {
+                name: {"inside": float(p_in[k, j]), "outside": float(p_out[k, j])}
+                for j, name in enumerate(model.propositions)
+            },
+        }
+        for k in range(len(means))
+    ]
+    return {
+        "format_version": 2,
+        "problem": problem.name,
+        "problem_sha256": problem.sha256,
+        "formula": formula,
+        "planner": "steer",
+        "seed": 0,
+        "noise_rule": problem.noise.rule,
+        "gate": problem.noise.gate,
+        "options": {},
+        "success": states[-1] in dfa.accepting,
+        "time_s": 0.0,
+        "iterations": 0,
+        "belief_tree_size": 0,
+        "guide_tree_size": 0,
+        "guide_found": False,
+        "controls": [{"u_check": u.tolist(), "steps": 1} for u in controls],
+        "steps": steps,
+    }
 
 
 def waypoint_plan(problem, waypoints, formula: str | None = None) -> dict:
@@ -93,6 +116,7 @@ def waypoint_plan(problem, waypoints, formula: str | None = None) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------- geometry
+
 
 def box(lo, hi) -> Polytope:
     """The axis-aligned box [lo, hi] as a piece (unit normals, 2^d corner vertices)."""
@@ -112,12 +136,13 @@ def polygon(points: np.ndarray) -> Polytope:
 def model_for(regions: dict[str, tuple[Polytope, ...]], n: int, position: tuple[int, ...], probability=0.95):
     """A belief model over `regions` for an n-state system whose workspace coordinates are `position`."""
     eye = np.eye(n)
-    system = SimpleNamespace(A=eye, B=eye[:, :1], C=eye, Q=eye, K=np.zeros((1, n)), closed_loop=eye,
-                             position=position)
+    system = SimpleNamespace(A=eye, B=eye[:, :1], C=eye, Q=eye, K=np.zeros((1, n)), closed_loop=eye, position=position)
     problem = SimpleNamespace(
-        system=system, noise=NoiseMap(eye, ()),
+        system=system,
+        noise=NoiseMap(eye, ()),
         regions={name: Region(name, pieces) for name, pieces in regions.items()},
-        propositions={name: Proposition(name, name, probability) for name in regions})
+        propositions={name: Proposition(name, name, probability) for name in regions},
+    )
     return belief_model(problem)
 
 
@@ -133,6 +158,7 @@ def mc_upper(hits: np.ndarray, samples: int, alpha: float = 1e-7) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------------------- strategies
+
 
 @st.composite
 def scenes(draw):
@@ -163,8 +189,9 @@ def formulas(props: tuple[str, ...]):
     binary = ("and", "or", "xor", "implies", "equiv", "U", "R", "W", "M")
 
     def extend(children):
-        return st.one_of(st.builds(lambda op, c: Formula(op, (c,)), st.sampled_from(unary), children),
-                         st.builds(lambda op, a, b: Formula(op, (a, b)), st.sampled_from(binary), children, children))
+        return st.one_of(
+            st.builds(lambda op, c: Formula(op, (c,)), st.sampled_from(unary), children),
+            st.builds(lambda op, a, b: Formula(op, (a, b)), st.sampled_from(binary), children, children),
+        )
 
     return st.recursive(leaves, extend, max_leaves=6)
-

@@ -46,24 +46,24 @@ def evaluate(f: Formula, n: int, literal, classical: bool) -> np.ndarray:
 
 
 def _at(op: str, sub: list[np.ndarray], i: int, n: int) -> np.ndarray:
-    if op == "X":   # strong: a next position exists and f holds there
+    if op == "X":  # strong: a next position exists and f holds there
         return sub[0][:, i + 1] if i + 1 < n else np.zeros(len(sub[0]), dtype=bool)
-    if op == "N":   # weak: i is the last position or f holds at the next one
+    if op == "N":  # weak: i is the last position or f holds at the next one
         return sub[0][:, i + 1] if i + 1 < n else np.ones(len(sub[0]), dtype=bool)
     if op == "F":
         return sub[0][:, i:].any(axis=1)
     if op == "G":
         return sub[0][:, i:].all(axis=1)
     f, g = sub
-    if op == "U":   # exists j >= i: g at j and f at every k in [i, j)
+    if op == "U":  # exists j >= i: g at j and f at every k in [i, j)
         return np.any([g[:, j] & f[:, i:j].all(axis=1) for j in range(i, n)], axis=0)
-    if op == "R":   # for all j >= i: g at j or f at some k in [i, j)
+    if op == "R":  # for all j >= i: g at j or f at some k in [i, j)
         return np.all([g[:, j] | f[:, i:j].any(axis=1) for j in range(i, n)], axis=0)
-    if op == "W":   # f U g, or f at every j >= i
+    if op == "W":  # f U g, or f at every j >= i
         until = np.any([g[:, j] & f[:, i:j].all(axis=1) for j in range(i, n)], axis=0)
         return until | f[:, i:].all(axis=1)
-    if op == "M":   # exists j >= i: f at j and g at every k in [i, j]
-        return np.any([f[:, j] & g[:, i:j + 1].all(axis=1) for j in range(i, n)], axis=0)
+    if op == "M":  # exists j >= i: f at j and g at every k in [i, j]
+        return np.any([f[:, j] & g[:, i : j + 1].all(axis=1) for j in range(i, n)], axis=0)
     raise ValueError(f"unknown operator {op}")
 
 

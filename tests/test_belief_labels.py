@@ -71,8 +71,11 @@ def test_axis_aligned_box_against_product_formula():
         # single faces, or (tightened where it can reach the threshold) the best pair of faces: opposite
         # faces are disjoint tails, faces on different axes independent ones
         flat = tails.T.ravel()
-        pair = max(flat[a] + flat[b] if a // 2 == b // 2 else 1 - (1 - flat[a]) * (1 - flat[b])
-                   for a in range(2 * d) for b in range(a + 1, 2 * d))
+        pair = max(
+            flat[a] + flat[b] if a // 2 == b // 2 else 1 - (1 - flat[a]) * (1 - flat[b])
+            for a in range(2 * d)
+            for b in range(a + 1, 2 * d)
+        )
         if p_out[0] != pytest.approx(tails.max(), rel=1e-12):
             assert tails.sum() >= 0.95 and p_out[0] == pytest.approx(pair - 1e-9, abs=1e-12)
 
@@ -116,8 +119,9 @@ def test_bounds_are_tight_for_a_small_covariance_deep_inside():
 
 def test_batched_bounds_equal_elementwise_bounds():
     rng = np.random.default_rng(5)
-    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2))))},
-                      4, (2, 0))
+    model = model_for(
+        {"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2))))}, 4, (2, 0)
+    )
     means = rng.normal(size=(3, 5, 4)) * 4
     covs = np.stack([[random_spd(rng, 4, 2.0) for _ in range(5)] for _ in range(3)])
     p_in, p_out = bounds(model, means, covs)
@@ -180,8 +184,15 @@ def test_far_pieces_skip_ndtr_without_changing_a_bound():
     bounds are never below them (pairs can only raise them)."""
     assert ndtr(FAR) == 1.0 and ndtr(np.linspace(FAR, 40.0, 1001)).min() == 1.0
     rng = np.random.default_rng(11)
-    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2)))),
-                       "far": (box([200, 200], [210, 210]), box([-300, 0], [-290, 5]))}, 4, (2, 0))
+    model = model_for(
+        {
+            "a": (box([0, 0], [3, 3]),),
+            "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2)))),
+            "far": (box([200, 200], [210, 210]), box([-300, 0], [-290, 5])),
+        },
+        4,
+        (2, 0),
+    )
     means = rng.normal(size=(300, 4)) * 6
     covs = np.stack([random_spd(rng, 4, s) for s in rng.uniform(0.01, 9.0, size=300)])
     p_in, p_out = bounds(model, means, covs)

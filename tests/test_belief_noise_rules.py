@@ -60,8 +60,9 @@ def oracle_choice(problem, model, x, S) -> tuple[int, float]:
 
     for c in range(len(entries) + 1):
         unsafe = 1.0 - max(inside_lower_bound(problem.regions[entries[c][0]], x, S), 0.0) if c < len(entries) else 0.0
-        unsafe += sum(inside_upper_bound(problem.regions[entries[i][0]], x, S)
-                      for i in range(min(c, len(entries))) if worse(i, c))
+        unsafe += sum(
+            inside_upper_bound(problem.regions[entries[i][0]], x, S) for i in range(min(c, len(entries))) if worse(i, c)
+        )
         if unsafe <= problem.noise.gate:
             return c, unsafe
     return len(entries) + 1, 0.0
@@ -73,8 +74,10 @@ def two_beacons():
     the beacon's: a state there would get a worse measurement than the beacon's R assumes."""
     doc = yaml.safe_load((DATA.parent.parent / "problems" / "corridor.yaml").read_text())
     doc["regions"]["patch"] = {"box": [[4, 8], [0, 4]]}
-    doc["measurement_noise"]["regions"] = [{"region": "patch", "R": {"diag": [0.02, 0.02, 0.5, 0.5]}},
-                                           *doc["measurement_noise"]["regions"]]
+    doc["measurement_noise"]["regions"] = [
+        {"region": "patch", "R": {"diag": [0.02, 0.02, 0.5, 0.5]}},
+        *doc["measurement_noise"]["regions"],
+    ]
     return build_problem(ProblemFile.model_validate(doc), "two_beacons.yaml", "x")
 
 
@@ -113,8 +116,9 @@ def test_gated_recursion_matches_a_per_step_oracle(underwater):
     b0 = Belief(np.array([60.0, -20.0, 0.0, 0.0]), b0.Sigma, b0.Lambda)
     controls = np.tile([0.0, -0.4], (60, 1))
     means = nominal_rollout(model, b0.mean, controls)
-    Sigma, Lambda, risk = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None],
-                                               positions=means[None, :, model.position])
+    Sigma, Lambda, risk = covariance_recursion(
+        model, b0.Sigma[None], b0.Lambda[None], positions=means[None, :, model.position]
+    )
     S, L, total = b0.Sigma, b0.Lambda, 0.0
     R_all = [entry for _, entry in underwater.noise.entries] + [underwater.noise.default]
     R_all.append(model.noise.R[-1])
@@ -143,9 +147,16 @@ def test_labels_subtract_the_risk_accumulated_before_their_step(underwater):
     np.testing.assert_allclose(path.p_in, np.maximum(raw_in - before[:, None], 0.0), atol=1e-15)
     np.testing.assert_allclose(path.p_out, np.maximum(raw_out - before[:, None], 0.0), atol=1e-15)
     assert np.all(np.diff(path.risk) >= 0) and path.risk[0] >= start.risk
-    batch = propagate_batch(model, (np.stack([start.mean, b0.mean]), np.stack([start.Sigma, b0.Sigma]),
-                                    np.stack([start.Lambda, b0.Lambda]), np.array([start.risk, 0.0])),
-                            np.tile([0.0, 0.2], (2, 40, 1)))
+    batch = propagate_batch(
+        model,
+        (
+            np.stack([start.mean, b0.mean]),
+            np.stack([start.Sigma, b0.Sigma]),
+            np.stack([start.Lambda, b0.Lambda]),
+            np.array([start.risk, 0.0]),
+        ),
+        np.tile([0.0, 0.2], (2, 40, 1)),
+    )
     np.testing.assert_allclose(batch.risk[0], path.risk, atol=1e-15)
     np.testing.assert_allclose(batch.p_in[0], path.p_in, atol=1e-12)
 
@@ -180,8 +191,9 @@ def test_paper_rule_beliefs_are_unchanged(request, name):
     assert check.accepting and not check.risk.any()
     for field in ("means", "Sigma", "Lambda", "p_in", "p_out"):
         expected = reference[field]
-        np.testing.assert_allclose(getattr(check, field), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max(),
-                                   err_msg=field)
+        np.testing.assert_allclose(
+            getattr(check, field), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max(), err_msg=field
+        )
     assert check.dfa_states == reference["dfa_states"].tolist()
     assert [",".join(sorted(map(str, s))) for s in check.symbols] == reference["symbols"].tolist()
 
@@ -206,8 +218,11 @@ def test_problem_file_noise_rule_options(tmp_path, problems_dir):
     assert changed.with_noise_rule("gated").noise.rule == "gated"
     with pytest.raises(SpecError, match="unknown noise rule"):
         changed.with_noise_rule("optimistic")
-    for bad, message in ((dict(confidence=0.9), "replaced by the gated noise rule"),
-                         (dict(rule="nominal"), "rule"), (dict(gate=0.7), "gate")):
+    for bad, message in (
+        (dict(confidence=0.9), "replaced by the gated noise rule"),
+        (dict(rule="nominal"), "rule"),
+        (dict(gate=0.7), "gate"),
+    ):
         broken = yaml.safe_load((problems_dir / "drone.yaml").read_text())
         broken["measurement_noise"].update(bad)
         path = tmp_path / "bad.yaml"
@@ -221,8 +236,8 @@ def grazing():
     return load_problem(DATA / "grazing.yaml")
 
 
-GRAZE = [(12, 13.5), (22, 13.5), (35, 20)]     # along the beacon's top edge (y = 14)
-THROUGH = [(12, 7), (22, 7), (35, 20)]         # through the middle of the beacon
+GRAZE = [(12, 13.5), (22, 13.5), (35, 20)]  # along the beacon's top edge (y = 14)
+THROUGH = [(12, 7), (22, 7), (35, 20)]  # through the middle of the beacon
 
 
 def test_a_plan_that_grazes_a_region_breaks_under_the_paper_rule_and_is_refused_by_the_gated_rule(grazing):

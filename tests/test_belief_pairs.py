@@ -38,17 +38,33 @@ def test_bivariate_cdf_matches_scipy_on_random_arguments():
     h = rng.normal(size=400) * rng.choice([0.3, 1.0, 3.0, 8.0], size=400)
     k = rng.normal(size=400) * rng.choice([0.3, 1.0, 3.0, 8.0], size=400)
     rho = rng.uniform(-1, 1, size=400)
-    rho[:60] = np.sign(rho[:60]) * (1 - 10.0 ** rng.uniform(-15, -3, size=60))   # |rho| -> 1
+    rho[:60] = np.sign(rho[:60]) * (1 - 10.0 ** rng.uniform(-15, -3, size=60))  # |rho| -> 1
     h[60:90], k[90:120] = 0.0, 0.0
     expected = np.array([scipy_phi2(*args) for args in zip(h, k, rho, strict=True)])
     np.testing.assert_allclose(bivariate_normal_cdf(h, k, rho), expected, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("h, k, rho", [
-    (0.0, 0.0, 0.3), (0.0, 0.0, -0.99), (0.0, 1.5, 0.4), (-2.0, 0.0, -0.7), (1.0, 2.0, 1.0), (1.0, -0.5, 1.0),
-    (1.0, 2.0, -1.0), (1.0, -2.0, -1.0), (-0.3, 0.3, -1.0), (40.0, -40.0, 0.2), (40.0, 40.0, -0.5),
-    (-40.0, -40.0, 0.9), (1e10, 2.0, 0.5), (-1e10, 2.0, 0.5), (3.0, 3.0, 1 - 1e-15), (2.0, 2.5, 1 - 1e-15),
-])
+@pytest.mark.parametrize(
+    "h, k, rho",
+    [
+        (0.0, 0.0, 0.3),
+        (0.0, 0.0, -0.99),
+        (0.0, 1.5, 0.4),
+        (-2.0, 0.0, -0.7),
+        (1.0, 2.0, 1.0),
+        (1.0, -0.5, 1.0),
+        (1.0, 2.0, -1.0),
+        (1.0, -2.0, -1.0),
+        (-0.3, 0.3, -1.0),
+        (40.0, -40.0, 0.2),
+        (40.0, 40.0, -0.5),
+        (-40.0, -40.0, 0.9),
+        (1e10, 2.0, 0.5),
+        (-1e10, 2.0, 0.5),
+        (3.0, 3.0, 1 - 1e-15),
+        (2.0, 2.5, 1 - 1e-15),
+    ],
+)
 def test_bivariate_cdf_edge_cases(h, k, rho):
     """At 1 - rho = 1e-15 both methods lose digits (the deficit from Phi(min) is ~1e-10), so 1e-11; the
     pairwise bound subtracts PAIR_ROUNDING = 1e-9."""
@@ -102,8 +118,12 @@ def test_lazy_pairs_give_the_labels_of_pairs_everywhere():
     """`bounds` computes pairs only where they can change a label; its labels equal those of the pairwise
     bound computed for every entry, and its values are either the single or the pairwise bound."""
     rng = np.random.default_rng(7)
-    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2))))},
-                      4, (2, 0), probability=0.9)
+    model = model_for(
+        {"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(6, 2))))},
+        4,
+        (2, 0),
+        probability=0.9,
+    )
     means = rng.normal(size=(40, 4)) * 4
     covs = np.stack([np.diag(rng.uniform(0.05, 6, size=4)) for _ in range(40)])
     _, p_out = bounds(model, means, covs)
@@ -147,8 +167,9 @@ def test_drone_start_is_outside_the_buildings(drone):
     assert p_out[o] >= 0.998
     assert p_out[o] == pytest.approx(1 - 2 * ndtr(-2.0) ** 2, abs=1e-6)
     pos = list(problem.system.position)
-    exact = 1 - probability_inside(b0.mean[pos], b0.covariance[np.ix_(pos, pos)], problem.regions["o"], "genz",
-                                   rng=np.random.default_rng(0))
+    exact = 1 - probability_inside(
+        b0.mean[pos], b0.covariance[np.ix_(pos, pos)], problem.regions["o"], "genz", rng=np.random.default_rng(0)
+    )
     assert p_out[o] <= exact + 1e-5
     assert holds(model, *bounds(model, b0.mean, b0.covariance))[1][o]
 
@@ -180,8 +201,12 @@ def test_pairs_evaluated_only_where_they_can_raise_a_bound_give_every_pair_s_val
     """`_pair_tightened` skips pairs with v_i + v_j at or below the piece's single bound (or a bound of 1);
     its values equal a loop over every pair of every piece."""
     rng = np.random.default_rng(21)
-    model = model_for({"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(7, 2))))},
-                      2, (0, 1), probability=0.9)
+    model = model_for(
+        {"a": (box([0, 0], [3, 3]),), "o": (box([5, 5], [6, 9]), polygon(rng.normal(size=(7, 2))))},
+        2,
+        (0, 1),
+        probability=0.9,
+    )
     for _ in range(60):
         mu = rng.normal(size=2) * 4
         M = rng.normal(size=(2, 2))

@@ -101,8 +101,9 @@ def test_scalar_recursion_closed_form():
     f = a - b * k
     model = linear_model(*(np.array([[v]]) for v in (a, b, c, q, k, r)))
     steps = 400
-    Sigma, Lambda, _ = covariance_recursion(model, np.array([[[5.0]]]), np.array([[[1.0]]]),
-                                         np.full((1, steps, 1, 1), r))
+    Sigma, Lambda, _ = covariance_recursion(
+        model, np.array([[[5.0]]]), np.array([[[1.0]]]), np.full((1, steps, 1, 1), r)
+    )
     s, lam = 5.0, 1.0
     for t in range(50):
         prior = a * a * s + q
@@ -126,8 +127,9 @@ def test_steady_state_matches_discrete_riccati(seed):
     rng = np.random.default_rng(100 + seed)
     model = random_system(rng, 4, 2, 3)
     dyn, R = model.dynamics, model.noise.R[0]
-    Sigma, Lambda, _ = covariance_recursion(model, np.eye(4)[None], np.zeros((1, 4, 4)),
-                                         np.broadcast_to(R, (1, 600, 3, 3)))
+    Sigma, Lambda, _ = covariance_recursion(
+        model, np.eye(4)[None], np.zeros((1, 4, 4)), np.broadcast_to(R, (1, 600, 3, 3))
+    )
     prior = scipy.linalg.solve_discrete_are(dyn.A.T, dyn.C.T, dyn.Q, R)
     gain = prior @ dyn.C.T @ np.linalg.inv(dyn.C @ prior @ dyn.C.T + R)
     np.testing.assert_allclose(Sigma[0, -1], prior - gain @ dyn.C @ prior, rtol=1e-8, atol=1e-10)
@@ -237,8 +239,11 @@ def test_noise_map_first_listed_region_wins(underwater):
     problem = underwater
     fake = _P()
     fake.system, fake.propositions = problem.system, problem.propositions
-    fake.regions = dict(problem.regions, near=Region("near", (box((0, 0), (10, 10)),)),
-                        far=Region("far", (box((5, 5), (20, 20)), box((50, 50), (60, 60)))))
+    fake.regions = dict(
+        problem.regions,
+        near=Region("near", (box((0, 0), (10, 10)),)),
+        far=Region("far", (box((5, 5), (20, 20)), box((50, 50), (60, 60)))),
+    )
     R1, R2, R0 = (np.eye(4) * s for s in (1.0, 2.0, 3.0))
     fake.noise = NoiseMap(R0, (("near", R1), ("far", R2)))
     model = belief_model(fake)

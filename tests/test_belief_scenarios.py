@@ -14,14 +14,24 @@ from simba_cli.problem.compiled import Atom
 
 def schedule(model: BeliefModel, belief, path) -> np.ndarray:
     """The R the belief model used at each step of `path` from `belief` (its noise rule's choice)."""
-    index, _ = scheduled_noise(model, np.concatenate([belief.mean[None], path.means]),
-                               np.concatenate([belief.Sigma[None], path.Sigma]),
-                               np.concatenate([belief.Lambda[None], path.Lambda]))
+    index, _ = scheduled_noise(
+        model,
+        np.concatenate([belief.mean[None], path.means]),
+        np.concatenate([belief.Sigma[None], path.Sigma]),
+        np.concatenate([belief.Lambda[None], path.Lambda]),
+    )
     return model.noise.R[index]
 
 
-def simulate_closed_loop(model: BeliefModel, belief, controls: np.ndarray, means: np.ndarray, R: np.ndarray,
-                         runs: int, rng: np.random.Generator):
+def simulate_closed_loop(
+    model: BeliefModel,
+    belief,
+    controls: np.ndarray,
+    means: np.ndarray,
+    R: np.ndarray,
+    runs: int,
+    rng: np.random.Generator,
+):
     """Run the true system, noisy measurements with the model's R of each step (steps, p, p), a textbook
     Kalman filter and the controller u = u_check - K (x_hat - x_check) (eq. (2)) for `runs` runs at once.
     Returns the deviations x - x_check and x_hat - x_check after each step: 2 x (steps, runs, n)."""
@@ -68,8 +78,9 @@ def test_sigma_plus_lambda_matches_closed_loop_monte_carlo(request, name, waypoi
     R = schedule(model, b0, path)
     true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, R, 20_000, np.random.default_rng(11))
     in_good = np.flatnonzero(np.any(R != model.noise.R[model.noise.entries], axis=(1, 2)))
-    checks = sorted({1, 5, len(controls) // 4, len(controls) // 2, len(controls) - 1,
-                     int(in_good[-1]) if len(in_good) else 0})
+    checks = sorted(
+        {1, 5, len(controls) // 4, len(controls) // 2, len(controls) - 1, int(in_good[-1]) if len(in_good) else 0}
+    )
     for t in checks:
         assert_covariance_close(true_dev[t], path.covariances[t])
         assert_covariance_close(est_dev[t], path.Lambda[t])
@@ -81,8 +92,10 @@ def underwater_paths(underwater):
     """The belief model and the propagated direct and surface paths of the underwater problem."""
     model = belief_model(underwater)
     b0 = initial_belief(underwater)
-    return model, {name: propagate(model, b0, steer_through(model, b0.mean, wps))
-                   for name, wps in (("direct", DIRECT), ("surface", SURFACE))}
+    return model, {
+        name: propagate(model, b0, steer_through(model, b0.mean, wps))
+        for name, wps in (("direct", DIRECT), ("surface", SURFACE))
+    }
 
 
 def position_variance(path) -> np.ndarray:
@@ -99,7 +112,7 @@ def test_belief_shrinks_in_the_good_measurement_region_and_grows_elsewhere(under
     first, last = at_surface[0], at_surface[-1]
     variance = position_variance(surface)
     assert variance[last] < 0.1 * variance[first]
-    assert np.all(np.diff(variance[:first]) > 0) and np.all(np.diff(variance[last + 1:]) > 0)
+    assert np.all(np.diff(variance[:first]) > 0) and np.all(np.diff(variance[last + 1 :]) > 0)
 
 
 def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
@@ -117,8 +130,8 @@ def test_direct_path_fails_the_gap_surface_path_passes(underwater_paths):
 
     in_gap = (surface.means[:, 1] > 50) & (surface.means[:, 1] < 70)
     risk = surface.risk[-1]
-    assert 0 < risk <= 2 * model.noise.gate                      # the surface entry's charge, about one gate
-    assert surface.p_out[in_gap, o].min() > 0.9999 - risk         # the model's bounds less the risk
+    assert 0 < risk <= 2 * model.noise.gate  # the surface entry's charge, about one gate
+    assert surface.p_out[in_gap, o].min() > 0.9999 - risk  # the model's bounds less the risk
     assert surface.outside[:, o].all()
     assert surface.p_in[-1, a] > 0.9999 - risk
     assert np.sqrt(surface.covariances[in_gap, 0, 0].max()) == pytest.approx(1.4, abs=0.1)
@@ -133,8 +146,9 @@ def test_closed_loop_monte_carlo_direct_path_100k_runs(underwater):
     b0 = initial_belief(underwater)
     controls = steer_through(model, b0.mean, DIRECT)
     path = propagate(model, b0, controls)
-    true_dev, est_dev = simulate_closed_loop(model, b0, controls, path.means, schedule(model, b0, path), 100_000,
-                                             np.random.default_rng(12))
+    true_dev, est_dev = simulate_closed_loop(
+        model, b0, controls, path.means, schedule(model, b0, path), 100_000, np.random.default_rng(12)
+    )
     for t in range(9, len(controls), 30):
         assert_covariance_close(true_dev[t], path.covariances[t], rel=0.03)
         assert_covariance_close(est_dev[t], path.Lambda[t], rel=0.03)

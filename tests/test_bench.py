@@ -46,8 +46,9 @@ UNDERWATER = str(PROBLEMS / "underwater.yaml")
 
 
 def _config(out, **kw) -> BenchConfig:
-    base = dict(problems=(CORRIDOR,), planners=("sba-simba", "simba-free"), trials=3, time_limit=5.0, seed=7,
-                jobs=2, out=out)
+    base = dict(
+        problems=(CORRIDOR,), planners=("sba-simba", "simba-free"), trials=3, time_limit=5.0, seed=7, jobs=2, out=out
+    )
     base.update(kw)
     return BenchConfig(**base)
 
@@ -58,14 +59,20 @@ def _rows(path: Path) -> list[str]:
 
 # ---------------------------------------------------------------- seeds
 
+
 def test_trial_seed_is_the_spawned_child_and_independent_of_order_and_selection():
     s = trial_seed(42, "underwater", "phi2", "sba-simba", 3)
     parent = np.random.SeedSequence(42, spawn_key=tuple(name_key(n) for n in ("underwater", "phi2", "sba-simba")))
     child = parent.spawn(4)[3]
     assert s == int(child.generate_state(1, np.uint64)[0] >> np.uint64(1))
-    assert 0 <= s < 2 ** 63
-    seeds = {trial_seed(42, p, f, pl, t) for p in ("a", "b") for f in ("phi1", "phi2")
-             for pl in ("sba-simba", "geo-simba") for t in range(20)}
+    assert 0 <= s < 2**63
+    seeds = {
+        trial_seed(42, p, f, pl, t)
+        for p in ("a", "b")
+        for f in ("phi1", "phi2")
+        for pl in ("sba-simba", "geo-simba")
+        for t in range(20)
+    }
     assert len(seeds) == 160
     assert trial_seed(43, "underwater", "phi2", "sba-simba", 3) != s
     one = {s.key: s.seed for s in prepare(_config("x", formulas=("reach",), planners=("simba-free",))).trials}
@@ -74,6 +81,7 @@ def test_trial_seed_is_the_spawned_child_and_independent_of_order_and_selection(
 
 
 # ---------------------------------------------------------------- statistics
+
 
 def _rec(success, time_s, trial=0, planner="p", error=""):
     return TrialRecord("prob", "phi", planner, trial, trial, success, time_s, 1, 1, 1, 5 if success else None, error)
@@ -89,8 +97,7 @@ def test_statistics_against_hand_computed_values():
     assert row.median_time_s == pytest.approx(7.0)
     assert row.mean_success_time_s == pytest.approx(3.0)
     assert row.errors == 0
-    (none,) = summarize([_rec(False, 3.0), _rec(False, None, 1, error="crash")], [("prob", "phi", "p")],
-                        {"prob": 10.0})
+    (none,) = summarize([_rec(False, 3.0), _rec(False, None, 1, error="crash")], [("prob", "phi", "p")], {"prob": 10.0})
     assert none.mean_time_s == 10.0 and none.sem_time_s == 0.0 and none.mean_success_time_s is None
     assert none.errors == 1
     (nolimit,) = summarize([_rec(True, 1.0), _rec(False, 3.0, 1)], [("prob", "phi", "p")], {"prob": None})
@@ -100,14 +107,18 @@ def test_statistics_against_hand_computed_values():
 
 
 def test_best_per_column_is_bold_with_ties():
-    rows = summarize([_rec(True, 2.0, 0, "a"), _rec(True, 1.0, 0, "b"), _rec(False, 5.0, 0, "c")],
-                     [("prob", "phi", p) for p in "abc"], {"prob": 10.0})
+    rows = summarize(
+        [_rec(True, 2.0, 0, "a"), _rec(True, 1.0, 0, "b"), _rec(False, 5.0, 0, "c")],
+        [("prob", "phi", p) for p in "abc"],
+        {"prob": 10.0},
+    )
     best = best_cells(rows)
     assert {(0, "success"), (1, "success")} <= best and (2, "success") not in best
     assert (1, "mean") in best and (0, "mean") not in best
 
 
 # ---------------------------------------------------------------- files
+
 
 def test_trials_csv_round_trip_and_torn_last_line(tmp_path):
     records = [_rec(True, 1.25, 0), _rec(False, None, 1, error='crash, "quoted"\nline')]
@@ -133,8 +144,10 @@ def _parse_ompl_log(text: str, db: Path) -> None:
     conn = sqlite3.connect(db)
     c = conn.cursor()
     c.execute("CREATE TABLE experiments (name, timelimit REAL, runcount INTEGER, seed, setup)")
-    c.execute("CREATE TABLE runs (planner, time REAL, solved BOOLEAN, seed INTEGER, iterations INTEGER, "
-              "graph_states INTEGER, solution_length REAL)")
+    c.execute(
+        "CREATE TABLE runs (planner, time REAL, solved BOOLEAN, seed INTEGER, iterations INTEGER, "
+        "graph_states INTEGER, solution_length REAL)"
+    )
     assert next(lines).split()[1] == "version"
     name = next(lines).split()[-1]
     assert next(lines).startswith("Running on ") and next(lines).startswith("Starting at ")
@@ -152,8 +165,10 @@ def _parse_ompl_log(text: str, db: Path) -> None:
     assert runs_per[-3:] == ["runs", "per", "planner"]
     assert next(lines).split()[-3:] == ["collect", "the", "data"]
     assert next(lines) == "0 enum types"
-    c.execute("INSERT INTO experiments VALUES (?,?,?,?,?)", (name, float(limit[0]), int(runs_per[0]),
-                                                             seed_line[0], "\n".join(setup)))
+    c.execute(
+        "INSERT INTO experiments VALUES (?,?,?,?,?)",
+        (name, float(limit[0]), int(runs_per[0]), seed_line[0], "\n".join(setup)),
+    )
     planners = int(next(lines).split()[0])
     for _ in range(planners):
         planner = next(lines)
@@ -169,20 +184,37 @@ def _parse_ompl_log(text: str, db: Path) -> None:
 
 
 def test_ompl_log_parses_back(tmp_path):
-    runs = {"sba-simba": [_rec(True, 1.5, 0), _rec(False, 10.0, 1)],
-            "abs-based": [_rec(False, None, 0, error="crash"), _rec(False, 10.0, 1)]}
-    text = ompl_log_text(experiment="prob-phi", version="0.1", hostname="host", date="2024-01-01 00:00:00",
-                         setup="problem prob\nformula phi: G !o & F a", cpuinfo="cpu, 2 cores", seed=7,
-                         time_limit=10.0, total_time=21.5, runs=runs)
+    runs = {
+        "sba-simba": [_rec(True, 1.5, 0), _rec(False, 10.0, 1)],
+        "abs-based": [_rec(False, None, 0, error="crash"), _rec(False, 10.0, 1)],
+    }
+    text = ompl_log_text(
+        experiment="prob-phi",
+        version="0.1",
+        hostname="host",
+        date="2024-01-01 00:00:00",
+        setup="problem prob\nformula phi: G !o & F a",
+        cpuinfo="cpu, 2 cores",
+        seed=7,
+        time_limit=10.0,
+        total_time=21.5,
+        runs=runs,
+    )
     db = tmp_path / "ompl.db"
     _parse_ompl_log(text, db)
     conn = sqlite3.connect(db)
-    assert conn.execute("SELECT name, timelimit, runcount, seed FROM experiments").fetchall() == \
-        [("prob-phi", 10.0, 2, "7")]
-    rows = conn.execute("SELECT planner, time, solved, seed, iterations, graph_states, solution_length FROM runs"
-                        ).fetchall()
-    assert rows == [("sba-simba", 1.5, 1, 0, 1, 1, 5.0), ("sba-simba", 10.0, 0, 1, 1, 1, None),
-                    ("abs-based", None, 0, 0, 1, 1, None), ("abs-based", 10.0, 0, 1, 1, 1, None)]
+    assert conn.execute("SELECT name, timelimit, runcount, seed FROM experiments").fetchall() == [
+        ("prob-phi", 10.0, 2, "7")
+    ]
+    rows = conn.execute(
+        "SELECT planner, time, solved, seed, iterations, graph_states, solution_length FROM runs"
+    ).fetchall()
+    assert rows == [
+        ("sba-simba", 1.5, 1, 0, 1, 1, 5.0),
+        ("sba-simba", 10.0, 0, 1, 1, 1, None),
+        ("abs-based", None, 0, 0, 1, 1, None),
+        ("abs-based", 10.0, 0, 1, 1, 1, None),
+    ]
 
 
 def test_ompl_reads_our_log(tmp_path):
@@ -191,9 +223,20 @@ def test_ompl_reads_our_log(tmp_path):
     tools = pytest.importorskip("ompl.tools")
     runs = {"sba-simba": [_rec(True, 1.5, 5), _rec(False, 10.0, 0)], "abs-based": [_rec(False, 10.0, 1)]}
     log = tmp_path / "prob-phi.log"
-    log.write_text(ompl_log_text(experiment="prob-phi", version="0.1", hostname="host",
-                                 date="2024-01-01 00:00:00", setup="problem prob", cpuinfo="cpu, 2 cores", seed=7,
-                                 time_limit=10.0, total_time=21.5, runs=runs))
+    log.write_text(
+        ompl_log_text(
+            experiment="prob-phi",
+            version="0.1",
+            hostname="host",
+            date="2024-01-01 00:00:00",
+            setup="problem prob",
+            cpuinfo="cpu, 2 cores",
+            seed=7,
+            time_limit=10.0,
+            total_time=21.5,
+            runs=runs,
+        )
+    )
     tools.readBenchmarkLog(str(tmp_path / "real.db"), [str(log)], False)
     real = sqlite3.connect(tmp_path / "real.db")
     assert sorted(r[0] for r in real.execute("SELECT name FROM plannerConfigs")) == ["abs-based", "sba-simba"]
@@ -201,6 +244,7 @@ def test_ompl_reads_our_log(tmp_path):
 
 
 # ---------------------------------------------------------------- the bench machinery
+
 
 def test_bench_files_do_not_depend_on_the_number_of_workers(tmp_path):
     one = run_bench(_config(tmp_path / "one", jobs=1, ompl_log=True), trial_fn=fake_trial)
@@ -210,13 +254,25 @@ def test_bench_files_do_not_depend_on_the_number_of_workers(tmp_path):
     assert one.rows == two.rows and one.complete
     data = json.loads((tmp_path / "two" / "summary.json").read_text())
     assert set(data) >= {"command", "time_limit_s", "rows"} and data["time_limit_s"] == 5.0
-    assert set(data["rows"][0]) >= {"problem", "formula", "planner", "trials", "successes", "success_rate",
-                                    "mean_time_s", "sem_time_s", "median_time_s", "mean_success_time_s"}
+    assert set(data["rows"][0]) >= {
+        "problem",
+        "formula",
+        "planner",
+        "trials",
+        "successes",
+        "success_rate",
+        "mean_time_s",
+        "sem_time_s",
+        "median_time_s",
+        "mean_success_time_s",
+    }
     assert "--jobs 2" in data["command"]
     md = (tmp_path / "two" / "summary.md").read_text()
     assert "failed runs counted at the time limit (5 s)" in md and "**" in md
-    assert sorted(p.name for p in (tmp_path / "two" / "ompl").iterdir()) == ["corridor-reach.log",
-                                                                            "corridor-via_beacon.log"]
+    assert sorted(p.name for p in (tmp_path / "two" / "ompl").iterdir()) == [
+        "corridor-reach.log",
+        "corridor-via_beacon.log",
+    ]
     _parse_ompl_log((tmp_path / "two" / "ompl" / "corridor-reach.log").read_text(), tmp_path / "o.db")
     table = render_table(two)
     assert table.row_count == 4 and "time limit (5 s)" in str(table.caption)
@@ -226,8 +282,9 @@ def test_bench_records_the_numerical_build(tmp_path, monkeypatch):
     """summary.json, summary.md and the OMPL log say which numpy, BLAS and SIMD paths the trees were grown with,
     and the kernel-selecting variables that were set: another build may round the last bit differently."""
     monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", "AVX512_SPR")
-    run_bench(_config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=1, ompl_log=True),
-              trial_fn=fake_trial)
+    run_bench(
+        _config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=1, ompl_log=True), trial_fn=fake_trial
+    )
     numerics = json.loads((tmp_path / "summary.json").read_text())["machine"]["numerics"]
     assert numerics["numpy"] == np.__version__ and numerics["blas"]
     assert all(isinstance(numerics[k], list) for k in ("simd_baseline", "simd_found"))
@@ -239,8 +296,9 @@ def test_bench_records_the_numerical_build(tmp_path, monkeypatch):
 
 
 def test_a_crash_loses_only_its_trial(tmp_path):
-    summary = run_bench(_config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=5),
-                        trial_fn=crashing_trial)
+    summary = run_bench(
+        _config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=5), trial_fn=crashing_trial
+    )
     records = {r.trial: r for r in read_trials(tmp_path / "trials.csv")}
     assert sorted(records) == [0, 1, 2, 3, 4]
     assert records[0].error == "ValueError: boom second line"
@@ -252,8 +310,10 @@ def test_a_crash_loses_only_its_trial(tmp_path):
 
 def test_a_hung_worker_is_killed_and_recorded(tmp_path, monkeypatch):
     monkeypatch.setattr(workers, "HANG_GRACE_S", 0.5)
-    run_bench(_config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=1, time_limit=0.1),
-              trial_fn=hanging_trial)
+    run_bench(
+        _config(tmp_path, formulas=("reach",), planners=("sba-simba",), trials=1, time_limit=0.1),
+        trial_fn=hanging_trial,
+    )
     (record,) = read_trials(tmp_path / "trials.csv")
     assert "hung" in record.error and not record.success
 
@@ -303,13 +363,21 @@ def test_interrupted_bench_keeps_finished_trials_and_resumes_to_the_same_table(t
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), str(ROOT)])}
 
     def start(mode: str) -> subprocess.Popen:
-        return subprocess.Popen([sys.executable, "-c", _INTERRUPTED, CORRIDOR, str(out), mode], env=env,
-                                stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
+        return subprocess.Popen(
+            [sys.executable, "-c", _INTERRUPTED, CORRIDOR, str(out), mode],
+            env=env,
+            stderr=subprocess.PIPE,
+            text=True,
+            preexec_fn=interruptible,
+        )
 
     def interrupt(proc: subprocess.Popen, sig: int, rows: int) -> list[str]:
         deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None and \
-                not (csv_path.exists() and len(_rows(csv_path)) >= rows):
+        while (
+            time.monotonic() < deadline
+            and proc.poll() is None
+            and not (csv_path.exists() and len(_rows(csv_path)) >= rows)
+        ):
             time.sleep(0.05)
         proc.send_signal(sig)
         _, stderr = proc.communicate(timeout=60)
@@ -342,12 +410,13 @@ def test_dask_local_cluster_gives_the_same_trials(tmp_path):
     config = dict(formulas=("reach",), planners=("sba-simba",), trials=5)
     local = run_bench(_config(tmp_path / "local", **config), trial_fn=fake_trial)
     # One trial per worker at a time, and one retry for a task whose worker died (the defaults are 1.1, 3).
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0,
-                          "distributed.scheduler.allowed-failures": 1}), \
-            distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) \
-            as cluster:
-        remote = run_bench(_config(tmp_path / "dask", scheduler=cluster.scheduler_address, **config),
-                           trial_fn=crashing_trial)
+    with (
+        dask.config.set({"distributed.scheduler.worker-saturation": 1.0, "distributed.scheduler.allowed-failures": 1}),
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+    ):
+        remote = run_bench(
+            _config(tmp_path / "dask", scheduler=cluster.scheduler_address, **config), trial_fn=crashing_trial
+        )
     assert "--scheduler" in remote.command
     records = {r.trial: r for r in read_trials(tmp_path / "dask" / "trials.csv")}
     expected = {r.trial: r for r in read_trials(tmp_path / "local" / "trials.csv")}
@@ -367,14 +436,16 @@ def test_summary_markdown_has_paper_layout(tmp_path):
 
 # ---------------------------------------------------------------- the real planner
 
+
 def _without_times(path: Path) -> list[list[str]]:
     time_col = TRIAL_COLUMNS.index("time_s")
-    return [line.split(",")[:time_col] + line.split(",")[time_col + 1:] for line in _rows(path)]
+    return [line.split(",")[:time_col] + line.split(",")[time_col + 1 :] for line in _rows(path)]
 
 
 def test_corridor_bench_is_identical_with_one_and_two_workers(tmp_path):
-    config = dict(formulas=("reach",), planners=("sba-simba", "simba-free"), trials=3, time_limit=None,
-                  max_iterations=3)
+    config = dict(
+        formulas=("reach",), planners=("sba-simba", "simba-free"), trials=3, time_limit=None, max_iterations=3
+    )
     one = run_bench(_config(tmp_path / "one", jobs=1, **config))
     two = run_bench(_config(tmp_path / "two", jobs=2, **config))
     assert _without_times(tmp_path / "one" / "trials.csv") == _without_times(tmp_path / "two" / "trials.csv")
@@ -386,8 +457,7 @@ def test_corridor_bench_is_identical_with_one_and_two_workers(tmp_path):
 
 
 def test_bench_records_the_noise_rule_and_the_monte_carlo_column(tmp_path):
-    config = dict(formulas=("reach",), planners=("sba-simba",), trials=2, time_limit=None, max_iterations=5,
-                  jobs=1)
+    config = dict(formulas=("reach",), planners=("sba-simba",), trials=2, time_limit=None, max_iterations=5, jobs=1)
     paper = run_bench(_config(tmp_path / "paper", noise_rule="paper", monte_carlo=300, **config))
     records = read_trials(tmp_path / "paper" / "trials.csv")
     assert {r.noise_rule for r in records} == {"paper"} and all(r.success for r in records)
@@ -415,8 +485,9 @@ def test_trials_record_whether_the_guide_found_a_path_and_resume_rewrites_an_ear
     """guide_found is true or false for the guided planners and abs-based, empty for simba-free; a bench folder
     written before the column exists resumes: its file is rewritten with today's header before rows are
     appended, so it reads back whole."""
-    config = dict(formulas=("reach",), planners=("sba-simba", "simba-free"), trials=1, time_limit=None,
-                  max_iterations=5, jobs=1)
+    config = dict(
+        formulas=("reach",), planners=("sba-simba", "simba-free"), trials=1, time_limit=None, max_iterations=5, jobs=1
+    )
     run_bench(_config(tmp_path / "b", **config))
     records = {r.planner: r for r in read_trials(tmp_path / "b" / "trials.csv")}
     assert records["sba-simba"].guide_found in (True, False) and records["simba-free"].guide_found is None
@@ -436,7 +507,9 @@ def test_a_mixed_table_s_caption_says_which_problems_used_which_noise_rule():
 
     from simba_cli.bench.table import caption
 
-    rows = [SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0)
-            for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))]
+    rows = [
+        SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0)
+        for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))
+    ]
     assert caption(SimpleNamespace(rows=rows)).endswith("Noise rule: gated (lab, maze), paper (corridor).")
     assert caption(SimpleNamespace(rows=rows[:1])).endswith("Noise rule: gated.")

@@ -26,6 +26,7 @@ def checked(problem, plan: dict):
 
 # ---------------------------------------------------------------------------------------------- static check
 
+
 def test_untouched_plan_passes(corridor, corridor_plan):
     report = checked(corridor, corridor_plan)
     assert report.ok and report.accepting and not report.differences
@@ -88,8 +89,8 @@ def test_plan_truncated_before_acceptance_fails_at_its_last_step(corridor, corri
     first_goal = next(k for k, s in enumerate(plan["steps"]) if "goal" in s["symbol"])
     plan["steps"] = plan["steps"][:first_goal]
     plan["steps"][-1]["nominal_control"] = None
-    plan["controls"] = plan["controls"][:first_goal - 1]
-    plan["success"] = False                                       # as a partial plan file says
+    plan["controls"] = plan["controls"][: first_goal - 1]
+    plan["success"] = False  # as a partial plan file says
     report = checked(corridor, plan)
     assert not report.ok and not report.accepting and not report.differences
     assert report.failed_step == first_goal - 1 == report.first_failure
@@ -133,6 +134,7 @@ def test_load_plan_names_the_file(tmp_path, corridor, corridor_plan):
 
 # ---------------------------------------------------------------------------------------------- Monte Carlo
 
+
 def test_clopper_pearson_against_binomial_tails():
     from scipy.stats import binom
 
@@ -153,9 +155,10 @@ def test_point_inside_matches_region_contains(corridor):
         np.testing.assert_array_equal(inside[:, j], region.contains(points))
     # any batch shape, any order and subset of the propositions, closed pieces (the wall's faces count)
     grid = points[:12].reshape(3, 4, 2)
-    np.testing.assert_array_equal(point_inside(corridor, grid, ("wall", "goal")),
-                                  inside[:12][:, [model.propositions.index("wall"), model.propositions.index("goal")]]
-                                  .reshape(3, 4, 2))
+    np.testing.assert_array_equal(
+        point_inside(corridor, grid, ("wall", "goal")),
+        inside[:12][:, [model.propositions.index("wall"), model.propositions.index("goal")]].reshape(3, 4, 2),
+    )
     on_faces = np.array([[9.0, 4.0], [11.0, 15.0], [10.0, 8.0], [10.0, 10.0]])
     assert point_inside(corridor, on_faces, ("wall",))[:, 0].tolist() == [True, True, True, False]
     assert point_inside(corridor, points, ()).shape == (5000, 0)
@@ -164,10 +167,11 @@ def test_point_inside_matches_region_contains(corridor):
 def test_monte_carlo_claimed_literals_hold_and_traces_satisfy(corridor, corridor_plan, monkeypatch):
     import simba_cli.check.montecarlo as montecarlo
 
-    monkeypatch.setattr(montecarlo, "CHUNK", 1500)   # 4,000 runs in three chunks
+    monkeypatch.setattr(montecarlo, "CHUNK", 1500)  # 4,000 runs in three chunks
     runs = 4000
-    report = monte_carlo(corridor, stored_plan(corridor, corridor_plan), runs, np.random.default_rng(5),
-                         keep_paths=runs)
+    report = monte_carlo(
+        corridor, stored_plan(corridor, corridor_plan), runs, np.random.default_rng(5), keep_paths=runs
+    )
     assert report.ok and not report.violations
     claimed = sum(len(s["symbol"]) for s in corridor_plan["steps"])
     assert len(report.literals) == claimed
@@ -293,7 +297,7 @@ def test_planner_plan_round_trips_through_the_plan_file_and_holds(tmp_path, corr
 
 
 def test_nominal_filter_noise_follows_the_planners_noise_rule(corridor):
-    """"nominal" filters with the R the planner assumed: R at the nominal state under the paper's rule, and
+    """ "nominal" filters with the R the planner assumed: R at the nominal state under the paper's rule, and
     under the gated rule the beacon's R only where the belief is surely in the beacon."""
     from simba_cli.belief import noise_at
     from simba_cli.check.montecarlo import planned_noise
@@ -325,8 +329,9 @@ def test_a_run_two_literals_short_names_the_next_one_with_its_best_bound(corrido
     stay = len(result.dfa_states) - next(i for i, s in enumerate(reversed(result.dfa_states)) if s != q)
     best = int(np.argmax(result.p_in[stay:, list(result.propositions).index("beacon")])) + stay
     bound = math.floor(result.p_in[best, list(result.propositions).index("beacon")] * 1e4) / 1e4
-    assert (f"it needed beacon (P(inside beacon) >= 0.95, bound {bound:.4f} at step {best}, its best from "
-            f"step {stay} on") in result.reason, result.reason
+    assert (
+        f"it needed beacon (P(inside beacon) >= 0.95, bound {bound:.4f} at step {best}, its best from step {stay} on"
+    ) in result.reason, result.reason
 
 
 def test_a_header_that_contradicts_the_re_check_is_named(corridor, corridor_plan):

@@ -57,8 +57,22 @@ def test_plan_to_stdout_and_csv(tmp_path, capsys):
 
 def test_no_plan_exits_1_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "plan.json"
-    code = main(["plan", UNDERWATER, "--formula", "phi5", "--max-iterations", "1", "--set",
-                 "search_expansions=20", "--set", "guide_expansions=5", "-o", str(out)])
+    code = main(
+        [
+            "plan",
+            UNDERWATER,
+            "--formula",
+            "phi5",
+            "--max-iterations",
+            "1",
+            "--set",
+            "search_expansions=20",
+            "--set",
+            "guide_expansions=5",
+            "-o",
+            str(out),
+        ]
+    )
     captured = capsys.readouterr()
     assert code == 1 and not out.exists()
     assert "no plan" in captured.out
@@ -66,19 +80,37 @@ def test_no_plan_exits_1_and_writes_nothing(tmp_path, capsys):
 
 def test_write_partial_marks_the_branch(tmp_path, capsys):
     out = tmp_path / "partial.json"
-    code = main(["plan", UNDERWATER, "--formula", "phi5", "--max-iterations", "1", "--set",
-                 "search_expansions=20", "--set", "guide_expansions=5", "-o", str(out), "--write-partial",
-                 "--quiet"])
+    code = main(
+        [
+            "plan",
+            UNDERWATER,
+            "--formula",
+            "phi5",
+            "--max-iterations",
+            "1",
+            "--set",
+            "search_expansions=20",
+            "--set",
+            "guide_expansions=5",
+            "-o",
+            str(out),
+            "--write-partial",
+            "--quiet",
+        ]
+    )
     doc = json.loads(out.read_text())
     assert code == 1 and doc["success"] is False and doc["partial"] is True and doc["steps"]
 
 
-@pytest.mark.parametrize("args, field", [
-    (["--set", "no_such_option=1"], "--set"),
-    (["--set", "bias_probability=2"], "--set"),
-    (["--formula", "phi9"], "formulas"),
-    (["--ltlf", "G !wall & F nowhere"], "nowhere"),
-])
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["--set", "no_such_option=1"], "--set"),
+        (["--set", "bias_probability=2"], "--set"),
+        (["--formula", "phi9"], "formulas"),
+        (["--ltlf", "G !wall & F nowhere"], "nowhere"),
+    ],
+)
 def test_plan_bad_input_exit_2(args, field, capsys):
     assert main(["plan", CORRIDOR, "--max-iterations", "1", *args]) == 2
     assert field in capsys.readouterr().err
@@ -91,14 +123,17 @@ def test_tree_export(tmp_path):
     assert code == 0 and "belief_tree" in doc
 
 
-@pytest.mark.parametrize("args", [
-    ["no-such-command"],
-    ["plan"],                                                   # missing PROBLEM_FILE
-    ["plan", CORRIDOR, "--no-such-flag"],
-    ["plan", CORRIDOR, "--planner", "rrt"],                     # not one of PLANNERS
-    ["check", CORRIDOR, "plan.json", "--filter-noise", "psychic"],
-    ["plan", CORRIDOR, "--max-iterations", "zero"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["no-such-command"],
+        ["plan"],  # missing PROBLEM_FILE
+        ["plan", CORRIDOR, "--no-such-flag"],
+        ["plan", CORRIDOR, "--planner", "rrt"],  # not one of PLANNERS
+        ["check", CORRIDOR, "plan.json", "--filter-noise", "psychic"],
+        ["plan", CORRIDOR, "--max-iterations", "zero"],
+    ],
+)
 def test_usage_errors_exit_2(args, capsys):
     """typer's own usage errors (unknown command or option, missing argument, bad value) come back from
     main as exit code 2, with typer's message on stderr and no traceback."""
@@ -133,10 +168,12 @@ def test_cli_module_does_not_import_click():
     import simba_cli.cli as cli
 
     tree = ast.parse(Path(cli.__file__).read_text())
-    imported = {alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import)
-                for alias in node.names}
-    imported |= {node.module.split(".")[0] for node in ast.walk(tree)
-                 if isinstance(node, ast.ImportFrom) and node.module}
+    imported = {
+        alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names
+    }
+    imported |= {
+        node.module.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module
+    }
     assert "click" not in imported and "typer" in imported
 
 
@@ -165,11 +202,10 @@ def test_info_json(capsys):
     assert doc["controller"]["closed_loop_spectral_radius"] < 1
     # the spread a belief needs for each inside literal, beside the tightest any belief gets
     a = next(p for p in doc["propositions"] if p["name"] == "a")
-    assert a["spread_limit"] == pytest.approx(10.0 / 1.6448536, rel=1e-6)        # a: a 20 m box at 0.95
+    assert a["spread_limit"] == pytest.approx(10.0 / 1.6448536, rel=1e-6)  # a: a 20 m box at 0.95
     assert 0 < doc["tightest_spread"] < min(p["spread_limit"] for p in doc["propositions"])
     # o is only avoided (G !o): no formula needs it inside; K and the system come in full precision
-    assert {p["name"]: p["needed_inside"] for p in doc["propositions"]} == {"a": True, "b": True, "c": True,
-                                                                           "o": False}
+    assert {p["name"]: p["needed_inside"] for p in doc["propositions"]} == {"a": True, "b": True, "c": True, "o": False}
     assert doc["system"]["A"][0] == [1, 0, 0.5, 0] and len(doc["initial_belief"]["estimate_covariance"]) == 4
 
 
@@ -263,8 +299,28 @@ def test_plot_writes_png_with_monte_carlo_paths(tmp_path):
 
 def test_bench_writes_its_table(tmp_path, capsys):
     out = tmp_path / "bench"
-    assert main(["bench", CORRIDOR, "--formulas", "reach", "--planners", "sba-simba", "--trials", "2",
-                 "--max-iterations", "20", "--jobs", "1", "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                CORRIDOR,
+                "--formulas",
+                "reach",
+                "--planners",
+                "sba-simba",
+                "--trials",
+                "2",
+                "--max-iterations",
+                "20",
+                "--jobs",
+                "1",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     rows = (out / "trials.csv").read_text().splitlines()
     assert len(rows) == 3 and rows[0].startswith("problem,formula,planner,trial,seed,success")
     summary = json.loads((out / "summary.json").read_text())
@@ -273,8 +329,9 @@ def test_bench_writes_its_table(tmp_path, capsys):
 
 
 def test_plan_json_reports_why_no_plan_was_found(capsys):
-    code = main(["plan", str(PROBLEMS / "underwater.yaml"), "--ltlf", "G !o & G !c & F a", "--max-iterations",
-                 "2", "--json"])
+    code = main(
+        ["plan", str(PROBLEMS / "underwater.yaml"), "--ltlf", "G !o & G !c & F a", "--max-iterations", "2", "--json"]
+    )
     doc = json.loads(capsys.readouterr().out)
     assert code == 1 and doc["success"] is False and doc["stop"] == "max_iterations"
     assert doc["report"]["blocked"][0]["atom"] == "!o" and doc["report"]["needed"][0]["atom"] == "a"
@@ -291,7 +348,7 @@ def test_steer_verifies_waypoints_and_names_what_fails(tmp_path, capsys):
     assert "plan holds" in capsys.readouterr().out and out.exists()
     assert main(["check", corridor, str(out)]) == 0
     capsys.readouterr()
-    assert main(["steer", corridor, "--via", "10,3", "--via", "17,10"]) == 1      # straight through the wall
+    assert main(["steer", corridor, "--via", "10,3", "--via", "17,10"]) == 1  # straight through the wall
     text = capsys.readouterr().out
     assert "plan fails" in text and "it needed !wall" in text
     assert main(["steer", corridor, "--via", "10,30"]) == 2

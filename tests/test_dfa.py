@@ -20,7 +20,7 @@ PAPER = {
     "phi3": "G !o & F (a & F c) & F (b & F c)",
     "phi4": "G !o & F (a & F (c & F (a & F c)))",
     "phi5": "G !o & F (a & F (c & (G !o & F (a & F c) & F (b & F c)))) "
-            "& F (b & F (c & (G !o & F (a & F c) & F (b & F c))))",
+    "& F (b & F (c & (G !o & F (a & F c) & F (b & F c))))",
     "phi6": "G !o & F (a & F b) & G (a -> G !c)",
 }
 # complete minimal DFA sizes, sink included, over the classical alphabet 2^AP (what Spot gives)
@@ -51,20 +51,22 @@ def check_against_reference(f: Formula, props: tuple[str, ...], max_len: int, be
         # symbols over the belief atoms: per proposition inside, outside or neither
         nnf = to_nnf(f)
         choices = [(Atom(p, True), Atom(p, False), None) for p in props]
-        symbols = sorted({dfa.bits([a for a in combo if a is not None])
-                          for combo in itertools.product(*choices)})
+        symbols = sorted({dfa.bits([a for a in combo if a is not None]) for combo in itertools.product(*choices)})
+
         # the reference reads literals straight from the bitmask; atoms absent from the DFA never hold
         def bit_of(name, positive):
             return 1 << index[Atom(name, positive)] if Atom(name, positive) in index else 0
+
         # traces are given as bitmasks over dfa.atoms, so the reference must see the same encoding
         target, classical = nnf, False
     else:
         # classical symbols: bit p of a classical symbol; map each to the DFA's belief bits
         symbols = list(range(1 << len(props)))
-        to_dfa = np.array([dfa.bits([Atom(p, bool(s >> k & 1)) for k, p in enumerate(props)])
-                           for s in symbols])
+        to_dfa = np.array([dfa.bits([Atom(p, bool(s >> k & 1)) for k, p in enumerate(props)]) for s in symbols])
+
         def bit_of(name, positive):
             return 1 << props.index(name)
+
         target, classical = f, True
     for n in range(1, max_len + 1):
         traces = all_traces(symbols, n)
@@ -137,7 +139,7 @@ def test_paper_sizes_complete_and_minimal(name):
     assert dfa.sink is not None and dfa.sink not in dfa.accepting
     assert all(int(dfa.table[dfa.sink, s]) == dfa.sink for s in dfa.alphabet)
     assert distinguishable_pairs_exhaustive(dfa)
-    full = build_dfa(f)   # the belief alphabet: equal unless a proposition occurs in both polarities
+    full = build_dfa(f)  # the belief alphabet: equal unless a proposition occurs in both polarities
     assert full.num_states == (5 if name == "phi6" else PAPER_SIZES[name])
     assert distinguishable_pairs_exhaustive(full)
 
@@ -149,9 +151,10 @@ def test_phi6_extra_state_is_the_undecided_a():
     neither = frozenset({Atom("c", False), Atom("o", False)})
     q = dfa.step(dfa.initial, neither)
     assert q not in (dfa.initial, dfa.sink)
-    assert dfa.step(q, {Atom("o", False)}) == dfa.sink       # c possible now: violates G !c
-    assert dfa.accepts([neither, {Atom("a"), Atom("c", False), Atom("o", False)},
-                        {Atom("b"), Atom("c", False), Atom("o", False)}])
+    assert dfa.step(q, {Atom("o", False)}) == dfa.sink  # c possible now: violates G !c
+    assert dfa.accepts(
+        [neither, {Atom("a"), Atom("c", False), Atom("o", False)}, {Atom("b"), Atom("c", False), Atom("o", False)}]
+    )
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -175,7 +178,7 @@ def test_dfa_api():
     dfa = build_dfa(PAPER["phi1"])
     assert dfa.atoms == (Atom("a"), Atom("o", False))
     a, no = Atom("a"), Atom("o", False)
-    q = dfa.step(dfa.initial, {no, Atom("zzz")})    # atoms outside dfa.atoms are ignored
+    q = dfa.step(dfa.initial, {no, Atom("zzz")})  # atoms outside dfa.atoms are ignored
     assert q == dfa.step_bits(dfa.initial, 0b10) == dfa.initial
     assert dfa.run([{no}, {a, no}]) == [0, 0, dfa.step(0, {a, no})]
     assert dfa.accepts([{no}, {a, no}, {no}]) and not dfa.accepts([{a, no}, {a}])
@@ -198,6 +201,7 @@ def test_alphabet_restriction_drops_symbols_and_states():
 
 # ------------------------------------------------------------------------------------------- Spot oracle
 
+
 def to_spot(f: Formula) -> str:
     """Spot's LTLf syntax for our tree: under spot.from_ltlf, Spot's X is weak, strong next is X[!]."""
     op = f.op
@@ -210,8 +214,17 @@ def to_spot(f: Formula) -> str:
     sym = {"not": "!", "X": "X[!]", "N": "X", "F": "F", "G": "G"}
     if op in sym:
         return f"{sym[op]}({to_spot(f.args[0])})"
-    binary = {"and": "&", "or": "|", "xor": "^", "implies": "->", "equiv": "<->",
-              "U": "U", "R": "R", "W": "W", "M": "M"}
+    binary = {
+        "and": "&",
+        "or": "|",
+        "xor": "^",
+        "implies": "->",
+        "equiv": "<->",
+        "U": "U",
+        "R": "R",
+        "W": "W",
+        "M": "M",
+    }
     return f"({to_spot(f.args[0])}) {binary[op]} ({to_spot(f.args[1])})"
 
 
@@ -219,8 +232,7 @@ def spot_equivalent(f: Formula, props: tuple[str, ...]) -> tuple[bool, int, int]
     """Product search of our DFA with Spot's over the classical alphabet; also returns both state counts."""
     spot = pytest.importorskip("spot")
     buddy = pytest.importorskip("buddy")
-    aut = spot.to_finite(spot.translate(spot.from_ltlf(spot.formula(to_spot(f))), "Buchi", "deterministic",
-                                        "SBAcc"))
+    aut = spot.to_finite(spot.translate(spot.from_ltlf(spot.formula(to_spot(f))), "Buchi", "deterministic", "SBAcc"))
     bdict = aut.get_dict()
     aut_props = [str(p) for p in aut.ap()]
     ours = build_dfa(f, classical_alphabet(atoms_of(f), props))
@@ -275,7 +287,7 @@ def test_random_formulas_match_spot(f):
     props = ("p", "q", "r")
     same, ours, theirs = spot_equivalent(f, props)
     assert same, f"{f}: language differs from Spot's"
-    assert ours <= theirs   # ours is minimal; Spot's to_finite need not be
+    assert ours <= theirs  # ours is minimal; Spot's to_finite need not be
 
 
 def test_spot_rewrites_weak_next_true_but_strong_next_stays():
@@ -287,8 +299,10 @@ def test_spot_rewrites_weak_next_true_but_strong_next_stays():
 
 # ------------------------------------------------------------------------------------------- exports
 
+
 def assert_guards_partition(dfa: Dfa) -> None:
     from simba_cli.logic.export import guard_symbols, transitions
+
     per_state: dict[int, list[frozenset[int]]] = {}
     for q, r, guard in transitions(dfa):
         symbols = guard_symbols(dfa, guard)
@@ -296,8 +310,8 @@ def assert_guards_partition(dfa: Dfa) -> None:
         per_state.setdefault(q, []).append(symbols)
     for q in range(dfa.num_states):
         sets = per_state[q]
-        assert sum(len(s) for s in sets) == len(frozenset().union(*sets))        # disjoint
-        assert frozenset().union(*sets) == frozenset(dfa.alphabet)              # cover
+        assert sum(len(s) for s in sets) == len(frozenset().union(*sets))  # disjoint
+        assert frozenset().union(*sets) == frozenset(dfa.alphabet)  # cover
 
 
 @pytest.mark.parametrize("name", sorted(PAPER))
@@ -313,12 +327,24 @@ def test_random_guards_are_disjoint_and_cover(f):
 
 def test_json_dot_and_text():
     from simba_cli.logic import dfa_to_dot, dfa_to_json, dfa_to_text
+
     dfa = build_dfa(PAPER["phi1"])
     doc = dfa_to_json(dfa)
-    assert doc == {"propositions": ["a", "o"], "states": 3, "initial": 0, "accepting": [2], "sink": 1,
-                   "transitions": [{"from": 0, "to": 0, "guard": "!a & !o"}, {"from": 0, "to": 1, "guard": "o"},
-                                   {"from": 0, "to": 2, "guard": "a & !o"}, {"from": 1, "to": 1, "guard": "true"},
-                                   {"from": 2, "to": 1, "guard": "o"}, {"from": 2, "to": 2, "guard": "!o"}]}
+    assert doc == {
+        "propositions": ["a", "o"],
+        "states": 3,
+        "initial": 0,
+        "accepting": [2],
+        "sink": 1,
+        "transitions": [
+            {"from": 0, "to": 0, "guard": "!a & !o"},
+            {"from": 0, "to": 1, "guard": "o"},
+            {"from": 0, "to": 2, "guard": "a & !o"},
+            {"from": 1, "to": 1, "guard": "true"},
+            {"from": 2, "to": 1, "guard": "o"},
+            {"from": 2, "to": 2, "guard": "!o"},
+        ],
+    }
     dot = dfa_to_dot(dfa)
     assert dot.startswith("digraph dfa {") and '0 -> 2 [label="a & !o"];' in dot and "doublecircle" in dot
     text = dfa_to_text(dfa)
@@ -327,9 +353,10 @@ def test_json_dot_and_text():
 
 def test_guard_names_when_both_polarities_occur():
     from simba_cli.logic.export import guard_symbols, transitions
+
     dfa = build_dfa(PAPER["phi6"])
     guards = [g for _, _, g in transitions(dfa)]
-    assert "a~ & !o" in guards              # surely outside a, written a~ since a occurs too
+    assert "a~ & !o" in guards  # surely outside a, written a~ since a occurs too
     need = dfa.bits({Atom("a", False), Atom("o", False)})
     assert guard_symbols(dfa, "a~ & !o") == {s for s in dfa.alphabet if s & need == need}
     either = dfa.bits({Atom("a"), Atom("a", False)})

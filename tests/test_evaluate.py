@@ -16,8 +16,11 @@ from simba_cli.problem.compiled import Atom
 PROPS = ("p", "q")
 ATOMS = [Atom(p, inside) for p in PROPS for inside in (True, False)]
 # a belief symbol holds at most one of `p` and `!p` (p > 0.5)
-SYMBOLS = [frozenset(a for a, on in zip(ATOMS, bits, strict=True) if on)
-           for bits in np.ndindex(2, 2, 2, 2) if not (bits[0] and bits[1]) and not (bits[2] and bits[3])]
+SYMBOLS = [
+    frozenset(a for a, on in zip(ATOMS, bits, strict=True) if on)
+    for bits in np.ndindex(2, 2, 2, 2)
+    if not (bits[0] and bits[1]) and not (bits[2] and bits[3])
+]
 
 
 def _bit(atom: Atom) -> int:
@@ -31,20 +34,22 @@ def _encode(trace) -> np.ndarray:
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(PROPS), st.lists(st.sampled_from(SYMBOLS), min_size=1, max_size=7))
 def test_agrees_with_reference_and_dfa(f, trace):
-    expected = bool(reference(to_nnf(f), _encode(trace), lambda name, pos: _bit(Atom(name, pos)),
-                              classical=False)[0])
+    expected = bool(reference(to_nnf(f), _encode(trace), lambda name, pos: _bit(Atom(name, pos)), classical=False)[0])
     assert satisfies(f, trace) == expected
     assert build_dfa(f).accepts(trace) == expected
 
 
-@pytest.mark.parametrize("text, trace, expected", [
-    ("X true", [set()], False),          # strong next fails at the last position
-    ("N false", [set()], True),          # weak next holds there
-    ("G !o & F a", [{Atom("o", False)}, {Atom("o", False), Atom("a")}], True),
-    ("G !o & F a", [{Atom("o", False)}, {Atom("a")}], False),   # `!o` not claimed at step 1
-    ("a U b", [{Atom("a")}, {Atom("a")}], False),
-    ("a W b", [{Atom("a")}, {Atom("a")}], True),
-])
+@pytest.mark.parametrize(
+    "text, trace, expected",
+    [
+        ("X true", [set()], False),  # strong next fails at the last position
+        ("N false", [set()], True),  # weak next holds there
+        ("G !o & F a", [{Atom("o", False)}, {Atom("o", False), Atom("a")}], True),
+        ("G !o & F a", [{Atom("o", False)}, {Atom("a")}], False),  # `!o` not claimed at step 1
+        ("a U b", [{Atom("a")}, {Atom("a")}], False),
+        ("a W b", [{Atom("a")}, {Atom("a")}], True),
+    ],
+)
 def test_definitions(text, trace, expected):
     assert satisfies(text, [frozenset(s) for s in trace]) is expected
 

@@ -43,27 +43,64 @@ FORMULAS = st.one_of(
     st.integers(1, 200).map(lambda k: "!" * k + "goal"),
     st.integers(1, 200).map(lambda k: "(" * k + "goal" + ")" * k),
     st.integers(1, 120).map(lambda k: " | ".join(["goal"] * k)),
-    st.sampled_from(["false", "true", "goal & !goal", "F (goal & wall)", "G F goal", "X X X false", "F a", "G !o",
-                     "F (a & F b) & G !o", "a U b", "F beacon & F goal", "G !wall & F goal", "N false"]),
+    st.sampled_from(
+        [
+            "false",
+            "true",
+            "goal & !goal",
+            "F (goal & wall)",
+            "G F goal",
+            "X X X false",
+            "F a",
+            "G !o",
+            "F (a & F b) & G !o",
+            "a U b",
+            "F beacon & F goal",
+            "G !wall & F goal",
+            "N false",
+        ]
+    ),
 )
 # abs-based is left out: it still crashes when its grid abstraction finds no product path to acceptance
 # (planning/abstraction.py, every weight 0), a planner bug outside what this test can guard
 PLANNERS = ["sba-simba", "geo-simba", "simba-free"]
-PLANNER_OPTIONS = ["time_limit", "guide_time", "search_time", "max_steps", "min_steps", "batch_size",
-                   "guide_expansions", "search_expansions", "abs_cells", "guide_max_steps", "steer_lookahead"]
+PLANNER_OPTIONS = [
+    "time_limit",
+    "guide_time",
+    "search_time",
+    "max_steps",
+    "min_steps",
+    "batch_size",
+    "guide_expansions",
+    "search_expansions",
+    "abs_cells",
+    "guide_max_steps",
+    "steer_lookahead",
+]
 # gentle mutations (scale, planner, formula) are repeated so that many examples still validate and get planned
-MUTATIONS = ["scale"] * 3 + ["planner"] * 2 + ["formula"] * 2 + ["number"] * 2 + [
-    "delete", "retype", "ragged", "nest", "duplicate", "bytes", "truncate"]
+MUTATIONS = (
+    ["scale"] * 3
+    + ["planner"] * 2
+    + ["formula"] * 2
+    + ["number"] * 2
+    + ["delete", "retype", "ragged", "nest", "duplicate", "bytes", "truncate"]
+)
 FACTORS = [-1.0, 0.0, 0.1, 0.5, 0.9, 1.1, 2.0, 10.0, 1e6]
-MEMORY_LIMIT = 3 * 1024 ** 3
+MEMORY_LIMIT = 3 * 1024**3
 
 
 def _settings(examples: int) -> settings:
-    return settings(max_examples=examples, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    return settings(
+        max_examples=examples,
+        deadline=None,
+        derandomize=True,
+        database=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    )
 
 
 # ---------------------------------------------------------------------------------------------- documents
+
 
 def _paths(doc) -> list[tuple]:
     """Every path (a tuple of keys and indices) to a value of `doc`, the root excluded."""
@@ -96,16 +133,24 @@ def _mutate(data, doc, kind: str):
         path = data.draw(st.sampled_from(paths))
         _parent(doc, path)[path[-1]] = data.draw(st.sampled_from(VALUES))
     elif kind in ("number", "scale"):
-        numeric = [p for p in paths if isinstance(_parent(doc, p)[p[-1]], (int, float))
-                   and not isinstance(_parent(doc, p)[p[-1]], bool)]
+        numeric = [
+            p
+            for p in paths
+            if isinstance(_parent(doc, p)[p[-1]], (int, float)) and not isinstance(_parent(doc, p)[p[-1]], bool)
+        ]
         if numeric:
             path = data.draw(st.sampled_from(numeric))
             old = _parent(doc, path)[path[-1]]
             new = data.draw(st.sampled_from(NUMBERS)) if kind == "number" else old * data.draw(st.sampled_from(FACTORS))
             _parent(doc, path)[path[-1]] = type(old)(new) if isinstance(old, int) and math.isfinite(new) else new
     elif kind == "ragged":
-        nested = [p for p in paths if isinstance(_parent(doc, p)[p[-1]], list) and _parent(doc, p)[p[-1]]
-                  and isinstance(_parent(doc, p)[p[-1]][0], list)]
+        nested = [
+            p
+            for p in paths
+            if isinstance(_parent(doc, p)[p[-1]], list)
+            and _parent(doc, p)[p[-1]]
+            and isinstance(_parent(doc, p)[p[-1]][0], list)
+        ]
         if nested:
             target = data.draw(st.sampled_from(nested))
             matrix = _parent(doc, target)[target[-1]]
@@ -127,7 +172,8 @@ def _mutate(data, doc, kind: str):
         planner = doc.setdefault("planner", {})
         if isinstance(planner, dict):
             planner[data.draw(st.sampled_from(PLANNER_OPTIONS))] = data.draw(
-                st.sampled_from(NUMBERS + [1, 2, 3, 8, 45, 100, 100_000, 316, 317]))
+                st.sampled_from(NUMBERS + [1, 2, 3, 8, 45, 100, 100_000, 316, 317])
+            )
     return doc
 
 
@@ -140,17 +186,17 @@ def _text_mutate(data, text: str, kind: str, as_json: bool) -> bytes:
         if spots:
             m = data.draw(st.sampled_from(spots))
             if as_json:
-                text = text[:m.start()] + f'"{m.group(1)}": 0, ' + text[m.start():]
+                text = text[: m.start()] + f'"{m.group(1)}": 0, ' + text[m.start() :]
             else:
                 line_end = text.find("\n", m.start())
-                line = text[m.start():line_end if line_end >= 0 else len(text)].lstrip("\n")
-                text = text[:m.start()] + "\n" + line + text[m.start():]
+                line = text[m.start() : line_end if line_end >= 0 else len(text)].lstrip("\n")
+                text = text[: m.start()] + "\n" + line + text[m.start() :]
         raw = text.encode("utf-8")
     elif kind == "bytes":
         at = data.draw(st.integers(0, len(raw)))
         raw = raw[:at] + data.draw(st.binary(min_size=1, max_size=16)) + raw[at:]
     elif kind == "truncate":
-        raw = raw[:data.draw(st.integers(0, len(raw)))]
+        raw = raw[: data.draw(st.integers(0, len(raw)))]
     return raw
 
 
@@ -171,6 +217,7 @@ def _mutated(data, base, as_json: bool) -> bytes:
 
 
 # ---------------------------------------------------------------------------------------------- running
+
 
 def _run(args: list[str], files: list[Path]) -> int:
     """main(args) in-process: the exit code, after asserting the properties."""
@@ -194,8 +241,11 @@ def _problem_commands(path: Path, planner: str = "sba-simba") -> list[list[str]]
     from simba_cli.problem import load_problem
 
     dfas = [["dfa", name, "--problem", str(path)] for name in load_problem(path).formulas]
-    return [["info", str(path)], *dfas,
-            ["plan", str(path), "--max-iterations", "2", "--time-limit", "5", "-q", "--planner", planner]]
+    return [
+        ["info", str(path)],
+        *dfas,
+        ["plan", str(path), "--max-iterations", "2", "--time-limit", "5", "-q", "--planner", planner],
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -238,9 +288,11 @@ def _peak_rss_bytes() -> int:
 
 # ---------------------------------------------------------------------------------------------- tests
 
+
 def _holds_for(examples: int, prop, base) -> None:
     """Run `prop(data, base, folder)` on `examples` drawn mutations in a scratch folder, then check the memory."""
     with tempfile.TemporaryDirectory() as folder:
+
         @_settings(examples)
         @given(data=st.data())
         def run(data):
@@ -250,21 +302,29 @@ def _holds_for(examples: int, prop, base) -> None:
     assert _peak_rss_bytes() < MEMORY_LIMIT
 
 
-@pytest.mark.parametrize("examples", [pytest.param(120, id="default"),
-                                      pytest.param(2000, id="long", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "examples", [pytest.param(120, id="default"), pytest.param(2000, id="long", marks=pytest.mark.slow)]
+)
 def test_mutated_problem_files_never_crash(bases, examples):
     _holds_for(examples, _problem_property, bases)
 
 
-@pytest.mark.parametrize("examples", [pytest.param(80, id="default"),
-                                      pytest.param(1000, id="long", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "examples", [pytest.param(80, id="default"), pytest.param(1000, id="long", marks=pytest.mark.slow)]
+)
 def test_mutated_plan_files_never_crash(corridor_plan_text, examples):
     _holds_for(examples, _plan_property, corridor_plan_text)
 
 
 def _run_subprocess(args: list[str], path: Path, env: dict) -> int:
-    proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", *args], capture_output=True, text=True, env=env,
-                          preexec_fn=_limit_memory, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "simba_cli.cli", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        preexec_fn=_limit_memory,
+        timeout=300,
+    )
     assert proc.returncode in (0, 1, 2), (args, proc.returncode, proc.stderr)
     assert "Traceback" not in proc.stderr and "MemoryError" not in proc.stderr, (args, proc.stderr)
     if proc.returncode == 2:
@@ -276,13 +336,15 @@ def _limit_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
 
 
-@pytest.mark.parametrize("examples", [pytest.param(5, id="default"),
-                                      pytest.param(60, id="long", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "examples", [pytest.param(5, id="default"), pytest.param(60, id="long", marks=pytest.mark.slow)]
+)
 def test_mutated_problems_stay_within_memory_and_time_in_a_subprocess(bases, examples):
     """The console script under an address-space limit: a run that tried to allocate without bound would
     die with MemoryError (a traceback) or be killed; the timeout only catches a runaway."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
     with tempfile.TemporaryDirectory() as folder:
+
         @_settings(examples)
         @given(data=st.data())
         def run(data):

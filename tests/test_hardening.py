@@ -52,66 +52,111 @@ def _refused(capsys, path: Path, field: str, reason: str, command: str = "valida
 
 # ---------------------------------------------------------------------------------------------- shapes
 
-@pytest.mark.parametrize("shape, field, reason", [
-    ({"vertices": [[15, 8], [19], [19, 12], [15, 12]]}, "regions.goal.vertices", "point 1 has 1"),
-    ({"vertices": [[15, 8], [19, math.nan], [19, 12], [15, 12]]}, "regions.goal.vertices", "finite"),
-    ({"vertices": []}, "regions.goal.vertices", "no points"),
-    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.nan, -8]}},
-     "regions.goal.halfspaces.b", "entry [2] is nan"),
-    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.inf, -8]}},
-     "regions.goal.halfspaces.b", "entry [2] is inf"),
-    ({"halfspaces": {"A": [[1, 0], [-1, 0], [0, math.inf], [0, -1]], "b": [19, -15, 12, -8]}},
-     "regions.goal.halfspaces.A", "finite"),
-    ({"union": [{"box": [[15, 19], [8, 12]]}, {"vertices": [[1, 1], [2, float("nan")], [1, 2]]}]},
-     "regions.goal.union[1].vertices", "finite"),
-    ({"halfspaces": {"A": [[0, 1], [0, -1]], "b": [12, -8]}}, "regions.goal.halfspaces",
-     "do not bound a finite region: coordinate 0 grows without bound"),
-    ({"halfspaces": {"A": [[0, 1], [0, -1], [1, 0]], "b": [12, -8, 19]}}, "regions.goal.halfspaces",
-     "coordinate 0 grows without bound downwards"),
-])
+
+@pytest.mark.parametrize(
+    "shape, field, reason",
+    [
+        ({"vertices": [[15, 8], [19], [19, 12], [15, 12]]}, "regions.goal.vertices", "point 1 has 1"),
+        ({"vertices": [[15, 8], [19, math.nan], [19, 12], [15, 12]]}, "regions.goal.vertices", "finite"),
+        ({"vertices": []}, "regions.goal.vertices", "no points"),
+        (
+            {"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.nan, -8]}},
+            "regions.goal.halfspaces.b",
+            "entry [2] is nan",
+        ),
+        (
+            {"halfspaces": {"A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [19, -15, math.inf, -8]}},
+            "regions.goal.halfspaces.b",
+            "entry [2] is inf",
+        ),
+        (
+            {"halfspaces": {"A": [[1, 0], [-1, 0], [0, math.inf], [0, -1]], "b": [19, -15, 12, -8]}},
+            "regions.goal.halfspaces.A",
+            "finite",
+        ),
+        (
+            {"union": [{"box": [[15, 19], [8, 12]]}, {"vertices": [[1, 1], [2, float("nan")], [1, 2]]}]},
+            "regions.goal.union[1].vertices",
+            "finite",
+        ),
+        (
+            {"halfspaces": {"A": [[0, 1], [0, -1]], "b": [12, -8]}},
+            "regions.goal.halfspaces",
+            "do not bound a finite region: coordinate 0 grows without bound",
+        ),
+        (
+            {"halfspaces": {"A": [[0, 1], [0, -1], [1, 0]], "b": [12, -8, 19]}},
+            "regions.goal.halfspaces",
+            "coordinate 0 grows without bound downwards",
+        ),
+    ],
+)
 def test_malformed_pieces_are_refused(tmp_path, capsys, shape, field, reason):
     _refused(capsys, _write(tmp_path, _corridor(regions__goal=shape)), field, reason)
 
 
 # ---------------------------------------------------------------------------------------------- cross-field checks
 
-@pytest.mark.parametrize("changes, field, reason", [
-    ({"workspace__bounds": [[0, math.inf], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
-    ({"workspace__bounds": [[-math.inf, 20], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
-    ({"initial_belief__mean": [math.nan, 3, 0, 0]}, "initial_belief.mean[0]", "finite"),
-    ({"initial_belief__mean": [3, math.inf, 0, 0]}, "initial_belief.mean[1]", "finite"),
-    ({"initial_belief__mean": [30, 3, 0, 0]}, "initial_belief.mean[0]", "outside workspace.bounds[0] [0, 20]"),
-    ({"initial_belief__mean": [3, 3, 5, 0]}, "initial_belief.mean[2]", "outside system.state_bounds[2] [-2, 2]"),
-    ({"system__state_bounds": [[5, 20], None, None, None]}, "initial_belief.mean[0]",
-     "outside system.state_bounds[0] [5, 20]"),
-    ({"system__dt": math.inf}, "system.dt", "finite"),
-    ({"system__dt": math.nan}, "system.dt", "finite"),
-    ({"planner__min_steps": 50, "planner__max_steps": 10}, "planner", "min_steps (50) must not exceed max_steps"),
-    ({"planner__max_steps": 10_000_000}, "planner.max_steps", "less than or equal to 1000"),
-    ({"planner__time_limit": math.inf}, "planner.time_limit", "finite"),
-    ({"planner__time_limit": 1e9}, "planner.time_limit", "less than or equal to 86400"),
-    ({"planner__batch_size": 1024, "planner__max_steps": 1000}, "planner.batch_size", "exceeds the limit"),
-    ({"planner__abs_cells": 1000}, "planner.abs_cells", "at most 316 cells per dimension"),
-    ({"planner__steer_lookahead": math.inf}, "planner.steer_lookahead", "finite"),
-])
+
+@pytest.mark.parametrize(
+    "changes, field, reason",
+    [
+        ({"workspace__bounds": [[0, math.inf], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
+        ({"workspace__bounds": [[-math.inf, 20], [0, 20]]}, "workspace.bounds[0]", "must be finite"),
+        ({"initial_belief__mean": [math.nan, 3, 0, 0]}, "initial_belief.mean[0]", "finite"),
+        ({"initial_belief__mean": [3, math.inf, 0, 0]}, "initial_belief.mean[1]", "finite"),
+        ({"initial_belief__mean": [30, 3, 0, 0]}, "initial_belief.mean[0]", "outside workspace.bounds[0] [0, 20]"),
+        ({"initial_belief__mean": [3, 3, 5, 0]}, "initial_belief.mean[2]", "outside system.state_bounds[2] [-2, 2]"),
+        (
+            {"system__state_bounds": [[5, 20], None, None, None]},
+            "initial_belief.mean[0]",
+            "outside system.state_bounds[0] [5, 20]",
+        ),
+        ({"system__dt": math.inf}, "system.dt", "finite"),
+        ({"system__dt": math.nan}, "system.dt", "finite"),
+        ({"planner__min_steps": 50, "planner__max_steps": 10}, "planner", "min_steps (50) must not exceed max_steps"),
+        ({"planner__max_steps": 10_000_000}, "planner.max_steps", "less than or equal to 1000"),
+        ({"planner__time_limit": math.inf}, "planner.time_limit", "finite"),
+        ({"planner__time_limit": 1e9}, "planner.time_limit", "less than or equal to 86400"),
+        ({"planner__batch_size": 1024, "planner__max_steps": 1000}, "planner.batch_size", "exceeds the limit"),
+        ({"planner__abs_cells": 1000}, "planner.abs_cells", "at most 316 cells per dimension"),
+        ({"planner__steer_lookahead": math.inf}, "planner.steer_lookahead", "finite"),
+    ],
+)
 def test_wrong_acceptances_are_refused(tmp_path, capsys, changes, field, reason):
     _refused(capsys, _write(tmp_path, _corridor(**changes)), field, reason)
 
 
 def test_continuous_system_that_overflows_is_refused(tmp_path, capsys):
-    doc = _corridor(system__A=[[0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 800, 0], [0, 0, 0, 800]],
-                    system__B=[[0, 0], [0, 0], [1, 0], [0, 1]], system__continuous=True, system__dt=10.0)
+    doc = _corridor(
+        system__A=[[0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 800, 0], [0, 0, 0, 800]],
+        system__B=[[0, 0], [0, 0], [1, 0], [0, 1]],
+        system__continuous=True,
+        system__dt=10.0,
+    )
     _refused(capsys, _write(tmp_path, doc), "system.dt", "overflows")
 
 
 def test_huge_numbers_are_refused(tmp_path, capsys):
-    _refused(capsys, _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e308, 0.5, 0.01, 0.01]})),
-             "initial_belief.covariance.diag[0]", "numbers are at most 1e+15 in magnitude")
+    _refused(
+        capsys,
+        _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e308, 0.5, 0.01, 0.01]})),
+        "initial_belief.covariance.diag[0]",
+        "numbers are at most 1e+15 in magnitude",
+    )
     _refused(capsys, _write(tmp_path, _corridor(system__dt=10**18)), "system.dt", "out of range")
-    _refused(capsys, _write(tmp_path, _corridor(system__Q={"identity": 10**9})), "system.Q",
-             "identity takes a size of at most 32")
-    _refused(capsys, _write(tmp_path, _corridor(system__Q={"diag": [[], 0.001, 0.001, 0.001]})), "system.Q",
-             "diag takes a non-empty list of numbers")
+    _refused(
+        capsys,
+        _write(tmp_path, _corridor(system__Q={"identity": 10**9})),
+        "system.Q",
+        "identity takes a size of at most 32",
+    )
+    _refused(
+        capsys,
+        _write(tmp_path, _corridor(system__Q={"diag": [[], 0.001, 0.001, 0.001]})),
+        "system.Q",
+        "diag takes a non-empty list of numbers",
+    )
 
 
 def test_dimensions_are_bounded(tmp_path, capsys):
@@ -135,13 +180,16 @@ def test_badly_scaled_noise_is_positive_definite(tmp_path, capsys):
 
 # ---------------------------------------------------------------------------------------------- documents
 
+
 def test_duplicate_yaml_keys_name_the_second_line(tmp_path, capsys):
-    text = CORRIDOR_TEXT.replace("goal: {region: goal, probability: 0.95}",
-                                 "goal: {region: goal, probability: 0.95, probability: 0.6}")
+    text = CORRIDOR_TEXT.replace(
+        "goal: {region: goal, probability: 0.95}", "goal: {region: goal, probability: 0.95, probability: 0.6}"
+    )
     line = text.splitlines().index("  goal: {region: goal, probability: 0.95, probability: 0.6}") + 1
     _refused(capsys, _write(tmp_path, text), "", f"duplicate key 'probability' at line {line}")
-    text = CORRIDOR_TEXT.replace("  beacon: {box: [[0, 6], [0, 6]]}",
-                                 "  beacon: {box: [[0, 6], [0, 6]]}\n  beacon: {box: [[0, 5], [0, 5]]}")
+    text = CORRIDOR_TEXT.replace(
+        "  beacon: {box: [[0, 6], [0, 6]]}", "  beacon: {box: [[0, 6], [0, 6]]}\n  beacon: {box: [[0, 5], [0, 5]]}"
+    )
     line = text.splitlines().index("  beacon: {box: [[0, 5], [0, 5]]}") + 1
     message = _refused(capsys, _write(tmp_path, text), "", f"duplicate key 'beacon' at line {line}")
     assert f"the first is at line {line - 1}" in message
@@ -149,9 +197,10 @@ def test_duplicate_yaml_keys_name_the_second_line(tmp_path, capsys):
 
 def test_yaml_merge_keys_are_not_duplicates(tmp_path):
     """`<<: *anchor` merges a mapping; a key given beside it overrides the merged one by design."""
-    text = CORRIDOR_TEXT.replace("  goal: {region: goal, probability: 0.95}\n  beacon: {region: beacon, probability: "
-                                 "0.95}", "  goal: &p {region: goal, probability: 0.95}\n  beacon: {<<: *p, region: "
-                                          "beacon}")
+    text = CORRIDOR_TEXT.replace(
+        "  goal: {region: goal, probability: 0.95}\n  beacon: {region: beacon, probability: 0.95}",
+        "  goal: &p {region: goal, probability: 0.95}\n  beacon: {<<: *p, region: beacon}",
+    )
     assert "<<: *p" in text
     problem = load_problem(_write(tmp_path, text))
     assert problem.propositions["beacon"].region == "beacon" and problem.propositions["beacon"].probability == 0.95
@@ -160,21 +209,32 @@ def test_yaml_merge_keys_are_not_duplicates(tmp_path):
 def test_duplicate_json_keys_name_the_second_line(tmp_path, capsys):
     import json
 
-    text = json.dumps(_corridor(), indent=1).replace('"probability": 0.95', '"probability": 0.95, "probability": 0.6',
-                                                     1)
+    text = json.dumps(_corridor(), indent=1).replace(
+        '"probability": 0.95', '"probability": 0.95, "probability": 0.6', 1
+    )
     line = next(i for i, row in enumerate(text.splitlines(), 1) if row.count('"probability"') == 2)
     _refused(capsys, _write(tmp_path, text, "problem.json"), "", f"duplicate key 'probability' at line {line}")
 
 
-@pytest.mark.parametrize("name, text, reason", [
-    ("deep.yaml", CORRIDOR_TEXT + "extra: " + "[" * 100_000 + "]" * 100_000 + "\n",
-     f"nest more than {MAX_NESTING} levels deep at line"),
-    ("deep.json", '{"a": ' + "[" * 100_000 + "]" * 100_000 + "}",
-     f"nest more than {MAX_NESTING} levels deep at line 1"),
-    ("medium.json", '{"a": ' + "[" * 500 + "]" * 500 + "}", f"nest more than {MAX_NESTING} levels deep at a"),
-    ("binary.yaml", "\udcff", "not UTF-8 text"),
-    ("nul.yaml", "name: a\x00b\n", "NUL byte"),
-], ids=lambda value: value if isinstance(value, str) and len(value) < 20 else "")
+@pytest.mark.parametrize(
+    "name, text, reason",
+    [
+        (
+            "deep.yaml",
+            CORRIDOR_TEXT + "extra: " + "[" * 100_000 + "]" * 100_000 + "\n",
+            f"nest more than {MAX_NESTING} levels deep at line",
+        ),
+        (
+            "deep.json",
+            '{"a": ' + "[" * 100_000 + "]" * 100_000 + "}",
+            f"nest more than {MAX_NESTING} levels deep at line 1",
+        ),
+        ("medium.json", '{"a": ' + "[" * 500 + "]" * 500 + "}", f"nest more than {MAX_NESTING} levels deep at a"),
+        ("binary.yaml", "\udcff", "not UTF-8 text"),
+        ("nul.yaml", "name: a\x00b\n", "NUL byte"),
+    ],
+    ids=lambda value: value if isinstance(value, str) and len(value) < 20 else "",
+)
 def test_unreadable_documents_are_refused(tmp_path, capsys, name, text, reason):
     path = tmp_path / name
     path.write_bytes(text.encode("utf-8", "surrogateescape"))
@@ -200,10 +260,16 @@ def test_every_command_reads_the_whole_problem(tmp_path, capsys):
     text = CORRIDOR_TEXT.replace("via_beacon: G !wall & F (beacon & F goal)", "via_beacon: G !wall & F (beacon &")
     path = _write(tmp_path, text)
     p = str(path)
-    for args in (["validate", p], ["info", p], ["plan", p, "--max-iterations", "1", "-q"],
-                 ["dfa", "reach", "--problem", p], ["steer", p, "--via", "5,5"], ["check", p, "plan.json"],
-                 ["bench", p, "--out", str(tmp_path / "bench"), "-q"],
-                 ["plot", p, "-o", str(tmp_path / "x.png")]):
+    for args in (
+        ["validate", p],
+        ["info", p],
+        ["plan", p, "--max-iterations", "1", "-q"],
+        ["dfa", "reach", "--problem", p],
+        ["steer", p, "--via", "5,5"],
+        ["check", p, "plan.json"],
+        ["bench", p, "--out", str(tmp_path / "bench"), "-q"],
+        ["plot", p, "-o", str(tmp_path / "x.png")],
+    ):
         assert main(args) == 2, args
         message = " ".join(capsys.readouterr().err.split())
         assert f"{path}: formulas.via_beacon:" in message and "expected a formula" in message, (args, message)
@@ -220,15 +286,19 @@ def test_shipped_problems_still_load():
 
 # ---------------------------------------------------------------------------------------------- formulas
 
-@pytest.mark.parametrize("text, reason", [
-    ("!" * 5000 + "goal", "characters long; the limit is 2,000"),
-    ("!" * 100 + "goal", "nests more than 64 levels deep"),
-    ("(" * 3000 + "goal" + ")" * 3000, "characters long; the limit is 2,000"),
-    ("(" * 65 + "goal" + ")" * 65, "nests more than 64 levels deep"),
-    (" | ".join(["goal"] * 70), "nests more than 64 levels deep"),
-    (" U ".join(["goal"] * 70), "nests more than 64 levels deep"),
-    ("F " * 70 + "goal", "nests more than 64 levels deep"),
-])
+
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("!" * 5000 + "goal", "characters long; the limit is 2,000"),
+        ("!" * 100 + "goal", "nests more than 64 levels deep"),
+        ("(" * 3000 + "goal" + ")" * 3000, "characters long; the limit is 2,000"),
+        ("(" * 65 + "goal" + ")" * 65, "nests more than 64 levels deep"),
+        (" | ".join(["goal"] * 70), "nests more than 64 levels deep"),
+        (" U ".join(["goal"] * 70), "nests more than 64 levels deep"),
+        ("F " * 70 + "goal", "nests more than 64 levels deep"),
+    ],
+)
 def test_deep_and_long_formulas_are_refused(tmp_path, capsys, text, reason):
     path = _write(tmp_path, CORRIDOR_TEXT.replace("reach: G !wall & F goal", f"reach: '{text}'"))
     _refused(capsys, path, "formulas.reach", reason)
@@ -252,18 +322,34 @@ def test_automata_that_outgrow_their_limits_are_refused(capsys):
     assert "17 distinct literals" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("formula, planner, reason", [
-    ("false", "sba-simba", "the formula is unsatisfiable"),
-    ("false", "abs-based", "the formula is unsatisfiable"),
-    ("F (goal & !goal)", "simba-free", "the formula is unsatisfiable"),
-    ("F (goal & beacon)", "abs-based", "needs a symbol no belief can hold"),
-    ("F (goal & beacon)", "sba-simba", "needs a symbol no belief can hold"),
-])
+@pytest.mark.parametrize(
+    "formula, planner, reason",
+    [
+        ("false", "sba-simba", "the formula is unsatisfiable"),
+        ("false", "abs-based", "the formula is unsatisfiable"),
+        ("F (goal & !goal)", "simba-free", "the formula is unsatisfiable"),
+        ("F (goal & beacon)", "abs-based", "needs a symbol no belief can hold"),
+        ("F (goal & beacon)", "sba-simba", "needs a symbol no belief can hold"),
+    ],
+)
 def test_unsatisfiable_formulas_are_a_clean_no_plan(tmp_path, capsys, formula, planner, reason):
     """`false` crashed the task layer; an unsatisfiable formula is a result (exit 1), told before planning."""
     out = tmp_path / "plan.json"
-    code = main(["plan", str(CORRIDOR), "--ltlf", formula, "-p", planner, "--max-iterations", "2", "-o", str(out),
-                 "--write-partial"])
+    code = main(
+        [
+            "plan",
+            str(CORRIDOR),
+            "--ltlf",
+            formula,
+            "-p",
+            planner,
+            "--max-iterations",
+            "2",
+            "-o",
+            str(out),
+            "--write-partial",
+        ]
+    )
     captured = capsys.readouterr()
     assert code == 1 and not out.exists() and "Traceback" not in captured.err
     assert captured.out.startswith("no plan: ") and reason in " ".join(captured.out.split())
@@ -294,16 +380,20 @@ def test_set_overrides_honour_the_problem_dependent_limits(capsys):
 
 # ---------------------------------------------------------------------------------------------- outputs
 
+
 def _plan_args(*extra: str) -> list[str]:
     return ["plan", str(CORRIDOR), "--max-iterations", "5", "-q", *extra]
 
 
-@pytest.mark.parametrize("make, option, reason", [
-    (lambda d: d.mkdir() or d, "-o", "is a directory"),
-    (lambda d: (d.write_text("x"), d / "plan.json")[1], "-o", "is a file, not a folder"),
-    (lambda d: (d.write_text("x"), d / "deeper" / "plan.json")[1], "--tree", "is a file, not a folder"),
-    (lambda d: Path("/proc/simba-plan.json"), "-o", "no new file can be made in /proc"),
-])
+@pytest.mark.parametrize(
+    "make, option, reason",
+    [
+        (lambda d: d.mkdir() or d, "-o", "is a directory"),
+        (lambda d: (d.write_text("x"), d / "plan.json")[1], "-o", "is a file, not a folder"),
+        (lambda d: (d.write_text("x"), d / "deeper" / "plan.json")[1], "--tree", "is a file, not a folder"),
+        (lambda d: Path("/proc/simba-plan.json"), "-o", "no new file can be made in /proc"),
+    ],
+)
 def test_unwritable_outputs_are_refused_before_planning(tmp_path, capsys, monkeypatch, make, option, reason):
     import simba_cli.cli as cli
 
@@ -314,13 +404,16 @@ def test_unwritable_outputs_are_refused_before_planning(tmp_path, capsys, monkey
     assert f"{target}: {'--output' if option == '-o' else option}: " in message and reason in message
 
 
-@pytest.mark.parametrize("args, reason", [
-    (["steer", str(CORRIDOR), "--via", "5,5", "-o", "{dir}"], "--output: is a directory"),
-    (["plot", str(CORRIDOR), "-o", "{file}/x.png"], "--output: cannot be written"),
-    (["schema", "-o", "{dir}"], "--output: is a directory"),
-    (["bench", str(CORRIDOR), "--out", "{file}", "-q"], "--out: is a file, not a folder"),
-    (["bench", str(CORRIDOR), "--out", "{file}/sub", "-q"], "--out: cannot be written"),
-])
+@pytest.mark.parametrize(
+    "args, reason",
+    [
+        (["steer", str(CORRIDOR), "--via", "5,5", "-o", "{dir}"], "--output: is a directory"),
+        (["plot", str(CORRIDOR), "-o", "{file}/x.png"], "--output: cannot be written"),
+        (["schema", "-o", "{dir}"], "--output: is a directory"),
+        (["bench", str(CORRIDOR), "--out", "{file}", "-q"], "--out: is a file, not a folder"),
+        (["bench", str(CORRIDOR), "--out", "{file}/sub", "-q"], "--out: cannot be written"),
+    ],
+)
 def test_every_command_checks_its_outputs_first(tmp_path, capsys, args, reason):
     (tmp_path / "dir").mkdir()
     (tmp_path / "file").write_text("x")
@@ -340,6 +433,7 @@ def test_a_write_that_fails_late_is_still_a_message(tmp_path):
 
 # ---------------------------------------------------------------------------------------------- signals
 
+
 def test_sigterm_maps_to_143_and_sigint_to_130_in_process(tmp_path, monkeypatch, capsys):
     import simba_cli.cli as cli
     from simba_cli.errors import Terminated
@@ -347,6 +441,7 @@ def test_sigterm_maps_to_143_and_sigint_to_130_in_process(tmp_path, monkeypatch,
     def stop(exc):
         def raiser(*args, **kwargs):
             raise exc
+
         return raiser
 
     monkeypatch.setattr(cli, "run_plan", stop(Terminated("SIGTERM")))
@@ -355,7 +450,7 @@ def test_sigterm_maps_to_143_and_sigint_to_130_in_process(tmp_path, monkeypatch,
     monkeypatch.setattr(cli, "run_plan", stop(KeyboardInterrupt()))
     assert main(_plan_args()) == 130
     assert capsys.readouterr().err.strip() == "interrupted"
-    monkeypatch.setattr(cli, "run_bench", stop(KeyboardInterrupt("SIGTERM")))   # the bench's own handler
+    monkeypatch.setattr(cli, "run_bench", stop(KeyboardInterrupt("SIGTERM")))  # the bench's own handler
     assert main(["bench", str(CORRIDOR), "--out", str(tmp_path / "bench"), "-q"]) == 143
 
 
@@ -387,9 +482,13 @@ def test_signal_during_planning_leaves_nothing_half_written(tmp_path, sig, code,
 
     out = tmp_path / "plan.json"
     env = {**os.environ, "PYTHONPATH": str(PROBLEMS.parent)}
-    proc = subprocess.Popen([sys.executable, "-c", _SIGNALLED, *_plan_args("-o", str(out), "--tree",
-                                                                          str(tmp_path / "tree.json"))],
-                            env=env, stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _SIGNALLED, *_plan_args("-o", str(out), "--tree", str(tmp_path / "tree.json"))],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=interruptible,
+    )
     try:
         assert proc.stderr.readline() == "planning\n"
         proc.send_signal(getattr(signal, sig))
@@ -402,6 +501,7 @@ def test_signal_during_planning_leaves_nothing_half_written(tmp_path, sig, code,
 
 
 # ---------------------------------------------------------------------------------------------- plan files
+
 
 @pytest.fixture
 def plan_file(tmp_path, corridor_plan):
@@ -424,38 +524,47 @@ def plan_file(tmp_path, corridor_plan):
 def _seg_steps(value):
     def mutate(doc):
         doc["controls"][0]["steps"] = value
+
     return mutate
 
 
 def _step(k, key, value):
     def mutate(doc):
         doc["steps"][k][key] = value
+
     return mutate
 
 
-@pytest.mark.parametrize("mutate, field, reason", [
-    (_seg_steps(1_000_000_000), "controls", "more than 100,000 steps"),
-    (_seg_steps(1.5), "controls", "steps must be a whole number, got 1.5"),
-    (_seg_steps(True), "controls", "steps must be a whole number, got True"),
-    (_seg_steps("3"), "controls", "steps must be a whole number"),
-    (lambda d: d["controls"][0].__setitem__("u_check", [1.0]), "controls", "u_check must be 2 numbers"),
-    (lambda d: d["controls"][0].__setitem__("u_check", [math.nan, 0.0]), "controls", "finite"),
-    (lambda d: d.__setitem__("controls", {"u_check": [0, 0]}), "controls", "segments"),
-    (lambda d: d.__setitem__("formula", "G !wall & F (goal &"), "formula", "expected a formula after '&'"),
-    (lambda d: d.__setitem__("formula", "F nowhere"), "formula", "unknown proposition 'nowhere'"),
-    (lambda d: d.__setitem__("formula", 3), "formula", "expected the LTLf text"),
-    (lambda d: d.__setitem__("formula", "F (goal & " + "X " * 30 + "wall)"), "formula", "grows past 5,000 states"),
-    (lambda d: d.__setitem__("success", "yes"), "success", "expected true or false"),
-    (_step(3, "Sigma", [[math.nan] * 4] * 4), "steps[3].Sigma", "finite"),
-    (_step(3, "nominal_state", "0, 0, 0, 0"), "steps[3].nominal_state", "expected a list"),
-    (_step(2, "risk", math.inf), "steps[2].risk", "finite"),
-    (_step(2, "risk", [0.1]), "steps[2].risk", "expected a finite number"),
-    (_step(2, "symbol", "goal"), "steps[2].symbol", "expected a list of atoms"),
-    (_step(2, "dfa_state", 1.5), "steps[2].dfa_state", "whole number"),
-    (_step(2, "bounds", [1, 2]), "steps[2].bounds", "expected {proposition"),
-    (_step(2, "bounds", {"goal": 1}), "steps[2].bounds", "expected {proposition: {inside, outside}}, got {'goal': 1}"),
-    (lambda d: d["steps"][1].pop("Lambda"), "steps[1]", "missing field 'Lambda'"),
-])
+@pytest.mark.parametrize(
+    "mutate, field, reason",
+    [
+        (_seg_steps(1_000_000_000), "controls", "more than 100,000 steps"),
+        (_seg_steps(1.5), "controls", "steps must be a whole number, got 1.5"),
+        (_seg_steps(True), "controls", "steps must be a whole number, got True"),
+        (_seg_steps("3"), "controls", "steps must be a whole number"),
+        (lambda d: d["controls"][0].__setitem__("u_check", [1.0]), "controls", "u_check must be 2 numbers"),
+        (lambda d: d["controls"][0].__setitem__("u_check", [math.nan, 0.0]), "controls", "finite"),
+        (lambda d: d.__setitem__("controls", {"u_check": [0, 0]}), "controls", "segments"),
+        (lambda d: d.__setitem__("formula", "G !wall & F (goal &"), "formula", "expected a formula after '&'"),
+        (lambda d: d.__setitem__("formula", "F nowhere"), "formula", "unknown proposition 'nowhere'"),
+        (lambda d: d.__setitem__("formula", 3), "formula", "expected the LTLf text"),
+        (lambda d: d.__setitem__("formula", "F (goal & " + "X " * 30 + "wall)"), "formula", "grows past 5,000 states"),
+        (lambda d: d.__setitem__("success", "yes"), "success", "expected true or false"),
+        (_step(3, "Sigma", [[math.nan] * 4] * 4), "steps[3].Sigma", "finite"),
+        (_step(3, "nominal_state", "0, 0, 0, 0"), "steps[3].nominal_state", "expected a list"),
+        (_step(2, "risk", math.inf), "steps[2].risk", "finite"),
+        (_step(2, "risk", [0.1]), "steps[2].risk", "expected a finite number"),
+        (_step(2, "symbol", "goal"), "steps[2].symbol", "expected a list of atoms"),
+        (_step(2, "dfa_state", 1.5), "steps[2].dfa_state", "whole number"),
+        (_step(2, "bounds", [1, 2]), "steps[2].bounds", "expected {proposition"),
+        (
+            _step(2, "bounds", {"goal": 1}),
+            "steps[2].bounds",
+            "expected {proposition: {inside, outside}}, got {'goal': 1}",
+        ),
+        (lambda d: d["steps"][1].pop("Lambda"), "steps[1]", "missing field 'Lambda'"),
+    ],
+)
 def test_tampered_plans_are_refused_with_their_field(capsys, plan_file, mutate, field, reason):
     path = plan_file(mutate)
     assert main(["check", str(CORRIDOR), str(path)]) == 2
@@ -465,19 +574,25 @@ def test_tampered_plans_are_refused_with_their_field(capsys, plan_file, mutate, 
     assert f"{path}: {field}:" in message and reason in message, message
 
 
-@pytest.mark.parametrize("text, reason", [
-    ("\udcff\udcfe{\x00", "not UTF-8 text"),
-    ('{"a": ' + "[" * 100_000 + "]" * 100_000 + "}", "nest more than 32 levels deep"),
-    ('{"problem": 1, "problem": 2}', "duplicate key 'problem' at line 1"),
-    ("k,x0,x1,x2,x3,u0,u1,sigma_00\n0,3.0,3.0,0", "a CSV plan (--format csv) is an export"),
-    ('{"format_version": 2, "problem": "corridor", "steps": [', "not valid JSON"),
-    ("[1, 2, 3]", "not a simba plan: a plan is the JSON object simba plan -o PLAN.json writes"),
-    ("", "the plan file is empty"),
-], ids=["binary", "deep", "duplicate", "truncated-csv", "truncated-json", "a-list", "empty"])
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("\udcff\udcfe{\x00", "not UTF-8 text"),
+        ('{"a": ' + "[" * 100_000 + "]" * 100_000 + "}", "nest more than 32 levels deep"),
+        ('{"problem": 1, "problem": 2}', "duplicate key 'problem' at line 1"),
+        ("k,x0,x1,x2,x3,u0,u1,sigma_00\n0,3.0,3.0,0", "a CSV plan (--format csv) is an export"),
+        ('{"format_version": 2, "problem": "corridor", "steps": [', "not valid JSON"),
+        ("[1, 2, 3]", "not a simba plan: a plan is the JSON object simba plan -o PLAN.json writes"),
+        ("", "the plan file is empty"),
+    ],
+    ids=["binary", "deep", "duplicate", "truncated-csv", "truncated-json", "a-list", "empty"],
+)
 def test_garbled_plan_files_are_refused_naming_the_file(capsys, plan_file, text, reason):
     path = plan_file(text=text)
-    for command in (["check", str(CORRIDOR), str(path)], ["plot", str(CORRIDOR), str(path), "-o",
-                                                           str(path.with_suffix(".png"))]):
+    for command in (
+        ["check", str(CORRIDOR), str(path)],
+        ["plot", str(CORRIDOR), str(path), "-o", str(path.with_suffix(".png"))],
+    ):
         assert main(command) == 2
         captured = capsys.readouterr()
         assert "Traceback" not in captured.err
@@ -503,12 +618,15 @@ def test_garbled_tree_files_are_refused(tmp_path, capsys):
     assert "must hold a JSON object" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("args", [
-    ["steer", str(CORRIDOR), "--via", "5,5", "--hold", "1000000000"],
-    ["check", str(CORRIDOR), "plan.json", "--monte-carlo", "100000000000"],
-    ["plot", str(CORRIDOR), "--monte-carlo", "1000000"],
-    ["bench", str(CORRIDOR), "--trials", "1000000000"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["steer", str(CORRIDOR), "--via", "5,5", "--hold", "1000000000"],
+        ["check", str(CORRIDOR), "plan.json", "--monte-carlo", "100000000000"],
+        ["plot", str(CORRIDOR), "--monte-carlo", "1000000"],
+        ["bench", str(CORRIDOR), "--trials", "1000000000"],
+    ],
+)
 def test_command_line_numbers_are_bounded(capsys, args):
     assert main(args) == 2
     err = capsys.readouterr().err
@@ -517,8 +635,9 @@ def test_command_line_numbers_are_bounded(capsys, args):
 
 def _fixes_in(box) -> dict:
     """The corridor with its beacon's fixes given by a region `sky` (no proposition uses it) of this box."""
-    doc = _corridor(initial_belief__mean=[0.8, 0.8, 0, 0],
-                    initial_belief__covariance={"diag": [0.05, 0.05, 0.01, 0.01]})
+    doc = _corridor(
+        initial_belief__mean=[0.8, 0.8, 0, 0], initial_belief__covariance={"diag": [0.05, 0.05, 0.01, 0.01]}
+    )
     doc["regions"]["sky"] = {"box": box}
     doc["measurement_noise"]["regions"][0]["region"] = "sky"
     return doc
@@ -527,8 +646,12 @@ def _fixes_in(box) -> dict:
 def test_only_noise_map_regions_may_leave_the_workspace(tmp_path, capsys):
     """A region only the measurement-noise map uses may reach past the workspace (the sensor covers wherever the
     true state can be); a proposition's region may not."""
-    _refused(capsys, _write(tmp_path, _corridor(regions__goal={"box": [[15, 25], [8, 12]]})), "regions.goal",
-             "only a region that no proposition uses, only the measurement-noise map, may")
+    _refused(
+        capsys,
+        _write(tmp_path, _corridor(regions__goal={"box": [[15, 25], [8, 12]]})),
+        "regions.goal",
+        "only a region that no proposition uses, only the measurement-noise map, may",
+    )
     beyond = _write(tmp_path, _fixes_in([[-5, 6], [-5, 6]]), "beyond.yaml")
     assert main(["validate", str(beyond)]) == 0
     assert load_problem(beyond).regions["sky"].pieces[0].vertices.min() == -5.0
@@ -556,19 +679,32 @@ def test_a_start_inside_an_obstacle_names_the_literal_it_breaks(tmp_path, capsys
     assert "it needed !wall (P(outside wall) >= 0.95, bound 0" in message, message
 
 
-@pytest.mark.parametrize("args, reason", [
-    (["plan", str(CORRIDOR), "--set", "max_step=10"], "--set max_step: unknown key 'max_step' (did you mean "
-                                                       "'max_steps'?)"),
-    (["plan", str(CORRIDOR), "--time-limit", "0"], "--time-limit: must be above 0 s and at most 86400 s (got 0)"),
-    (["plan", str(CORRIDOR), "--time-limit", "nan"], "--time-limit: must be above 0 s and at most 86400 s (got nan)"),
-    (["plan", str(CORRIDOR), "--time-limit", "1e9"], "at most 86400 s (got 1e+09)"),
-    (["plan", str(CORRIDOR), "--time-limit", "inf"], "at most 86400 s (got inf)"),
-    (["bench", str(CORRIDOR), "--time-limit", "0", "--out", "unused"], "--time-limit: must be above 0 s"),
-    (["dfa", "phi9", "--problem", str(CORRIDOR)], "FORMULA: 'phi9' is neither a formula of the problem (it defines "
-                                                  "reach"),
-    (["schema", "-o", str(CORRIDOR)], "--output: the schema is JSON: give a .json path or - for stdout"),
-    (["steer", str(CORRIDOR), "--via", "5,5", "-o", "steered.csv"], "--output: the plan is JSON: give a .json path,"),
-])
+@pytest.mark.parametrize(
+    "args, reason",
+    [
+        (
+            ["plan", str(CORRIDOR), "--set", "max_step=10"],
+            "--set max_step: unknown key 'max_step' (did you mean 'max_steps'?)",
+        ),
+        (["plan", str(CORRIDOR), "--time-limit", "0"], "--time-limit: must be above 0 s and at most 86400 s (got 0)"),
+        (
+            ["plan", str(CORRIDOR), "--time-limit", "nan"],
+            "--time-limit: must be above 0 s and at most 86400 s (got nan)",
+        ),
+        (["plan", str(CORRIDOR), "--time-limit", "1e9"], "at most 86400 s (got 1e+09)"),
+        (["plan", str(CORRIDOR), "--time-limit", "inf"], "at most 86400 s (got inf)"),
+        (["bench", str(CORRIDOR), "--time-limit", "0", "--out", "unused"], "--time-limit: must be above 0 s"),
+        (
+            ["dfa", "phi9", "--problem", str(CORRIDOR)],
+            "FORMULA: 'phi9' is neither a formula of the problem (it defines reach",
+        ),
+        (["schema", "-o", str(CORRIDOR)], "--output: the schema is JSON: give a .json path or - for stdout"),
+        (
+            ["steer", str(CORRIDOR), "--via", "5,5", "-o", "steered.csv"],
+            "--output: the plan is JSON: give a .json path,",
+        ),
+    ],
+)
 def test_bad_command_line_options_are_refused(capsys, args, reason):
     assert main(args) == 2
     message = " ".join(capsys.readouterr().err.split())
@@ -594,8 +730,12 @@ def test_a_noise_region_inside_an_earlier_one_is_noted(tmp_path, capsys):
 
 def test_a_one_dimensional_workspace_is_refused_in_plain_words(tmp_path, capsys):
     doc = _corridor(workspace__bounds=[[0, 20]])
-    _refused(capsys, _write(tmp_path, doc), "workspace.bounds",
-             "needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces only), got 1")
+    _refused(
+        capsys,
+        _write(tmp_path, doc),
+        "workspace.bounds",
+        "needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces only), got 1",
+    )
 
 
 def test_an_output_through_a_link_or_into_a_pipe_keeps_the_link_and_the_pipe(tmp_path):
@@ -628,10 +768,16 @@ def test_validate_prints_bracketed_patterns_as_they_are(tmp_path, capsys):
     _refused(capsys, _write(tmp_path, doc), "propositions.Goal", "([a-z_][a-z0-9_]*)")
 
 
-@pytest.mark.parametrize("text, reason", [
-    ("name: x\nworkspace: {bounds: [[0, " + "9" * 400 + "], [0, 1]]}\n", "an integer of 400 digits is out of range"),
-    ('{"name": "x", "workspace": {"bounds": [[0, ' + "9" * 5001 + "], [0, 1]]}}", "a number has more digits than"),
-])
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        (
+            "name: x\nworkspace: {bounds: [[0, " + "9" * 400 + "], [0, 1]]}\n",
+            "an integer of 400 digits is out of range",
+        ),
+        ('{"name": "x", "workspace": {"bounds": [[0, ' + "9" * 5001 + "], [0, 1]]}}", "a number has more digits than"),
+    ],
+)
 def test_numbers_too_long_for_python_are_bad_input(tmp_path, capsys, text, reason):
     suffix = "json" if text.startswith("{") else "yaml"
     _refused(capsys, _write(tmp_path, text, f"long.{suffix}"), "", reason)
@@ -700,6 +846,7 @@ def test_a_sigterm_that_numpy_turned_into_its_own_error_still_exits_143(monkeypa
 
 # ---------------------------------------------------------------------------------------------- round 4
 
+
 def test_a_tiny_but_positive_covariance_is_accepted(tmp_path, capsys):
     """diag(1e-300, ...) is positive definite: its scale is no reason to call it indefinite."""
     path = _write(tmp_path, _corridor(initial_belief__covariance={"diag": [1e-300, 1e-300, 1e-300, 1e-300]}))
@@ -708,10 +855,13 @@ def test_a_tiny_but_positive_covariance_is_accepted(tmp_path, capsys):
     assert "negative eigenvalue" in definiteness_problem(np.array([[0.0, 1e-300], [1e-300, 0.0]]), False)
 
 
-@pytest.mark.parametrize("name, reason", [
-    ("\u00e4", "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*)"),
-    ("true", "'true' is a constant of the formula language, not a name"),
-])
+@pytest.mark.parametrize(
+    "name, reason",
+    [
+        ("\u00e4", "proposition names are lower-case identifiers ([a-z_][a-z0-9_]*)"),
+        ("true", "'true' is a constant of the formula language, not a name"),
+    ],
+)
 def test_proposition_names_get_the_message_that_fits(tmp_path, capsys, name, reason):
     doc = _corridor()
     doc["propositions"][name] = doc["propositions"]["goal"]
@@ -737,9 +887,12 @@ def test_library_calls_refuse_bounds_the_loop_cannot_honour(corridor):
     from simba_cli.errors import PlanningError
     from simba_cli.planning import plan
 
-    for kwargs, reason in [({"seed": -1}, "seed must be an integer >= 0"), ({"seed": 1.5}, "seed must be"),
-                           ({"max_iterations": 0}, "max_iterations must be an integer >= 1"),
-                           ({"time_limit": math.nan}, "time_limit must be a positive number")]:
+    for kwargs, reason in [
+        ({"seed": -1}, "seed must be an integer >= 0"),
+        ({"seed": 1.5}, "seed must be"),
+        ({"max_iterations": 0}, "max_iterations must be an integer >= 1"),
+        ({"time_limit": math.nan}, "time_limit must be a positive number"),
+    ]:
         with pytest.raises(PlanningError, match=reason):
             plan(corridor, "G !wall & F goal", **kwargs)
     result = plan(corridor, "G !wall & F goal", seed=np.int64(1), max_iterations=10)
@@ -780,8 +933,24 @@ def test_an_unreachable_scheduler_leaves_no_bench_folder(tmp_path, monkeypatch, 
 
     monkeypatch.setattr(bench_run, "dask_client", refuse)
     out = tmp_path / "bench"
-    assert main(["bench", str(CORRIDOR), "--trials", "1", "--max-iterations", "1", "--scheduler", "tcp://127.0.0.1:1",
-                 "--out", str(out), "-q"]) == 2
+    assert (
+        main(
+            [
+                "bench",
+                str(CORRIDOR),
+                "--trials",
+                "1",
+                "--max-iterations",
+                "1",
+                "--scheduler",
+                "tcp://127.0.0.1:1",
+                "--out",
+                str(out),
+                "-q",
+            ]
+        )
+        == 2
+    )
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err
     assert not out.exists()
 
@@ -798,8 +967,9 @@ def test_validate_notes_a_start_inside_an_obstacle_and_a_target_over_one(tmp_pat
     assert main(["validate", str(path)]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "note: the start (10, 4) is inside wall, always avoided by formulas reach, via_beacon" in out, out
-    assert ("note: goal overlaps wall, always avoided by formulas reach, via_beacon: only the part of goal outside "
-            "wall") in out, out
+    assert (
+        "note: goal overlaps wall, always avoided by formulas reach, via_beacon: only the part of goal outside wall"
+    ) in out, out
     assert main(["validate", str(CORRIDOR)]) == 0
     assert "always avoided" not in capsys.readouterr().out
 
@@ -815,5 +985,9 @@ def test_a_good_region_too_thin_for_the_gated_rule_is_noted(tmp_path, capsys):
 def test_a_null_control_bound_says_how_to_write_an_unbounded_one(tmp_path, capsys):
     doc = _corridor()
     doc["system"]["control_bounds"][1] = None
-    _refused(capsys, _write(tmp_path, doc), "system.control_bounds",
-             "entry 1 is null: every control needs [low, high] (write [-.inf, .inf] for an unbounded one")
+    _refused(
+        capsys,
+        _write(tmp_path, doc),
+        "system.control_bounds",
+        "entry 1 is null: every control needs [low, high] (write [-.inf, .inf] for an unbounded one",
+    )

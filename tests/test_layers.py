@@ -4,8 +4,17 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "simba_cli"
-ORDER = [{"__init__", "errors", "system"}, {"problem"}, {"logic", "belief", "geometry"}, {"check"}, {"planning"},
-         {"io"}, {"viz"}, {"bench"}, {"cli", "exits", "render"}]
+ORDER = [
+    {"__init__", "errors", "system"},
+    {"problem"},
+    {"logic", "belief", "geometry"},
+    {"check"},
+    {"planning"},
+    {"io"},
+    {"viz"},
+    {"bench"},
+    {"cli", "exits", "render"},
+]
 LEVEL = {name: level for level, names in enumerate(ORDER) for name in names}
 
 
@@ -24,8 +33,11 @@ def _imports(path: Path):
 
 
 def test_every_module_belongs_to_a_layer():
-    names = {p.stem if p.is_file() else p.name for p in PACKAGE.iterdir() if p.suffix == ".py" or
-             (p.is_dir() and (p / "__init__.py").exists())}
+    names = {
+        p.stem if p.is_file() else p.name
+        for p in PACKAGE.iterdir()
+        if p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").exists())
+    }
     assert names <= set(LEVEL), f"modules without a layer: {sorted(names - set(LEVEL))}"
 
 

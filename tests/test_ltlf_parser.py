@@ -63,8 +63,22 @@ def test_precedence_and_associativity(text, tree):
 
 
 def spot_tree(f) -> Formula:
-    kinds = {"And": "and", "Or": "or", "Xor": "xor", "Implies": "implies", "Equiv": "equiv", "Not": "not",
-             "strong_X": "X", "X": "N", "F": "F", "G": "G", "U": "U", "R": "R", "W": "W", "M": "M"}
+    kinds = {
+        "And": "and",
+        "Or": "or",
+        "Xor": "xor",
+        "Implies": "implies",
+        "Equiv": "equiv",
+        "Not": "not",
+        "strong_X": "X",
+        "X": "N",
+        "F": "F",
+        "G": "G",
+        "U": "U",
+        "R": "R",
+        "W": "W",
+        "M": "M",
+    }
     k = f.kindstr()
     if k == "ap":
         return ap(f.ap_name())
@@ -87,8 +101,14 @@ def commutative_normal(f: Formula) -> Formula:
     return Formula(f.op, args, f.name)
 
 
-@pytest.mark.parametrize("text,tree", [p for p in PRECEDENCE if "N " not in p[0] and "WX" not in p[0]
-                                        and "!!" not in p[0] and "true" not in p[0] and "_" not in p[0]])
+@pytest.mark.parametrize(
+    "text,tree",
+    [
+        p
+        for p in PRECEDENCE
+        if "N " not in p[0] and "WX" not in p[0] and "!!" not in p[0] and "true" not in p[0] and "_" not in p[0]
+    ],
+)
 def test_precedence_agrees_with_spot(text, tree):
     spot = pytest.importorskip("spot")
     # our strong X is Spot's X[!]; Spot would simplify X a (weak) on its own, so compare spelled as X[!]
@@ -100,9 +120,14 @@ def formulas():
     leaves = st.sampled_from([a, b, c, TRUE, FALSE])
     ops1 = ("not", "X", "N", "F", "G")
     ops2 = ("and", "or", "xor", "implies", "equiv", "U", "R", "W", "M")
-    return st.recursive(leaves, lambda ch: st.one_of(
-        st.builds(lambda o, x: Formula(o, (x,)), st.sampled_from(ops1), ch),
-        st.builds(lambda o, x, y: Formula(o, (x, y)), st.sampled_from(ops2), ch, ch)), max_leaves=10)
+    return st.recursive(
+        leaves,
+        lambda ch: st.one_of(
+            st.builds(lambda o, x: Formula(o, (x,)), st.sampled_from(ops1), ch),
+            st.builds(lambda o, x, y: Formula(o, (x, y)), st.sampled_from(ops2), ch, ch),
+        ),
+        max_leaves=10,
+    )
 
 
 @settings(max_examples=400, deadline=None)
@@ -125,13 +150,29 @@ def is_nnf(f: Formula) -> bool:
     return f.op not in ("implies", "equiv", "xor") and all(is_nnf(g) for g in f.args)
 
 
-@pytest.mark.parametrize("text,nnf", [
-    ("!X a", "N !a"), ("!N a", "X !a"), ("!F a", "G !a"), ("!G a", "F !a"),
-    ("!(a U b)", "!a R !b"), ("!(a R b)", "!a U !b"), ("!(a W b)", "!a M !b"), ("!(a M b)", "!a W !b"),
-    ("!(a & b)", "!a | !b"), ("!(a | b)", "!a & !b"), ("!!a", "a"), ("!true", "false"),
-    ("a -> b", "!a | b"), ("!(a -> b)", "a & !b"), ("a <-> b", "(!a | b) & (a | !b)"),
-    ("a ^ b", "(a | b) & (!a | !b)"), ("!(a ^ b)", "(!a | b) & (a | !b)"), ("a~ & !b~", "!a & b"),
-])
+@pytest.mark.parametrize(
+    "text,nnf",
+    [
+        ("!X a", "N !a"),
+        ("!N a", "X !a"),
+        ("!F a", "G !a"),
+        ("!G a", "F !a"),
+        ("!(a U b)", "!a R !b"),
+        ("!(a R b)", "!a U !b"),
+        ("!(a W b)", "!a M !b"),
+        ("!(a M b)", "!a W !b"),
+        ("!(a & b)", "!a | !b"),
+        ("!(a | b)", "!a & !b"),
+        ("!!a", "a"),
+        ("!true", "false"),
+        ("a -> b", "!a | b"),
+        ("!(a -> b)", "a & !b"),
+        ("a <-> b", "(!a | b) & (a | !b)"),
+        ("a ^ b", "(a | b) & (!a | !b)"),
+        ("!(a ^ b)", "(!a | b) & (a | !b)"),
+        ("a~ & !b~", "!a & b"),
+    ],
+)
 def test_nnf_dualities(text, nnf):
     assert to_nnf(parse(text)) == parse(nnf)
 
@@ -168,8 +209,12 @@ ERRORS = [
     ("a U", "expected a formula after 'U', found the end of the formula at column 4", 3),
     ("a $ b", "unexpected character '$' at column 3", 2),
     ("F 2", "unexpected number '2' at column 3: only 0 and 1 are constants", 2),
-    ("F Apple", "unexpected 'Apple' at column 3: proposition names are lower case ([a-z_][a-z0-9_]*) "
-                "and the operators are X N WX F G U R W M", 2),
+    (
+        "F Apple",
+        "unexpected 'Apple' at column 3: proposition names are lower case ([a-z_][a-z0-9_]*) "
+        "and the operators are X N WX F G U R W M",
+        2,
+    ),
     ("a -> ", "expected a formula after '->', found the end of the formula at column 6", 5),
 ]
 

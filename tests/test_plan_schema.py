@@ -47,8 +47,18 @@ def short_overshoot(tmp_path_factory) -> Path:
 def written(tmp_path_factory, short_overshoot) -> dict[str, tuple[Path, Path]]:
     """kind -> (problem file, plan file) for one plan of each kind, written by the command that writes it."""
     folder = tmp_path_factory.mktemp("plans")
-    partial = ["--formula", "phi5", "--max-iterations", "1", "--set", "search_expansions=20", "--set",
-               "guide_expansions=5", "--write-partial", "-q"]
+    partial = [
+        "--formula",
+        "phi5",
+        "--max-iterations",
+        "1",
+        "--set",
+        "search_expansions=20",
+        "--set",
+        "guide_expansions=5",
+        "--write-partial",
+        "-q",
+    ]
     runs = {
         "plan": (CORRIDOR, ["plan", "--max-iterations", "20", "--seed", "3", "-q"], 0),
         "steered": (CORRIDOR, ["steer", *CORRIDOR_VIA], 0),
@@ -64,15 +74,19 @@ def written(tmp_path_factory, short_overshoot) -> dict[str, tuple[Path, Path]]:
     return out
 
 
-@pytest.mark.parametrize("kind, planner, success, partial, refused", [
-    ("plan", "sba-simba", True, False, None),
-    ("steered", "steer", True, False, None),
-    ("steered-failing", "steer", False, True, None),
-    ("partial", "sba-simba", False, True, None),
-    ("refused", "steer", False, True, True),
-])
-def test_every_plan_simba_writes_is_valid_against_the_schema(written, validator, kind, planner, success, partial,
-                                                              refused):
+@pytest.mark.parametrize(
+    "kind, planner, success, partial, refused",
+    [
+        ("plan", "sba-simba", True, False, None),
+        ("steered", "steer", True, False, None),
+        ("steered-failing", "steer", False, True, None),
+        ("partial", "sba-simba", False, True, None),
+        ("refused", "steer", False, True, True),
+    ],
+)
+def test_every_plan_simba_writes_is_valid_against_the_schema(
+    written, validator, kind, planner, success, partial, refused
+):
     problem_file, path = written[kind]
     doc = json.loads(path.read_text())
     errors = [f"{'/'.join(map(str, e.absolute_path))}: {e.message}" for e in validator.iter_errors(doc)]
@@ -91,25 +105,33 @@ def _set(path: str, value):
         for part in parents:
             doc = doc[part]
         doc[last] = value
+
     return mutate
 
 
-@pytest.mark.parametrize("mutate, field, reason", [
-    (_set("planner", "handmade"), "planner", "expected 'sba-simba', 'geo-simba', 'simba-free', 'abs-based' or "
-                                             "'steer', got 'handmade'"),
-    (_set("noise_rule", "robust"), "noise_rule", "expected 'gated' or 'paper', got 'robust'"),
-    (_set("partial", "no"), "partial", "expected true or false, got 'no'"),
-    (_set("time_s", -1.0), "time_s", "expected at least 0, got -1.0"),
-    (_set("seeds", 3), "seeds", "unknown key 'seeds' (did you mean 'seed'?)"),
-    (_set("execution", {"runs": 0, "refused": False, "shortfalls": 0}), "execution.runs", "expected at least 1"),
-    (_set("execution", {"runs": 10, "refused": True}), "execution", "missing field 'shortfalls'"),
-    (_set("controls.0.note", "x"), "controls[0].note", "unknown key 'note'"),
-    (_set("steps", []), "steps", "expected a non-empty list of steps"),
-    (_set("steps.1.risk", -0.5), "steps[1].risk", "expected at least 0, got -0.5"),
-    (_set("steps.2.dfa_state", "q0"), "steps[2].dfa_state", "expected a whole number, got 'q0'"),
-    (_set("steps.2.bounds.goal.inside", 1.5), "steps[2].bounds.goal.inside", "expected at most 1, got 1.5"),
-    (_set("steps.2.bounds.goal.below", 0.5), "steps[2].bounds.goal.below", "unknown key 'below'"),
-], ids=lambda value: value if isinstance(value, str) else None)
+@pytest.mark.parametrize(
+    "mutate, field, reason",
+    [
+        (
+            _set("planner", "handmade"),
+            "planner",
+            "expected 'sba-simba', 'geo-simba', 'simba-free', 'abs-based' or 'steer', got 'handmade'",
+        ),
+        (_set("noise_rule", "robust"), "noise_rule", "expected 'gated' or 'paper', got 'robust'"),
+        (_set("partial", "no"), "partial", "expected true or false, got 'no'"),
+        (_set("time_s", -1.0), "time_s", "expected at least 0, got -1.0"),
+        (_set("seeds", 3), "seeds", "unknown key 'seeds' (did you mean 'seed'?)"),
+        (_set("execution", {"runs": 0, "refused": False, "shortfalls": 0}), "execution.runs", "expected at least 1"),
+        (_set("execution", {"runs": 10, "refused": True}), "execution", "missing field 'shortfalls'"),
+        (_set("controls.0.note", "x"), "controls[0].note", "unknown key 'note'"),
+        (_set("steps", []), "steps", "expected a non-empty list of steps"),
+        (_set("steps.1.risk", -0.5), "steps[1].risk", "expected at least 0, got -0.5"),
+        (_set("steps.2.dfa_state", "q0"), "steps[2].dfa_state", "expected a whole number, got 'q0'"),
+        (_set("steps.2.bounds.goal.inside", 1.5), "steps[2].bounds.goal.inside", "expected at most 1, got 1.5"),
+        (_set("steps.2.bounds.goal.below", 0.5), "steps[2].bounds.goal.below", "unknown key 'below'"),
+    ],
+    ids=lambda value: value if isinstance(value, str) else None,
+)
 def test_the_reader_refuses_what_the_schema_refuses(written, validator, tmp_path, mutate, field, reason):
     _, path = written["plan"]
     doc = json.loads(path.read_text())

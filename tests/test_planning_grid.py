@@ -60,10 +60,10 @@ def test_the_grid_covers_the_workspace(run):
     ab = run.abstraction
     cells = run.options.abs_cells
     assert ab.graph.cells == cells == 20 and ab.graph.nq == run.dfa.num_states
-    np.testing.assert_array_equal(ab.graph.size, [1.0, 1.0])                  # 20 m / 20 cells
-    assert ab.graph.grid.shape == (cells ** 2, 2) and len({tuple(c) for c in ab.graph.grid}) == cells ** 2
+    np.testing.assert_array_equal(ab.graph.size, [1.0, 1.0])  # 20 m / 20 cells
+    assert ab.graph.grid.shape == (cells**2, 2) and len({tuple(c) for c in ab.graph.grid}) == cells**2
     assert ab.graph.grid.min() == 0 and ab.graph.grid.max() == cells - 1
-    assert ab.graph.n_nodes == cells ** 2 * ab.graph.nq
+    assert ab.graph.n_nodes == cells**2 * ab.graph.nq
 
 
 def test_node_of_and_cell_box(run):
@@ -108,7 +108,7 @@ def test_product_edges_follow_grid_adjacency_and_the_dfa(run, corridor):
     wall = corridor.regions["wall"]
     entered = {v // ab.graph.nq for _, v in got}
     assert not any(wall.contains((ab.graph.low + (ab.graph.grid[c] + 0.5) * ab.graph.size)[None])[0] for c in entered)
-    assert cells ** 2 > len(entered) > 0.8 * cells ** 2
+    assert cells**2 > len(entered) > 0.8 * cells**2
 
 
 def test_hops_are_product_distances_to_acceptance(run):
@@ -161,7 +161,7 @@ def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
     assert ab.graph.hops[ab.start] == 17
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (0 + 1) ** 2), rel=1e-15)
     parents, points = ab.select(run.search, run.sampler, None, 16, run.rng)
-    assert parents.tolist() == [0] * 16                     # the root is the only vertex
+    assert parents.tolist() == [0] * 16  # the root is the only vertex
     assert ab.numsel[ab.start] == 16
     assert ab.weights()[ab.start] == pytest.approx((1 + 1) / (17 * (16 + 1) ** 2), rel=1e-15)
     (goal_node,) = [n for n in ab.lead if run.accepting[n % ab.graph.nq]]
@@ -169,8 +169,7 @@ def test_choose_grows_from_lead_members_toward_the_next_cell(corridor):
     box = ab.graph.cell_box(ab.lead[1])
     assert np.all(points >= box[:, 0]) and np.all(points <= box[:, 1])
     # vertices added to the tree are recorded in their product states
-    vid = run.tree.add(np.array([15.5, 10.5, 0.0, 0.0]), run.b0.Sigma, run.b0.Lambda, int(run.q0), 0,
-                       np.zeros((1, 2)))
+    vid = run.tree.add(np.array([15.5, 10.5, 0.0, 0.0]), run.b0.Sigma, run.b0.Lambda, int(run.q0), 0, np.zeros((1, 2)))
     ab.added(run.tree, [vid])
     node = ab.graph.node_of(np.array([15.5, 10.5]), int(run.q0))
     assert ab.members[node] == [vid] and ab.coverage[node] == 1

@@ -70,7 +70,7 @@ def test_unbounded_speeds_take_the_steering_law_s_cruise(corridor):
     cruise = position_step(problem, LOOKAHEAD)
     assert np.all(np.isfinite(cruise)) and cruise[0] == pytest.approx(cruise[1], rel=1e-9)
     K = s.K
-    speed = LOOKAHEAD * K[0, 0] / K[0, 2] * s.dt                 # the steady tracking speed per step
+    speed = LOOKAHEAD * K[0, 0] / K[0, 2] * s.dt  # the steady tracking speed per step
     assert 0.5 * speed < cruise[0] <= 1.5 * speed
     assert guide_step(problem, LOOKAHEAD) == cruise.min()
     assert position_step(problem, 2 * LOOKAHEAD)[0] > cruise[0]
@@ -86,8 +86,9 @@ def test_unbounded_speeds_take_the_steering_law_s_cruise(corridor):
 
 def test_a_system_that_cannot_move_is_refused(corridor):
     s = corridor.system
-    frozen = dataclasses.replace(s, state_bounds=np.vstack([s.state_bounds[:2], [[0.0, 0.0]] * 2]),
-                                 control_bounds=np.zeros((2, 2)))
+    frozen = dataclasses.replace(
+        s, state_bounds=np.vstack([s.state_bounds[:2], [[0.0, 0.0]] * 2]), control_bounds=np.zeros((2, 2))
+    )
     np.testing.assert_array_equal(frozen.position_reach, [0.0, 0.0])
     with pytest.raises(PlanningError, match="cannot move"):
         step_of(corridor, frozen)

@@ -21,7 +21,8 @@ def solved(corridor):
 def test_committed_schema_does_not_drift():
     assert (ROOT / "schemas" / "plan.schema.json").read_text() == plan_schema_text(), (
         "regenerate it: python -c 'from simba_cli.io.planfile import plan_schema_text; print(plan_schema_text(), "
-        "end=\"\")' > schemas/plan.schema.json")
+        'end="")\' > schemas/plan.schema.json'
+    )
 
 
 def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):

@@ -39,8 +39,12 @@ def test_same_seed_and_iteration_budget_give_an_identical_plan(corridor):
     formula = corridor.formula("reach")
     runs = [plan(corridor, formula, seed=3, max_iterations=4) for _ in range(2)]
     a, b = runs
-    assert (a.success, a.iterations, a.belief_tree_size, a.guide_tree_size) == \
-           (b.success, b.iterations, b.belief_tree_size, b.guide_tree_size)
+    assert (a.success, a.iterations, a.belief_tree_size, a.guide_tree_size) == (
+        b.success,
+        b.iterations,
+        b.belief_tree_size,
+        b.guide_tree_size,
+    )
     assert np.array_equal(a.nominal_controls, b.nominal_controls)
     assert np.array_equal(a.verification.Sigma, b.verification.Sigma)
     c = plan(corridor, formula, seed=4, max_iterations=4)
@@ -107,12 +111,18 @@ def test_underwater_phi1_visits_the_surface_before_a(underwater):
 
 
 def test_no_plan_reports_a_partial_branch(corridor):
-    result = plan(corridor, corridor.formula("reach"), seed=0, max_iterations=1,
-                  options=corridor.planner.model_copy(update={"search_expansions": 1, "guide_expansions": 1,
-                                                              "batch_size": 1, "max_steps": 2}))
+    result = plan(
+        corridor,
+        corridor.formula("reach"),
+        seed=0,
+        max_iterations=1,
+        options=corridor.planner.model_copy(
+            update={"search_expansions": 1, "guide_expansions": 1, "batch_size": 1, "max_steps": 2}
+        ),
+    )
     assert not result.success and result.stop == "max_iterations"
     assert result.partial and not result.verification.accepting
-    assert result.written(partial=True) and not result.written(partial=False)    # a partial plan only when asked
+    assert result.written(partial=True) and not result.written(partial=False)  # a partial plan only when asked
 
 
 def test_time_limit_is_honoured_on_a_hard_formula(underwater):
@@ -156,31 +166,53 @@ def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(unde
     assert report.transition is not None and report.transition[0] == report.furthest_state
     blocked = report.blocked[0]
     assert blocked.atom == "!o" and 0.5 < blocked.best < 0.95 and blocked.cuts > 0
-    assert 35 < blocked.where[1] < 75                  # below or at the ceiling (y in [50, 70])
+    assert 35 < blocked.where[1] < 75  # below or at the ceiling (y in [50, 70])
     (needed,) = report.needed
     assert needed.atom == "a" and needed.best < 0.95
     assert not report.localized and report.tightest_spread > 4.0
     assert needed.spread_there is not None and needed.spread_there[0] >= report.tightest_spread
     text = report.text
     assert "blocked by !o: P(outside o) reached at most" in text and "never reached a good-measurement" in text
-    assert text.index("needed a: P(inside a)") < text.index("blocked by !o")   # a never reached: it leads
+    assert text.index("needed a: P(inside a)") < text.index("blocked by !o")  # a never reached: it leads
 
 
 def test_a_shortfall_says_how_spread_the_closest_belief_was_and_its_risk():
     from simba_cli.planning.report import LiteralShortfall
 
-    near = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
-                            spread_there=(0.31, 1.24), risk_there=0.00118)
-    assert near.text == ("pylon: P(inside pylon) reached at most 0.7822 < 0.99 near (130.2, 60.0), where the "
-                         "belief's position std was 0.31 in its narrowest direction and 1.24 in its widest (the "
-                         "narrowest meets the necessary 0.86; the region must also hold the spread along the other "
-                         "directions), after subtracting the risk 0.00118 charged by then")
-    enough = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
-                              spread_there=(0.31, 1.24), spread_enough=0.62)
-    assert ("(the narrowest meets the necessary 0.86; 0.62 in every direction would suffice at its centre)"
-            in enough.text)
-    wide = LiteralShortfall("pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434,
-                            spread_there=(0.95, 1.24))
+    near = LiteralShortfall(
+        "pylon",
+        0.7822,
+        0.99,
+        (130.2, 60.0),
+        inradius=2.0,
+        spread_limit=0.86,
+        tightest=0.434,
+        spread_there=(0.31, 1.24),
+        risk_there=0.00118,
+    )
+    assert near.text == (
+        "pylon: P(inside pylon) reached at most 0.7822 < 0.99 near (130.2, 60.0), where the "
+        "belief's position std was 0.31 in its narrowest direction and 1.24 in its widest (the "
+        "narrowest meets the necessary 0.86; the region must also hold the spread along the other "
+        "directions), after subtracting the risk 0.00118 charged by then"
+    )
+    enough = LiteralShortfall(
+        "pylon",
+        0.7822,
+        0.99,
+        (130.2, 60.0),
+        inradius=2.0,
+        spread_limit=0.86,
+        tightest=0.434,
+        spread_there=(0.31, 1.24),
+        spread_enough=0.62,
+    )
+    assert (
+        "(the narrowest meets the necessary 0.86; 0.62 in every direction would suffice at its centre)" in enough.text
+    )
+    wide = LiteralShortfall(
+        "pylon", 0.7822, 0.99, (130.2, 60.0), inradius=2.0, spread_limit=0.86, tightest=0.434, spread_there=(0.95, 1.24)
+    )
     assert "1.24 in its widest (it needs at most 0.86 in some direction)" in wide.text
 
 
@@ -261,7 +293,7 @@ def test_the_default_planner_plans_a_problem_without_speed_bounds():
     assert np.isinf(problem.system.position_reach).all()
     result = plan(problem, problem.formula("reach"), seed=0, max_iterations=20)
     assert result.success and result.verification.accepting and result.guide_tree_size > 1
-    assert 5 <= result.options.max_steps < 34                    # not L / (3 r) with the old r = L / 100
+    assert 5 <= result.options.max_steps < 34  # not L / (3 r) with the old r = L / 100
 
 
 def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
@@ -281,10 +313,10 @@ def test_planner_defaults_are_derived_from_the_problem(corridor, underwater):
         extent = float((problem.workspace[:, 1] - problem.workspace[:, 0]).max())
         reach = float(problem.system.position_reach.min())
         assert options.guide_radius == pytest.approx(extent / 20)
-        cruise = options.steer_lookahead / 0.75                    # the largest look-ahead that keeps the bounds
+        cruise = options.steer_lookahead / 0.75  # the largest look-ahead that keeps the bounds
         assert 0 < cruise <= extent / 5 * (1 + 1e-12)
         assert options.steer_lookahead == pytest.approx(safe_lookahead(problem, extent / 5) * 0.75)
         assert options.max_steps == min(200, max(5, int(np.ceil(extent / (3 * reach)))))
-    assert resolve_options(underwater, underwater.planner).max_steps == 45        # as the problem file says
+    assert resolve_options(underwater, underwater.planner).max_steps == 45  # as the problem file says
     # the velocity bound |v| <= 2 limits the underwater look-ahead (cruise about 0.5 x look-ahead with its K)
     assert 3.5 < safe_lookahead(underwater, 36.0) < 4.5

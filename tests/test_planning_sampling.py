@@ -34,11 +34,11 @@ def test_uniform_in_box_fills_the_box():
 
 def test_sample_in_region_returns_points_of_every_piece(corridor):
     rng = np.random.default_rng(1)
-    wall = corridor.regions["wall"]                           # two boxes
+    wall = corridor.regions["wall"]  # two boxes
     points = np.array([sample_in_region(rng, wall, corridor.workspace) for _ in range(2000)])
     assert wall.contains(points).all()
     lower, upper = (piece.contains(points) for piece in wall.pieces)
-    assert 0.4 < lower.mean() < 0.6 and 0.4 < upper.mean() < 0.6     # a random piece, then a point in it
+    assert 0.4 < lower.mean() < 0.6 and 0.4 < upper.mean() < 0.6  # a random piece, then a point in it
     goal = corridor.regions["goal"]
     assert goal.contains(np.array([sample_in_region(rng, goal, corridor.workspace) for _ in range(200)])).all()
 
@@ -69,7 +69,7 @@ def test_necessary_regions_of_a_conjunction():
     (accepting,) = dfa.accepting
     assert necessary_regions(dfa, problem, dfa.initial, accepting) == [regions[a.name] for a in dfa.atoms]
     assert necessary_regions(dfa, problem, dfa.initial, dfa.initial) == []
-    assert necessary_regions(dfa, problem, accepting, dfa.initial) == []       # no such transition
+    assert necessary_regions(dfa, problem, accepting, dfa.initial) == []  # no such transition
 
 
 def test_necessary_regions_on_the_corridor(corridor):
@@ -100,7 +100,7 @@ def test_guided_samples_lie_in_the_radius_box_of_the_segment_and_the_radius_grow
     radius_at = 2.0 + 0.5 * (np.arange(k) // 3)
     gap = np.abs(points[:, None, :] - segment[None]).max(axis=2).min(axis=1)
     assert np.all(gap <= radius_at + 1e-12)
-    assert gap.max() > radius_at[0]                               # the box did grow beyond d0
+    assert gap.max() > radius_at[0]  # the box did grow beyond d0
     assert sampler.guided == k and sampler.radius == pytest.approx(2.0 + 0.5 * (k // 3))
     # one point: the samples fill its radius box (and only it)
     single = sampler.sample(200, [segment[:1]] * 200, [[]] * 200)
@@ -115,13 +115,16 @@ def test_stalled_iterations_shrink_the_guide_bias_and_progress_restores_it():
     quarter of the samples guided; progress restores every sample guided; decay 1 keeps pr fixed."""
     segment = np.array([[5.0, 5.0]])
     k = 4000
-    sampler = GuidedSampler(np.random.default_rng(10), WORKSPACE,
-                            options(bias_probability=1.0, bias_decay=0.5, guide_radius=1.0, guide_radius_growth=0.0))
+    sampler = GuidedSampler(
+        np.random.default_rng(10),
+        WORKSPACE,
+        options(bias_probability=1.0, bias_decay=0.5, guide_radius=1.0, guide_radius_growth=0.0),
+    )
     sampler.stalled()
     sampler.stalled()
     assert sampler.bias == 0.25
     near = np.abs(sampler.sample(k, [segment] * k, [[]] * k) - segment).max(axis=1) <= 1.0
-    assert abs(near.mean() - 0.25) < 0.03                         # the guided quarter, plus uniform ones near it
+    assert abs(near.mean() - 0.25) < 0.03  # the guided quarter, plus uniform ones near it
     sampler.progressed()
     near = np.abs(sampler.sample(k, [segment] * k, [[]] * k) - segment).max(axis=1) <= 1.0
     assert near.all()
@@ -132,8 +135,9 @@ def test_stalled_iterations_shrink_the_guide_bias_and_progress_restores_it():
 
 
 def test_guided_samples_are_clipped_to_the_workspace():
-    sampler = GuidedSampler(np.random.default_rng(5), WORKSPACE,
-                            options(bias_probability=1.0, guide_radius=5.0, guide_radius_growth=0.0))
+    sampler = GuidedSampler(
+        np.random.default_rng(5), WORKSPACE, options(bias_probability=1.0, guide_radius=5.0, guide_radius_growth=0.0)
+    )
     corner = np.array([[0.5, 19.5]])
     points = sampler.sample(500, [corner] * 500, [[]] * 500)
     assert np.all(points >= 0.0) and np.all(points <= 20.0)
@@ -148,7 +152,7 @@ def test_unguided_samples_are_uniform_or_in_the_target_region(corridor):
     points = sampler.sample(2000, [np.array([[5.0, 5.0]])] * 1000 + [None] * 1000, [[goal]] * 2000)
     assert sampler.guided == 0 and sampler.radius == sampler.options.guide_radius
     assert np.all(points >= 0.0) and np.all(points <= 20.0)
-    assert 0.02 < goal.contains(points).mean() < 0.06              # the goal is 4 % of the workspace
+    assert 0.02 < goal.contains(points).mean() < 0.06  # the goal is 4 % of the workspace
     # goal bias 1: every sample without a segment is in its target region
     sampler = GuidedSampler(np.random.default_rng(7), WORKSPACE, options(bias_probability=0.0, goal_bias=1.0))
     assert goal.contains(sampler.sample(300, [None] * 300, [[goal]] * 300)).all()
@@ -160,7 +164,7 @@ def test_sample_levels_are_uniform_where_the_covariance_bias_asks_for_them():
         assert levels.shape == (500, len(WORKSPACE)) and np.mean(~np.isnan(levels)) == used
     levels = GuidedSampler(np.random.default_rng(9), WORKSPACE, options(covariance_bias=0.25)).levels(4000)
     given = ~np.isnan(levels)
-    assert np.all(given.all(axis=1) | ~given.any(axis=1))      # a sample has levels on every axis or none
+    assert np.all(given.all(axis=1) | ~given.any(axis=1))  # a sample has levels on every axis or none
     assert 0.22 < given[:, 0].mean() < 0.28
     values = levels[given]
     assert values.min() >= 0.0 and values.max() < 1.0 and 0.45 < values.mean() < 0.55

@@ -10,7 +10,7 @@ import pytest
 from simba_cli.belief import belief_model
 from simba_cli.planning.steer import steer
 
-FREE = np.array([[-np.inf, np.inf], [-np.inf, np.inf], [-2.0, 2.0], [-2.0, 2.0]])   # velocity bounds only
+FREE = np.array([[-np.inf, np.inf], [-np.inf, np.inf], [-2.0, 2.0], [-2.0, 2.0]])  # velocity bounds only
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +56,9 @@ def test_the_nominal_position_approaches_the_target(model, corridor):
     position = np.array([0, 1])
     for speed in (0.0, 1.0):
         x0, targets = starts(rng, 300, speed), rng.uniform(2, 18, size=(300, 2))
-        controls, lengths = steer(model.A, model.B, model.K, position, x0, targets, 60, 3.0,
-                                  corridor.system.control_bounds, FREE)
+        controls, lengths = steer(
+            model.A, model.B, model.K, position, x0, targets, 60, 3.0, corridor.system.control_bounds, FREE
+        )
         assert np.all(lengths == 60)
         states = rollout(model, x0, controls)
         dist = np.linalg.norm(states[..., :2] - targets[:, None], axis=2)
@@ -81,8 +82,9 @@ def test_the_first_control_tracks_a_reference_lookahead_away(model, corridor):
         offset = targets[r] - x0[r, :2]
         ref = np.zeros(4)
         ref[:2] = x0[r, :2] + offset * min(1.0, lookahead / np.linalg.norm(offset))
-        np.testing.assert_allclose(controls[r, 0], np.clip(model.K @ (ref - x0[r]), bounds[:, 0], bounds[:, 1]),
-                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            controls[r, 0], np.clip(model.K @ (ref - x0[r]), bounds[:, 0], bounds[:, 1]), rtol=1e-12, atol=1e-12
+        )
 
 
 def test_lengths_cut_at_the_first_state_bound_violation(model, corridor):
@@ -91,10 +93,11 @@ def test_lengths_cut_at_the_first_state_bound_violation(model, corridor):
     rng = np.random.default_rng(3)
     k, steps = 400, 40
     x0, targets = starts(rng, k, 0.3), rng.uniform(-5, 25, size=(k, 2))
-    x0[:20, 0], x0[:20, 2] = 0.2, -1.0                                       # leaving the workspace at once
-    tight = np.array([[0.0, 20.0], [0.0, 20.0], [-1.2, 1.2], [-1.2, 1.2]])   # the workspace and a low speed
-    controls, lengths = steer(model.A, model.B, model.K, np.array([0, 1]), x0, targets, steps, 3.0,
-                              corridor.system.control_bounds, tight)
+    x0[:20, 0], x0[:20, 2] = 0.2, -1.0  # leaving the workspace at once
+    tight = np.array([[0.0, 20.0], [0.0, 20.0], [-1.2, 1.2], [-1.2, 1.2]])  # the workspace and a low speed
+    controls, lengths = steer(
+        model.A, model.B, model.K, np.array([0, 1]), x0, targets, steps, 3.0, corridor.system.control_bounds, tight
+    )
     states = rollout(model, x0, controls)
     out = np.any((states < tight[:, 0]) | (states > tight[:, 1]), axis=2)
     expected = np.where(out.any(axis=1), np.argmax(out, axis=1), steps)
@@ -112,7 +115,17 @@ def test_rows_are_independent(model, corridor):
     bounds, state_bounds = corridor.system.control_bounds, corridor.system.state_bounds
     batch, lengths = steer(model.A, model.B, model.K, np.array([0, 1]), x0, targets, 25, 3.0, bounds, state_bounds)
     for r in range(6):
-        one, length = steer(model.A, model.B, model.K, np.array([0, 1]), x0[r:r + 1], targets[r:r + 1], 25, 3.0,
-                            bounds, state_bounds)
-        np.testing.assert_allclose(one[0], batch[r], rtol=1e-12, atol=1e-12)   # BLAS rounding
+        one, length = steer(
+            model.A,
+            model.B,
+            model.K,
+            np.array([0, 1]),
+            x0[r : r + 1],
+            targets[r : r + 1],
+            25,
+            3.0,
+            bounds,
+            state_bounds,
+        )
+        np.testing.assert_allclose(one[0], batch[r], rtol=1e-12, atol=1e-12)  # BLAS rounding
         assert length[0] == lengths[r]

@@ -26,13 +26,18 @@ def diamond() -> nx.DiGraph:
 
 def diamond_dfa() -> Dfa:
     """The diamond as a complete DFA over two atoms (letters 0-3): the dead end 4 is its rejecting sink."""
-    table = np.array([[0, 1, 2, 4],    # 0: stay, to 1, to 2, to the dead end
-                      [1, 3, 1, 1],    # 1: letter 1 accepts
-                      [2, 2, 3, 2],    # 2: letter 2 accepts
-                      [3, 3, 3, 3],
-                      [4, 4, 4, 4]])
-    return Dfa(atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({3}), sink=4,
-               alphabet=(0, 1, 2, 3))
+    table = np.array(
+        [
+            [0, 1, 2, 4],  # 0: stay, to 1, to 2, to the dead end
+            [1, 3, 1, 1],  # 1: letter 1 accepts
+            [2, 2, 3, 2],  # 2: letter 2 accepts
+            [3, 3, 3, 3],
+            [4, 4, 4, 4],
+        ]
+    )
+    return Dfa(
+        atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({3}), sink=4, alphabet=(0, 1, 2, 3)
+    )
 
 
 def finite(dfa: Dfa) -> dict[int, int]:
@@ -50,7 +55,7 @@ def test_dist_to_accepting_is_unweighted_hops():
     # transitions pruning removed leave the distances: 1 can no longer accept, 0 still goes through 2
     pruned = dfa.with_removed({(1, 1)})
     assert pruned.dist_to_accepting == (2, math.inf, 1, 0, math.inf)
-    assert dfa.dist_to_accepting == (2, 1, 1, 0, math.inf)        # cached per DFA, not shared
+    assert dfa.dist_to_accepting == (2, 1, 1, 0, math.inf)  # cached per DFA, not shared
 
 
 def test_dist_to_accepting_of_a_formula():
@@ -84,8 +89,9 @@ def test_task_plan_takes_the_cheapest_weighted_path():
     assert task_plan(g, 0, {3}, w) == [0, 1, 3]
     # edge cost 1/(w w'): check against a brute-force enumeration of simple paths
     w = state_weights(g.nodes, {0: 3, 1: 2, 2: 9}, {0: 4, 1: 1, 2: 6}, dist)
-    costs = {tuple(p): sum(1 / (w[a] * w[b]) for a, b in zip(p, p[1:], strict=False))
-             for p in nx.all_simple_paths(g, 0, 3)}
+    costs = {
+        tuple(p): sum(1 / (w[a] * w[b]) for a, b in zip(p, p[1:], strict=False)) for p in nx.all_simple_paths(g, 0, 3)
+    }
     assert tuple(task_plan(g, 0, {3}, w)) == min(costs, key=costs.get)
 
 
@@ -95,7 +101,7 @@ def test_task_plan_trivial_and_unreachable():
     w = state_weights(g.nodes, {}, {}, dist)
     assert task_plan(g, 3, {3}, w) == [3]
     assert task_plan(g, 4, {3}, w) is None
-    assert task_plan(dfa_task_graph(diamond_dfa()), 4, {3}, w) is None     # the sink is not in the graph
+    assert task_plan(dfa_task_graph(diamond_dfa()), 4, {3}, w) is None  # the sink is not in the graph
 
 
 def test_guide_segments_hold_the_state_and_the_point_that_advances():
@@ -118,7 +124,7 @@ def nearest_oracle(tree, ids, point, level):
         dist = np.linalg.norm(tree.mean[vid, :2] - point)
         if np.all(sd <= cap * (1 + 1e-12)) and dist < best_dist:
             best, best_dist = int(vid), dist
-    if best is None:                    # no vertex is tight enough on every axis: the nearest of all
+    if best is None:  # no vertex is tight enough on every axis: the nearest of all
         best = int(ids[np.argmin(np.linalg.norm(tree.mean[ids, :2] - point, axis=1))])
     return best
 
@@ -140,7 +146,7 @@ def test_tree_nearest_within_a_covariance_level():
     assert tree.nearest_among(ids, point, np.array([1.0, 1.0])) == nearest
     tightest_x = int(ids[np.argmin(tree.axis_spread[ids, 0])])
     if tree.axis_spread[tightest_x, 1] <= tree.axis_spread[ids, 1].max():
-        assert tree.nearest_among(ids, point, np.array([0.0, np.nan])) == tightest_x   # tightest along x
+        assert tree.nearest_among(ids, point, np.array([0.0, np.nan])) == tightest_x  # tightest along x
     for level in ([0.0, 0.0], [0.3, 0.9], [0.7, 0.2], [1.0, 1.0], [np.nan, 0.5], [np.nan, np.nan]):
         want = nearest_oracle(tree, ids, point, level)
         assert tree.nearest_among(ids, point, np.array(level)) == want
@@ -164,8 +170,9 @@ def three_state_dfa() -> Dfa:
     """0 start, 1 accepting, 2 sink; letter 1 advances, letter 2 kills, letter 0 stays, letter 3 is outside
     the alphabet."""
     table = np.array([[0, 1, 2, -1], [1, 1, 2, -1], [2, 2, 2, -1]])
-    return Dfa(atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({1}), sink=2,
-               alphabet=(0, 1, 2))
+    return Dfa(
+        atoms=(Atom("p"), Atom("q")), table=table, initial=0, accepting=frozenset({1}), sink=2, alphabet=(0, 1, 2)
+    )
 
 
 def test_dfa_runs_cut_at_sink_and_after_accepting():
@@ -191,10 +198,11 @@ def test_dfa_runs_without_a_sink_and_with_a_task_plan():
     assert valid.tolist() == [3, 3] and dfa.accepting_mask[qs[0, 2]]
     three = three_state_dfa()
     to_sink_allowed = np.eye(3, dtype=bool)
-    to_sink_allowed[0, 2] = True               # a "plan" 0 -> 2: advancing to 1 now leaves it
-    _, valid = dfa_runs(three, np.zeros(2, dtype=int), np.array([[0, 1], [2, 0]]), np.array([2, 2]),
-                        allowed=to_sink_allowed)
-    assert valid.tolist() == [1, 0]    # the sink is never a valid step, plan or not
+    to_sink_allowed[0, 2] = True  # a "plan" 0 -> 2: advancing to 1 now leaves it
+    _, valid = dfa_runs(
+        three, np.zeros(2, dtype=int), np.array([[0, 1], [2, 0]]), np.array([2, 2]), allowed=to_sink_allowed
+    )
+    assert valid.tolist() == [1, 0]  # the sink is never a valid step, plan or not
 
 
 def test_dfa_successors_and_letters_match_step():
@@ -210,8 +218,9 @@ def test_dfa_successors_and_letters_match_step():
         held |= {Atom(p, False) for p, on in zip(props, outside[row], strict=True) if on}
         assert bits[row] == dfa.bits(held)
     q = rng.integers(0, dfa.num_states, size=50)
-    np.testing.assert_array_equal(dfa.successors(q, bits),
-                                  [dfa.step_bits(int(a), int(b)) for a, b in zip(q, bits, strict=True)])
+    np.testing.assert_array_equal(
+        dfa.successors(q, bits), [dfa.step_bits(int(a), int(b)) for a, b in zip(q, bits, strict=True)]
+    )
     assert dfa.accepting_mask.tolist() == [s in dfa.accepting for s in range(dfa.num_states)]
 
 
@@ -245,7 +254,7 @@ def test_batched_nearest_equals_one_query_at_a_time():
     levels = np.where(rng.random((40, 1)) < 0.5, rng.random((40, 2)) ** 3, np.nan)
     want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
     assert tree.nearest_batch(qs, points, levels).tolist() == want
-    for i in range(300):                      # a tail of vertices added since the k-d trees were built
+    for i in range(300):  # a tail of vertices added since the k-d trees were built
         tree.add(rng.uniform(0, 20, size=4), np.eye(4) * rng.uniform(0.001, 3), np.zeros((4, 4)), i % 3)
     want = [nearest_oracle(tree, tree.state_ids(int(q)), points[r], levels[r]) for r, q in enumerate(qs)]
     assert tree.nearest_batch(qs, points, levels).tolist() == want

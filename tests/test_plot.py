@@ -113,8 +113,10 @@ def test_3d_top_and_side_views(tmp_path, drone, drone_plan, suffix):
 def test_tree_overlay_and_pdf(tmp_path, corridor, corridor_stored):
     plan = corridor_stored
     means = plan.means
-    tree = {"belief_tree": {"mean": means.tolist(), "parent": [-1] + list(range(len(means) - 1))},
-            "guide_path": means[::3, :2].tolist()}
+    tree = {
+        "belief_tree": {"mean": means.tolist(), "parent": [-1] + list(range(len(means) - 1))},
+        "guide_path": means[::3, :2].tolist(),
+    }
     png = plot_problem(corridor, plan, tree=tree, path=tmp_path / "tree.png")
     assert_picture(png, 900, 600)
     pdf = plot_problem(corridor, plan, tree=tree, path=tmp_path / "tree.pdf")

@@ -26,7 +26,7 @@ def point_symbol(problem, x: np.ndarray, eps: float = 1e-6) -> frozenset[Atom]:
     out = set()
     for name, prop in problem.propositions.items():
         pieces = problem.regions[prop.region].pieces
-        slack = [np.min(p.b - p.A @ x) for p in pieces]      # > 0 inside the piece
+        slack = [np.min(p.b - p.A @ x) for p in pieces]  # > 0 inside the piece
         if max(slack) > eps:
             out.add(Atom(name, True))
         elif all(np.max(p.A @ x - p.b) > eps for p in pieces):
@@ -37,19 +37,19 @@ def point_symbol(problem, x: np.ndarray, eps: float = 1e-6) -> frozenset[Atom]:
 def test_alphabet_shrinks_on_underwater(underwater):
     atoms = (Atom("a"), Atom("b"), Atom("c"), Atom("o", False))
     symbols = realizable_symbols(underwater, atoms)
-    assert frozenset({Atom("a"), Atom("b")}) not in symbols            # a and b are disjoint
+    assert frozenset({Atom("a"), Atom("b")}) not in symbols  # a and b are disjoint
     assert frozenset({Atom("a"), Atom("c")}) not in symbols
-    assert frozenset({Atom("c"), Atom("o", False)}) in symbols         # the surface minus the rock
+    assert frozenset({Atom("c"), Atom("o", False)}) in symbols  # the surface minus the rock
     assert frozenset() in symbols and frozenset({Atom("o", False)}) in symbols
-    assert len(symbols) == 8   # {}, !o, a, b, c and each of a, b, c with !o
+    assert len(symbols) == 8  # {}, !o, a, b, c and each of a, b, c with !o
 
 
 def test_alphabet_pruning_removes_a_dfa_edge(underwater):
     dfa, report = problem_dfa(underwater, underwater.formulas["phi2"])
     full = build_dfa(underwater.formulas["phi2"])
     ac = {Atom("a"), Atom("c"), Atom("o", False)}
-    assert full.step(full.initial, ac) in full.accepting                # a and c at once: done at once
-    assert dfa.step_bits(dfa.initial, dfa.bits(ac)) == -1               # not a symbol any belief shows
+    assert full.step(full.initial, ac) in full.accepting  # a and c at once: done at once
+    assert dfa.step_bits(dfa.initial, dfa.bits(ac)) == -1  # not a symbol any belief shows
     assert (report.symbols_total, report.symbols_kept) == (8, 6)
     assert report.edges_full > report.edges == report.edges_alphabet
     assert report.symbols_removed == 2 and report.step_bound == pytest.approx(np.sqrt(2) * 1.125)
@@ -62,17 +62,18 @@ def test_adjacency_removes_a_jump(underwater):
     jump = dfa.bits({Atom("c"), Atom("o", False)})
     assert (after_a, jump) in dfa.removed and report.transitions_removed >= 1
     assert build_dfa("G !o & F (a & X c)", [dfa.symbol(s) for s in dfa.alphabet]).num_states == dfa.num_states
-    assert dfa.dist_to_accepting[dfa.initial] == float("inf")           # the task cannot be done at all
-    assert dfa.accepts([{Atom("a"), Atom("o", False)}, {Atom("c"), Atom("o", False)}])   # language unchanged
+    assert dfa.dist_to_accepting[dfa.initial] == float("inf")  # the task cannot be done at all
+    assert dfa.accepts([{Atom("a"), Atom("o", False)}, {Atom("c"), Atom("o", False)}])  # language unchanged
 
 
 def shifted_boxes(underwater, gap: float):
     """A hand-made problem: boxes p = [0,10]^2 and q right of it at the given gap."""
-    regions = {"p": Region("p", (box_polytope(np.array([[0.0, 10.0], [0.0, 10.0]])),)),
-               "q": Region("q", (box_polytope(np.array([[10.0 + gap, 20.0 + gap], [0.0, 10.0]])),))}
+    regions = {
+        "p": Region("p", (box_polytope(np.array([[0.0, 10.0], [0.0, 10.0]])),)),
+        "q": Region("q", (box_polytope(np.array([[10.0 + gap, 20.0 + gap], [0.0, 10.0]])),)),
+    }
     props = {n: Proposition(n, n, 0.95) for n in regions}
-    return replace(underwater, regions=regions, propositions=props, formulas={"t": "F (p & X q)"},
-                   default_formula="t")
+    return replace(underwater, regions=regions, propositions=props, formulas={"t": "F (p & X q)"}, default_formula="t")
 
 
 @pytest.mark.parametrize("gap,removed", [(1.0, False), (1.5, False), (1.7, True), (30.0, True)])
@@ -87,7 +88,7 @@ def test_adjacency_graph(underwater, drone):
     g = region_adjacency(underwater)
     assert g.has_edge("c", "o") and not g.has_edge("a", "b") and not g.has_edge("a", "o")
     assert g.has_edge("a", "free")
-    assert region_adjacency(underwater, reach=10.0).has_edge("a", "o")   # the ceiling is 10 below a
+    assert region_adjacency(underwater, reach=10.0).has_edge("a", "o")  # the ceiling is 10 below a
     h = region_adjacency(drone)
     assert h.has_edge("b", "o") and h.has_edge("c", "o") and not h.has_edge("a", "b")
 
@@ -156,8 +157,10 @@ def test_point_belief_labels_are_realizable(underwater, drone, seed, which):
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), formula=st.sampled_from(["G !o & F (a & X c)", "F (c & X (!c & F a))",
-                                                                "F (c & X X o) | G (!o)", "F (o & X X a)"]))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    formula=st.sampled_from(["G !o & F (a & X c)", "F (c & X (!c & F a))", "F (c & X X o) | G (!o)", "F (o & X X a)"]),
+)
 def test_point_trajectories_never_use_removed_transitions(seed, formula, underwater):
     """Nominal trajectories within the state and control bounds, labelled point-wise at every step, from the
     problem's start (pruning uses it for the first two symbols), which is moved to each example's."""
@@ -192,8 +195,10 @@ def test_the_start_prunes_the_first_two_symbols(underwater):
     assert dfa.dist_to_accepting[dfa.initial] == float("inf")
     why = unsatisfiable(underwater, formula)
     assert "from the start at (" in why
-    assert why.endswith(f"the steps toward acceptance that no motion can make: !o & c from state {after} (the first "
-                        "step from the start (at most 0.177) does not reach them)"), why
+    assert why.endswith(
+        f"the steps toward acceptance that no motion can make: !o & c from state {after} (the first "
+        "step from the start (at most 0.177) does not reach them)"
+    ), why
     piece = underwater.regions[underwater.propositions["c"].region].pieces[0]
     x = underwater.initial.mean.copy()
     x[list(underwater.system.position)] = piece.vertices.mean(axis=0)
@@ -278,8 +283,9 @@ def test_the_spread_that_suffices_reaches_the_threshold_at_the_centre():
     assert enough == pytest.approx(0.446, abs=1e-3) and spread_limit(square, 0.95)[1] == pytest.approx(0.608, abs=1e-3)
     assert 1 - 4 * ndtr(-1 / enough) == pytest.approx(0.95, abs=1e-9)
     long = Region("g", (box_polytope(np.array([[0.0, 40.0], [0.0, 2.0]])),))
-    assert 1 - 2 * ndtr(-1 / sufficient_spread(long, 0.95)) - 2 * ndtr(-20 / sufficient_spread(long, 0.95)) \
-        == pytest.approx(0.95, abs=1e-9)
+    assert 1 - 2 * ndtr(-1 / sufficient_spread(long, 0.95)) - 2 * ndtr(
+        -20 / sufficient_spread(long, 0.95)
+    ) == pytest.approx(0.95, abs=1e-9)
 
 
 def test_an_until_whose_regions_are_farther_apart_than_a_step_names_the_cut(corridor):

@@ -83,7 +83,7 @@ def test_formula_names_and_planner_overrides_are_the_library_s(corridor, underwa
         corridor.formula_name("phi9")
     assert corridor.formula_or_text("via_beacon", "FORMULA") == (corridor.formulas["via_beacon"], "via_beacon")
     assert corridor.formula_or_text("F goal", "FORMULA") == ("F goal", None)
-    assert corridor.formula_or_text("goal", "FORMULA") == ("goal", None)         # a proposition is a formula
+    assert corridor.formula_or_text("goal", "FORMULA") == ("goal", None)  # a proposition is a formula
     with pytest.raises(SpecError, match="did you mean 'via_beacon'") as info:
         corridor.formula_or_text("via_beacn", "FORMULA")
     assert info.value.field == "FORMULA"
@@ -98,12 +98,16 @@ def test_formula_names_and_planner_overrides_are_the_library_s(corridor, underwa
 
 
 def test_console_script_exit_code_and_no_traceback():
-    proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", "validate", str(BAD / "unstable.yaml")],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "simba_cli.cli", "validate", str(BAD / "unstable.yaml")], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "controller" in proc.stderr
-    proc = subprocess.run([sys.executable, "-m", "simba_cli.cli", "--debug", "info", str(BAD / "unstable.yaml")],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "simba_cli.cli", "--debug", "info", str(BAD / "unstable.yaml")],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2 and "Traceback" in proc.stderr
 
 
@@ -159,7 +163,7 @@ def test_continuous_system_is_discretized():
     np.testing.assert_allclose(Ad, [[1, 0.5], [0, 1]])
     np.testing.assert_allclose(Bd, [[0.125], [0.5]])
     # white acceleration noise of intensity q: Qd = q [[dt^3/3, dt^2/2], [dt^2/2, dt]]
-    np.testing.assert_allclose(Qd, 0.2 * np.array([[0.5 ** 3 / 3, 0.5 ** 2 / 2], [0.5 ** 2 / 2, 0.5]]))
+    np.testing.assert_allclose(Qd, 0.2 * np.array([[0.5**3 / 3, 0.5**2 / 2], [0.5**2 / 2, 0.5]]))
 
 
 def test_lqr_gain_and_spectral_radius(underwater):

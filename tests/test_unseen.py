@@ -26,17 +26,41 @@ from simba_cli.problem import load_problem
 UNSEEN = ROOT / "tests" / "data" / "unseen"
 
 
-@pytest.mark.parametrize("name, formula", [
-    ("orchard", "deliver"), ("orchard", "inspect"), ("shaft", "reach"), ("shaft", "via"),
-    ("harbour_boat", "dock_then_any"), ("harbour_boat", "charge_first"), ("tabletop", "seq"), ("tabletop", "strict"),
-    ("sea_survey", "unordered"), ("sea_survey", "two_surveys"), ("dpv", "survey"), ("dpv", "sequence"),
-    ("warehouse_robot", "charge_then_exit"), ("warehouse_robot", "inspect_recharge"), ("mocap_lab", "patrol"),
-    ("mocap_lab", "patrol_guarded"),
-    ("uwb_workshop", "tour"), ("uwb_workshop", "tour_rev"), ("microstage", "assemble"), ("uav_survey", "mission"),
-    ("uav_survey", "through_jam"), ("hospital", "deliver"), ("hospital", "implies"), ("aisle_tight", "to_dock"),
-    ("drone_triple", "pick"), ("drone_triple", "round_trip"), ("harbour_patrol", "any_order"),
-    ("harbour_patrol", "a_b_a"), ("rail_cart", "inspect"), ("wall_run", "shuttle"),
-])
+@pytest.mark.parametrize(
+    "name, formula",
+    [
+        ("orchard", "deliver"),
+        ("orchard", "inspect"),
+        ("shaft", "reach"),
+        ("shaft", "via"),
+        ("harbour_boat", "dock_then_any"),
+        ("harbour_boat", "charge_first"),
+        ("tabletop", "seq"),
+        ("tabletop", "strict"),
+        ("sea_survey", "unordered"),
+        ("sea_survey", "two_surveys"),
+        ("dpv", "survey"),
+        ("dpv", "sequence"),
+        ("warehouse_robot", "charge_then_exit"),
+        ("warehouse_robot", "inspect_recharge"),
+        ("mocap_lab", "patrol"),
+        ("mocap_lab", "patrol_guarded"),
+        ("uwb_workshop", "tour"),
+        ("uwb_workshop", "tour_rev"),
+        ("microstage", "assemble"),
+        ("uav_survey", "mission"),
+        ("uav_survey", "through_jam"),
+        ("hospital", "deliver"),
+        ("hospital", "implies"),
+        ("aisle_tight", "to_dock"),
+        ("drone_triple", "pick"),
+        ("drone_triple", "round_trip"),
+        ("harbour_patrol", "any_order"),
+        ("harbour_patrol", "a_b_a"),
+        ("rail_cart", "inspect"),
+        ("wall_run", "shuttle"),
+    ],
+)
 def test_plans_on_unseen_problems_hold_in_execution(name, formula):
     problem = load_problem(UNSEEN / f"{name}.yaml")
     result = plan(problem, problem.formula(formula), seed=0, max_iterations=40)
@@ -83,8 +107,7 @@ def test_a_plan_an_overshooting_loop_breaks_in_execution_is_refused():
     assert result.reason.startswith("no plan within 3 iterations, after the execution judge refused ")
     low = [c for c in result.execution.literals if c.in_formula and c.below_bound]
     assert low and all(c.atom == "!o" for c in low)
-    degraded = monte_carlo(problem, (result.formula, result.nominal_controls), 2000, np.random.default_rng(1),
-                           "plan")
+    degraded = monte_carlo(problem, (result.formula, result.nominal_controls), 2000, np.random.default_rng(1), "plan")
     assert not [c for c in degraded.literals if c.in_formula and c.below_bound]
     from simba_cli.check import check_plan
     from simba_cli.io.plan import plan_document, stored_plan
@@ -138,8 +161,7 @@ def test_a_failure_near_a_worse_region_says_the_model_assumed_its_r():
     text = result.report.text
     assert "no listed noise region measures better than the default" in text, text
     assert "near jammer (an R not below the default's) the model assumed the worst R of the map" in text, text
-    witness = steer_plan(problem, problem.formula(), [[1.5, 9.1], [28.3, 9.1], [28.95, 9.05]], hold=10,
-                         tolerance=0.2)
+    witness = steer_plan(problem, problem.formula(), [[1.5, 9.1], [28.3, 9.1], [28.95, 9.05]], hold=10, tolerance=0.2)
     assert witness.success, witness.reason
     assert not monte_carlo(problem, witness, 1000, np.random.default_rng(0)).violations
 

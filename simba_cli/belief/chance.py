@@ -118,8 +118,15 @@ def _owen(h, k, rho, s, Ph, Pk):
     return 0.5 * (Ph + Pk) - owens_t(h, (k - rho * h) / (h * s)) - owens_t(k, (h - rho * k) / (k * s)) - delta
 
 
-def _pair_unions(model: BeliefModel, S_flat: np.ndarray, sd: np.ndarray, z: np.ndarray, v: np.ndarray,
-                 owner: np.ndarray, pair: np.ndarray) -> np.ndarray:
+def _pair_unions(
+    model: BeliefModel,
+    S_flat: np.ndarray,
+    sd: np.ndarray,
+    z: np.ndarray,
+    v: np.ndarray,
+    owner: np.ndarray,
+    pair: np.ndarray,
+) -> np.ndarray:
     """P(V_i or V_j) - PAIR_ROUNDING (capped at 1) for pairs `pair` of beliefs `owner` (see `_pair_tightened`);
     S_flat (F, d*d) flattened position covariances, sd (F, M) the half-spaces' standard deviations."""
     pairs = model.pairs
@@ -139,8 +146,9 @@ def _pair_unions(model: BeliefModel, S_flat: np.ndarray, sd: np.ndarray, z: np.n
     return np.minimum(v_i + v_j - both - PAIR_ROUNDING, 1.0)
 
 
-def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndarray, piece_out: np.ndarray,
-                    regions: np.ndarray) -> np.ndarray:
+def _pair_tightened(
+    model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndarray, piece_out: np.ndarray, regions: np.ndarray
+) -> np.ndarray:
     """Outside bounds of region regions[e] for F beliefs with pieces tightened by pairs of half-spaces:
     position covariances S (F, d, d), standardized margins z and violation probabilities v (F, M) (exact
     in every piece whose single bound piece_out (F, pieces) is below 1), regions (F,) -> (F,).
@@ -162,13 +170,13 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     S_flat = S.reshape(F, -1)
     sd = np.sqrt(np.maximum(S_flat @ stack.quadratic, 0.0))
     out = np.array(piece_out, dtype=float)
-    pieces = stack.region_pieces.T[regions]                                  # (F, most pieces), padded
+    pieces = stack.region_pieces.T[regions]  # (F, most pieces), padded
     fresh = np.ones(pieces.shape, dtype=bool)
     fresh[:, 1:] = pieces[:, 1:] != pieces[:, :-1]
     owner, piece = np.nonzero(fresh)
     piece = pieces[owner, piece]
     current = out[owner, piece]
-    rows = stack.piece_rows.T[piece]                                         # (E, h)
+    rows = stack.piece_rows.T[piece]  # (E, h)
     values = np.where(pairs.row_valid.T[piece], v[owner[:, None], rows], -np.inf)
     order = np.argsort(-values, axis=1)[:, :3]
     entry = np.arange(len(owner))[:, None]
@@ -178,8 +186,9 @@ def _pair_tightened(model: BeliefModel, S: np.ndarray, z: np.ndarray, v: np.ndar
     top_pair = pairs.index[first, second]
     keep = np.flatnonzero(live)
     if len(keep):
-        np.maximum.at(out, (owner[keep], piece[keep]),
-                      _pair_unions(model, S_flat, sd, z, v, owner[keep], top_pair[keep]))
+        np.maximum.at(
+            out, (owner[keep], piece[keep]), _pair_unions(model, S_flat, sd, z, v, owner[keep], top_pair[keep])
+        )
     third = top[:, 2] if top.shape[1] > 2 else np.full(len(owner), -np.inf)
     again = np.flatnonzero((current < 1.0) & (top[:, 0] + third > out[owner, piece]))
     if len(again):
@@ -219,9 +228,16 @@ def _rows(x: np.ndarray, lead: tuple, core: int) -> np.ndarray:
     return x.reshape((-1,) + x.shape[-core:])
 
 
-def _tighten_outside(model: BeliefModel, covariances: np.ndarray, z: np.ndarray, v: np.ndarray,
-                     piece_in: np.ndarray, piece_out: np.ndarray, region_out: np.ndarray,
-                     risk: np.ndarray | None) -> np.ndarray:
+def _tighten_outside(
+    model: BeliefModel,
+    covariances: np.ndarray,
+    z: np.ndarray,
+    v: np.ndarray,
+    piece_in: np.ndarray,
+    piece_out: np.ndarray,
+    region_out: np.ndarray,
+    risk: np.ndarray | None,
+) -> np.ndarray:
     """region_out with the pairwise piece bounds (`_pair_tightened`) where they can change a label: some
     proposition on the region has a threshold (raised by the risk the label subtracts) above the single
     bound but not above the union bound's ceiling min(1, sum_j v_j) = 1 - piece_in per piece (tested with the
@@ -239,8 +255,14 @@ def _tighten_outside(model: BeliefModel, covariances: np.ndarray, z: np.ndarray,
     elements, chosen = np.nonzero(could.reshape(-1, regions))
     S = _rows(_position_covariance(model, covariances), lead, 2)[elements]
     flat = region_out.reshape(-1, regions)
-    flat[elements, chosen] = _pair_tightened(model, S, _rows(z, lead, 1)[elements], _rows(v, lead, 1)[elements],
-                                             piece_out.reshape(-1, piece_out.shape[-1])[elements], chosen)
+    flat[elements, chosen] = _pair_tightened(
+        model,
+        S,
+        _rows(z, lead, 1)[elements],
+        _rows(v, lead, 1)[elements],
+        piece_out.reshape(-1, piece_out.shape[-1])[elements],
+        chosen,
+    )
     return flat.reshape(region_out.shape)
 
 
@@ -285,8 +307,9 @@ def region_bounds(model: BeliefModel, piece_in: np.ndarray, piece_out: np.ndarra
     return inside, outside
 
 
-def bounds(model: BeliefModel, means: np.ndarray, covariances: np.ndarray, risk: np.ndarray | None = None
-           ) -> tuple[np.ndarray, np.ndarray]:
+def bounds(
+    model: BeliefModel, means: np.ndarray, covariances: np.ndarray, risk: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Lower bounds (p_in, p_out) on P(x in region) and P(x not in region) for each proposition, in
     `model.propositions` order: means (..., n), covariances (..., n, n) of the state -> 2 x (..., P).
     p_out uses the pairwise piece bound only where it can change the label (`_tighten_outside`).
@@ -321,8 +344,10 @@ def holds(model: BeliefModel, p_in: np.ndarray, p_out: np.ndarray) -> tuple[np.n
 def symbols(model: BeliefModel, inside: np.ndarray, outside: np.ndarray) -> list[frozenset[Atom]]:
     """The label (set of atoms that hold) of each row of boolean arrays (s, P) -> s frozensets."""
     atoms_in, atoms_out = np.array(model.atoms_inside, dtype=object), np.array(model.atoms_outside, dtype=object)
-    return [frozenset(atoms_in[row_in].tolist() + atoms_out[row_out].tolist())
-            for row_in, row_out in zip(np.atleast_2d(inside), np.atleast_2d(outside), strict=True)]
+    return [
+        frozenset(atoms_in[row_in].tolist() + atoms_out[row_out].tolist())
+        for row_in, row_out in zip(np.atleast_2d(inside), np.atleast_2d(outside), strict=True)
+    ]
 
 
 def label(model: BeliefModel, belief) -> frozenset[Atom]:
@@ -333,8 +358,14 @@ def label(model: BeliefModel, belief) -> frozenset[Atom]:
     return symbols(model, inside, outside)[0]
 
 
-def probability_inside(mu: np.ndarray, S: np.ndarray, region: Region, method: str = "mc",
-                       rng: np.random.Generator | None = None, samples: int = 100_000) -> float:
+def probability_inside(
+    mu: np.ndarray,
+    S: np.ndarray,
+    region: Region,
+    method: str = "mc",
+    rng: np.random.Generator | None = None,
+    samples: int = 100_000,
+) -> float:
     """P(x in region) for x ~ N(mu, S) in workspace coordinates, near-exactly, for verification.
 
     "mc": the fraction of `samples` draws from `rng` that fall in the region (standard error
@@ -358,8 +389,7 @@ def probability_inside(mu: np.ndarray, S: np.ndarray, region: Region, method: st
             for subset in combinations(pieces, size):
                 A = np.vstack([piece.A for piece in subset])
                 b = np.concatenate([piece.b for piece in subset])
-                value = multivariate_normal.cdf(b, mean=A @ mu, cov=A @ S @ A.T, allow_singular=True,
-                                                rng=rng)
+                value = multivariate_normal.cdf(b, mean=A @ mu, cov=A @ S @ A.T, allow_singular=True, rng=rng)
                 total += (-1) ** (size + 1) * float(value)
         return float(np.clip(total, 0.0, 1.0))
     raise SimbaError(f"unknown method {method!r}: use 'mc' or 'genz'")

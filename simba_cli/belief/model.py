@@ -210,23 +210,32 @@ def stack_regions(regions: list[Region], dim: int) -> StackedRegions:
     b = np.concatenate(rows_b) if rows_b else np.zeros(0)
     pieces, groups = np.array(piece_starts, dtype=np.intp), np.array(region_starts, dtype=np.intp)
     return StackedRegions(
-        A=A, b=b, piece_starts=pieces, region_starts=groups,
-        piece_sum=_membership(pieces, row), region_sum=_membership(groups, piece),
-        piece_rows=_members(pieces, row), region_pieces=_members(groups, piece),
+        A=A,
+        b=b,
+        piece_starts=pieces,
+        region_starts=groups,
+        piece_sum=_membership(pieces, row),
+        region_sum=_membership(groups, piece),
+        piece_rows=_members(pieces, row),
+        region_pieces=_members(groups, piece),
         row_piece=np.searchsorted(pieces, np.arange(row), side="right") - 1,
-        quadratic=np.einsum("mi,mj->ijm", A, A).reshape(dim * dim, -1))
+        quadratic=np.einsum("mi,mj->ijm", A, A).reshape(dim * dim, -1),
+    )
 
 
 def _piece_pairs(piece_starts: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All pairs i < j of rows within one piece, a piece's pairs consecutive: (pairs, 2) rows, (pairs,) piece,
     and (pieces + 1,) the first pair id of each piece."""
     sizes = np.diff(np.append(piece_starts, rows)).astype(np.intp)
-    pairs = [np.stack(np.triu_indices(size, k=1), axis=1) + first
-             for first, size in zip(piece_starts, sizes, strict=True)]
+    pairs = [
+        np.stack(np.triu_indices(size, k=1), axis=1) + first for first, size in zip(piece_starts, sizes, strict=True)
+    ]
     counts = sizes * (sizes - 1) // 2
-    return (np.concatenate(pairs).astype(np.intp) if pairs else np.zeros((0, 2), dtype=np.intp),
-            np.repeat(np.arange(len(sizes), dtype=np.intp), counts),
-            np.concatenate([[0], np.cumsum(counts)]).astype(np.intp))
+    return (
+        np.concatenate(pairs).astype(np.intp) if pairs else np.zeros((0, 2), dtype=np.intp),
+        np.repeat(np.arange(len(sizes), dtype=np.intp), counts),
+        np.concatenate([[0], np.cumsum(counts)]).astype(np.intp),
+    )
 
 
 def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) -> dict[str, np.ndarray]:
@@ -259,9 +268,9 @@ def _recursion_maps(A: np.ndarray, C: np.ndarray, Q: np.ndarray, F: np.ndarray) 
     a, b = np.divmod(np.arange(p * p), p)
     noise[np.arange(p * p), len(upper) + a * size + b] = 1.0
     return {
-        "upper": upper, "full_from_upper": full_from_upper,
-        "predict_map": np.vstack([duplicate @ np.hstack([vec_prior[:, upper], vec_prior @ to_array]),
-                                  constant, noise]),
+        "upper": upper,
+        "full_from_upper": full_from_upper,
+        "predict_map": np.vstack([duplicate @ np.hstack([vec_prior[:, upper], vec_prior @ to_array]), constant, noise]),
         "spread_map": duplicate @ np.kron(F, F).T[:, upper],
     }
 
@@ -277,10 +286,15 @@ def _pair_tables(regions: StackedRegions) -> PairTables:
     members = regions.piece_rows
     valid = np.ones(members.shape, dtype=bool)
     valid[1:] = members[1:] != members[:-1]
-    return PairTables(rows=pairs, piece=piece, opposite=_opposite(regions.A, regions.b, pairs),
-                      quadratic=np.einsum("pi,pj->ijp", regions.A[pairs[:, 0]], regions.A[pairs[:, 1]]
-                                          ).reshape(dim * dim, -1),
-                      index=index, piece_starts=piece_starts, row_valid=valid)
+    return PairTables(
+        rows=pairs,
+        piece=piece,
+        opposite=_opposite(regions.A, regions.b, pairs),
+        quadratic=np.einsum("pi,pj->ijp", regions.A[pairs[:, 0]], regions.A[pairs[:, 1]]).reshape(dim * dim, -1),
+        index=index,
+        piece_starts=piece_starts,
+        row_valid=valid,
+    )
 
 
 def _members(starts: np.ndarray, size: int) -> np.ndarray:
@@ -326,23 +340,32 @@ def _as_slice(indices) -> slice | None:
 
 def _threshold_range(problem: Problem, names: tuple[str, ...], region_names: tuple[str, ...]) -> np.ndarray:
     """(2, regions): the lowest and highest threshold among the propositions on each region."""
-    per_region = [[problem.propositions[p].probability for p in names if problem.propositions[p].region == r]
-                  for r in region_names]
+    per_region = [
+        [problem.propositions[p].probability for p in names if problem.propositions[p].region == r]
+        for r in region_names
+    ]
     return np.array([[min(t) for t in per_region], [max(t) for t in per_region]], dtype=float).reshape(2, -1)
 
 
 def _noise_model(problem: Problem, n: int, position: np.ndarray) -> NoiseModel:
     """The noise map of `problem` for states of dimension n whose workspace coordinates are `position`."""
     regions = stack_regions([problem.regions[name] for name, _ in problem.noise.entries], len(position))
-    listed = [np.asarray(R, dtype=float) for _, R in problem.noise.entries] + [np.asarray(problem.noise.default,
-                                                                                                 dtype=float)]
+    listed = [np.asarray(R, dtype=float) for _, R in problem.noise.entries] + [
+        np.asarray(problem.noise.default, dtype=float)
+    ]
     top = max(float(np.linalg.eigvalsh(R)[-1]) for R in listed)
     R = np.stack(listed + [top * np.eye(len(listed[0]))])
     state_A = np.zeros((len(regions.b), n))
     state_A[:, position] = regions.A
-    return NoiseModel(regions=regions, R=R, rule=problem.noise.rule, gate=problem.noise.gate,
-                      fold_exact=fold_is_exact(R), quadratic=_upper_quadratic(state_A, n),
-                      unsafe=_unsafe_entries(R[:-1]))
+    return NoiseModel(
+        regions=regions,
+        R=R,
+        rule=problem.noise.rule,
+        gate=problem.noise.gate,
+        fold_exact=fold_is_exact(R),
+        quadratic=_upper_quadratic(state_A, n),
+        unsafe=_unsafe_entries(R[:-1]),
+    )
 
 
 def belief_model(problem: Problem) -> BeliefModel:
@@ -354,15 +377,29 @@ def belief_model(problem: Problem) -> BeliefModel:
     regions = stack_regions([problem.regions[name] for name in region_names], len(position))
     A, C, Q = (np.asarray(M, dtype=float) for M in (system.A, system.C, system.Q))
     F = np.asarray(system.closed_loop, dtype=float)
-    dynamics = Dynamics(A=A, B=np.asarray(system.B, dtype=float), C=C, Q=Q, K=np.asarray(system.K, dtype=float),
-                        F=F, **_recursion_maps(A, C, Q, F))
+    dynamics = Dynamics(
+        A=A,
+        B=np.asarray(system.B, dtype=float),
+        C=C,
+        Q=Q,
+        K=np.asarray(system.K, dtype=float),
+        F=F,
+        **_recursion_maps(A, C, Q, F),
+    )
     return BeliefModel(
-        dynamics=dynamics, position=position, position_slice=_as_slice(system.position), propositions=names,
+        dynamics=dynamics,
+        position=position,
+        position_slice=_as_slice(system.position),
+        propositions=names,
         thresholds=np.array([problem.propositions[name].probability for name in names], dtype=float),
-        proposition_region=np.array([region_names.index(problem.propositions[name].region) for name in names],
-                                    dtype=np.intp),
-        threshold_range=_threshold_range(problem, names, region_names), regions=regions,
-        pairs=_pair_tables(regions), noise=_noise_model(problem, A.shape[0], position))
+        proposition_region=np.array(
+            [region_names.index(problem.propositions[name].region) for name in names], dtype=np.intp
+        ),
+        threshold_range=_threshold_range(problem, names, region_names),
+        regions=regions,
+        pairs=_pair_tables(regions),
+        noise=_noise_model(problem, A.shape[0], position),
+    )
 
 
 FOLD_TOLERANCE = 1e-4

@@ -134,8 +134,9 @@ def noise_schedule(model: BeliefModel, positions: np.ndarray) -> NoiseSchedule:
     return NoiseSchedule(index, weigh, margins, weigh.any(axis=tuple(range(weigh.ndim - 1))).tolist())
 
 
-def scheduled_noise(model: BeliefModel, means: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
+def scheduled_noise(
+    model: BeliefModel, means: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The `model.noise.R` index the belief model used at steps 1..N of a belief trajectory (means (N+1, n),
     Sigma and Lambda (N+1, n, n), step 0 the start) and the risk it charged there -> (N,) twice: the
     `noise_schedule` of the nominal, with the weighed steps' R chosen by `gated_choice` from the state's

@@ -52,8 +52,11 @@ class Belief:
 def initial_belief(problem: Problem) -> Belief:
     """b0 of the problem: (mean, Sigma0, Lambda0)."""
     init = problem.initial
-    return Belief(np.asarray(init.mean, dtype=float), np.asarray(init.covariance, dtype=float),
-                  np.asarray(init.estimate_covariance, dtype=float))
+    return Belief(
+        np.asarray(init.mean, dtype=float),
+        np.asarray(init.covariance, dtype=float),
+        np.asarray(init.estimate_covariance, dtype=float),
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,9 +141,15 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
     return out
 
 
-def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray | None = None,
-                         *, positions: np.ndarray | None = None, risk: np.ndarray | None = None
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def covariance_recursion(
+    model: BeliefModel,
+    Sigma: np.ndarray,
+    Lambda: np.ndarray,
+    R: np.ndarray | None = None,
+    *,
+    positions: np.ndarray | None = None,
+    risk: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sigma, Lambda and the risk after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk (k,)
     (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps, d)
     the nominal positions, from which the problem's noise rule picks R (eq. (5) or the gated rule, `noise.py`)
@@ -163,8 +172,9 @@ def covariance_recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarr
     return Sigma, Lambda, start[:, None] + np.cumsum(charged, axis=1)
 
 
-def _recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray,
-               schedule: NoiseSchedule | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _recursion(
+    model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray, schedule: NoiseSchedule | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sigma and Lambda after each step with the measurement noise R (k, steps, p, p), except at the steps
     `schedule` weighs, where `gated_choice` picks R from the predicted covariance -> (k, steps, n, n) twice
     and the risk charged at each step (k, steps) (0 where nothing is weighed).
@@ -194,7 +204,7 @@ def _recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.
     state = np.zeros((steps + 1, k, u + 1 + p * p))
     state[0, :, :u] = np.reshape(Sigma, (k, n * n))[:, upper]
     state[..., u] = 1.0
-    state[:steps, :, u + 1:] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
+    state[:steps, :, u + 1 :] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
     charged = np.zeros((k, steps))
     weighed = [False] * steps if schedule is None else schedule.weighed
     if any(weighed):
@@ -214,27 +224,32 @@ def _recursion(model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.
             if noise.fold_exact:
                 array[rows, :p, :p] += shift[choice]
             else:
-                state[t, rows, u + 1:] = noise.R[choice].reshape(len(rows), -1)
+                state[t, rows, u + 1 :] = noise.R[choice].reshape(len(rows), -1)
                 predicted[rows] = state[t, rows] @ predict_map
         W_T = np.linalg.cholesky(array)[:, p:, :p]
         correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
         np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])
         Lambda = np.add(spread, correction, out=Lambda_out[t])
     shape = (k, steps, n, n)
-    return (state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
-            Lambda_out.swapaxes(0, 1)[..., full].reshape(shape), charged)
+    return (
+        state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
+        Lambda_out.swapaxes(0, 1)[..., full].reshape(shape),
+        charged,
+    )
 
 
 def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
     """One belief step under nominal control u_check (m,) (eq. (6)-(8))."""
     mean = nominal_rollout(model, belief.mean, np.asarray(control, dtype=float)[None, :])
-    Sigma, Lambda, risk = covariance_recursion(model, belief.Sigma[None], belief.Lambda[None],
-                                               positions=mean[None, :, model.position], risk=belief.risk)
+    Sigma, Lambda, risk = covariance_recursion(
+        model, belief.Sigma[None], belief.Lambda[None], positions=mean[None, :, model.position], risk=belief.risk
+    )
     return Belief(mean[0], Sigma[0, 0], Lambda[0, 0], float(risk[0, 0]))
 
 
-def _start_arrays(model: BeliefModel, belief: Belief | tuple, k: int
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _start_arrays(
+    model: BeliefModel, belief: Belief | tuple, k: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A start belief (shared, or stacked with a leading k axis) as (k, n), (k, n, n), (k, n, n), (k,) arrays;
     a (means, Sigma, Lambda) tuple may add the risk as a fourth entry (default 0)."""
     n = model.n
@@ -266,8 +281,13 @@ def _valid_lengths(mask: np.ndarray) -> np.ndarray:
     return np.logical_and.accumulate(np.asarray(mask, dtype=bool), axis=-1).sum(axis=-1)
 
 
-def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.ndarray, *,
-                    valid: Callable[[BeliefBatch], np.ndarray] | None = None) -> BeliefBatch:
+def propagate_batch(
+    model: BeliefModel,
+    belief: Belief | tuple,
+    controls: np.ndarray,
+    *,
+    valid: Callable[[BeliefBatch], np.ndarray] | None = None,
+) -> BeliefBatch:
     """Propagate k control sequences (k, steps, m) from one start belief (or k stacked starts given as a
     Belief with a leading k axis or a (means, Sigma, Lambda[, risk]) tuple), with the bounds and labels per
     step.
@@ -280,8 +300,7 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     k, steps = controls.shape[:2]
     mean0, Sigma0, Lambda0, risk0 = _start_arrays(model, belief, k)
     means = nominal_rollout(model, mean0, controls)
-    Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position],
-                                               risk=risk0)
+    Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position], risk=risk0)
     before = risk_before(risk0, risk) if model.noise.rule == "gated" else None
     p_in, p_out = bounds(model, means, Sigma + Lambda, before if before is not None and before.any() else None)
     inside, outside = holds(model, p_in, p_out)
@@ -292,8 +311,14 @@ def propagate_batch(model: BeliefModel, belief: Belief | tuple, controls: np.nda
     return BeliefBatch(*fields, _valid_lengths(valid(batch)))
 
 
-def propagate(model: BeliefModel, belief: Belief, controls: np.ndarray, steps: int | None = None, *,
-              valid: Callable[[BeliefPath], np.ndarray] | None = None) -> BeliefPath:
+def propagate(
+    model: BeliefModel,
+    belief: Belief,
+    controls: np.ndarray,
+    steps: int | None = None,
+    *,
+    valid: Callable[[BeliefPath], np.ndarray] | None = None,
+) -> BeliefPath:
     """Propagate one control sequence (steps, m), or one control (m,) held for `steps` steps, with the
     bounds and labels per step; rows are the beliefs after each step (the start is not repeated).
 

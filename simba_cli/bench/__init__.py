@@ -7,6 +7,21 @@ from simba_cli.bench.stats import SummaryRow, summarize
 from simba_cli.bench.table import render_table, summary_markdown
 from simba_cli.bench.trial import run_trial
 
-__all__ = ["BenchConfig", "BenchSummary", "BenchUpdate", "SummaryRow", "TrialSpec", "command_line",
-           "default_jobs", "machine_info", "numerics_info", "prepare", "render_table", "run_bench", "run_trial",
-           "summarize", "summary_markdown", "trial_seed"]
+__all__ = [
+    "BenchConfig",
+    "BenchSummary",
+    "BenchUpdate",
+    "SummaryRow",
+    "TrialSpec",
+    "command_line",
+    "default_jobs",
+    "machine_info",
+    "numerics_info",
+    "prepare",
+    "render_table",
+    "run_bench",
+    "run_trial",
+    "summarize",
+    "summary_markdown",
+    "trial_seed",
+]

@@ -79,8 +79,7 @@ def name_key(name: str) -> int:
 
 def trial_seed(seed: int, problem: str, formula: str, planner: str, trial: int) -> int:
     """The seed of one trial (a non-negative int below 2**63, so it fits a signed 64-bit column)."""
-    sequence = np.random.SeedSequence(seed, spawn_key=(name_key(problem), name_key(formula), name_key(planner),
-                                                       trial))
+    sequence = np.random.SeedSequence(seed, spawn_key=(name_key(problem), name_key(formula), name_key(planner), trial))
     return int(sequence.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
@@ -108,8 +107,10 @@ def prepare(config: BenchConfig) -> BenchPlan:
         raise SpecError("give at least one problem file", field="problems")
     unknown = [p for p in config.planners if p not in PLANNERS]
     if unknown or not config.planners:
-        raise SpecError(f"unknown planner(s) {', '.join(unknown) or '(none)'}: choose from {', '.join(PLANNERS)}",
-                        field="--planners")
+        raise SpecError(
+            f"unknown planner(s) {', '.join(unknown) or '(none)'}: choose from {', '.join(PLANNERS)}",
+            field="--planners",
+        )
     if config.monte_carlo < 0:
         raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
     problems = tuple(load_problem(path).with_noise_rule(config.noise_rule) for path in config.problems)
@@ -117,8 +118,9 @@ def prepare(config: BenchConfig) -> BenchPlan:
         check_formulas(problem)
     names = [p.name for p in problems]
     if len(set(names)) != len(names):
-        raise SpecError(f"two problem files share a name ({', '.join(names)}): trials are keyed by name",
-                        field="problems")
+        raise SpecError(
+            f"two problem files share a name ({', '.join(names)}): trials are keyed by name", field="problems"
+        )
     if config.formulas is not None:
         missing = [f for f in config.formulas if not any(f in p.formulas for p in problems)]
         if missing:
@@ -127,8 +129,11 @@ def prepare(config: BenchConfig) -> BenchPlan:
     for problem in problems:
         chosen = [f for f in problem.formulas if config.formulas is None or f in config.formulas]
         if not chosen:
-            raise SpecError(f"none of the formulas {', '.join(config.formulas)} is in this problem",
-                            file=problem.path, field="--formulas")
+            raise SpecError(
+                f"none of the formulas {', '.join(config.formulas)} is in this problem",
+                file=problem.path,
+                field="--formulas",
+            )
         limit = config.time_limit
         if limit is None and config.max_iterations is None:
             limit = problem.planner.time_limit
@@ -137,7 +142,17 @@ def prepare(config: BenchConfig) -> BenchPlan:
             pairs.append((problem.name, formula))
             for planner in config.planners:
                 for trial in range(config.trials):
-                    trials.append(TrialSpec(problem, formula, problem.formulas[formula], planner, trial,
-                                            trial_seed(config.seed, problem.name, formula, planner, trial),
-                                            limit, config.max_iterations, config.monte_carlo))
+                    trials.append(
+                        TrialSpec(
+                            problem,
+                            formula,
+                            problem.formulas[formula],
+                            planner,
+                            trial,
+                            trial_seed(config.seed, problem.name, formula, planner, trial),
+                            limit,
+                            config.max_iterations,
+                            config.monte_carlo,
+                        )
+                    )
     return BenchPlan(problems, tuple(pairs), tuple(config.planners), limits, tuple(trials))

@@ -57,17 +57,27 @@ def numerics_info() -> dict:
         config = {}
     blas = config.get("Build Dependencies", {}).get("blas", {})
     simd = config.get("SIMD Extensions", {})
-    return {"numpy": np.__version__, "scipy": scipy.__version__,
-            "blas": " ".join(str(blas[k]) for k in ("name", "version") if blas.get(k)) or "unknown",
-            "blas_kernel": blas_kernel(blas.get("name")),
-            "simd_baseline": list(simd.get("baseline", [])), "simd_found": list(simd.get("found", [])),
-            "environment": {k: os.environ[k] for k in KERNEL_VARIABLES if k in os.environ}}
+    return {
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "blas": " ".join(str(blas[k]) for k in ("name", "version") if blas.get(k)) or "unknown",
+        "blas_kernel": blas_kernel(blas.get("name")),
+        "simd_baseline": list(simd.get("baseline", [])),
+        "simd_found": list(simd.get("found", [])),
+        "environment": {k: os.environ[k] for k in KERNEL_VARIABLES if k in os.environ},
+    }
 
 
 def machine_info() -> dict:
     """The CPU, cores, system, Python, simba and the numerical build the timings were measured on."""
-    return {"nproc": default_jobs(), "cpu": _cpu(), "system": f"{platform.system()} {platform.release()}",
-            "python": platform.python_version(), "simba": __version__, "numerics": numerics_info()}
+    return {
+        "nproc": default_jobs(),
+        "cpu": _cpu(),
+        "system": f"{platform.system()} {platform.release()}",
+        "python": platform.python_version(),
+        "simba": __version__,
+        "numerics": numerics_info(),
+    }
 
 
 def numerics_line(machine: dict) -> str:
@@ -76,8 +86,9 @@ def numerics_line(machine: dict) -> str:
     numerics = machine.get("numerics")
     if not numerics:
         return ""
-    simd = " ".join(numerics["simd_baseline"]) + (" + " + " ".join(numerics["simd_found"])
-                                                  if numerics["simd_found"] else "")
+    simd = " ".join(numerics["simd_baseline"]) + (
+        " + " + " ".join(numerics["simd_found"]) if numerics["simd_found"] else ""
+    )
     kernel = f" (kernel {numerics['blas_kernel']})" if numerics.get("blas_kernel") else ""
     settings = "".join(f", {k}={v}" for k, v in numerics["environment"].items())
     return f"numpy {numerics['numpy']} (SIMD {simd}), scipy {numerics['scipy']}, {numerics['blas']}{kernel}{settings}"

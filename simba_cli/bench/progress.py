@@ -12,11 +12,18 @@ class RichBenchProgress:
     """Use as `with RichBenchProgress() as progress: run_bench(config, progress)`."""
 
     def __init__(self, console: Console | None = None):
-        self.progress = Progress(TextColumn("[bold]bench[/bold]"), BarColumn(), MofNCompleteColumn(),
-                                 TextColumn("{task.fields[counts]}"), TimeElapsedColumn(),
-                                 TextColumn("ETA"), TimeRemainingColumn(),
-                                 TextColumn("{task.fields[last]}", markup=False),
-                                 console=console or Console(stderr=True), transient=False)
+        self.progress = Progress(
+            TextColumn("[bold]bench[/bold]"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[counts]}"),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[last]}", markup=False),
+            console=console or Console(stderr=True),
+            transient=False,
+        )
         self.task = None
 
     def __enter__(self) -> RichBenchProgress:

@@ -60,8 +60,14 @@ class BenchSummary:
     machine: dict
 
     def to_json(self) -> dict:
-        return {"command": self.command, "time_limit_s": self.time_limit_s, "complete": self.complete,
-                **self.settings, "machine": self.machine, "rows": [r.to_json() for r in self.rows]}
+        return {
+            "command": self.command,
+            "time_limit_s": self.time_limit_s,
+            "complete": self.complete,
+            **self.settings,
+            "machine": self.machine,
+            "rows": [r.to_json() for r in self.rows],
+        }
 
 
 def command_line(config: BenchConfig) -> str:
@@ -87,19 +93,31 @@ def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict
     """The settings a resumed bench must share with the first run; problems of earlier runs are kept."""
     problems = {p["name"]: p for p in (stored or {}).get("problems", [])}
     for problem in plan.problems:
-        problems[problem.name] = {"name": problem.name, "path": problem.path, "sha256": problem.sha256,
-                                  "time_limit_s": plan.time_limits[problem.name], "noise_rule": problem.noise.rule,
-                                  "gate": problem.noise.gate}
-    return {"seed": config.seed, "max_iterations": config.max_iterations, "monte_carlo": config.monte_carlo,
-            "problems": list(problems.values())}
+        problems[problem.name] = {
+            "name": problem.name,
+            "path": problem.path,
+            "sha256": problem.sha256,
+            "time_limit_s": plan.time_limits[problem.name],
+            "noise_rule": problem.noise.rule,
+            "gate": problem.noise.gate,
+        }
+    return {
+        "seed": config.seed,
+        "max_iterations": config.max_iterations,
+        "monte_carlo": config.monte_carlo,
+        "problems": list(problems.values()),
+    }
 
 
-def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, records: list[TrialRecord],
-                  out: Path) -> None:
+def _check_resume(
+    config: BenchConfig, plan: BenchPlan, stored: dict | None, records: list[TrialRecord], out: Path
+) -> None:
     """Refuse to mix trials made with other settings into one table."""
+
     def refuse(what: str) -> None:
-        raise SpecError(f"cannot resume: {what}; use another --out for a different protocol",
-                        file=str(out / "trials.csv"))
+        raise SpecError(
+            f"cannot resume: {what}; use another --out for a different protocol", file=str(out / "trials.csv")
+        )
 
     if stored is not None:
         for name in ("seed", "max_iterations", "monte_carlo"):
@@ -113,11 +131,15 @@ def _check_resume(config: BenchConfig, plan: BenchPlan, stored: dict | None, rec
             if old["sha256"] != problem.sha256:
                 refuse(f"problem {problem.name} changed since the bench started ({problem.path})")
             if old["time_limit_s"] != plan.time_limits[problem.name]:
-                refuse(f"problem {problem.name} was run {_limit_words(old['time_limit_s'])}, "
-                       f"not {_limit_words(plan.time_limits[problem.name])}")
+                refuse(
+                    f"problem {problem.name} was run {_limit_words(old['time_limit_s'])}, "
+                    f"not {_limit_words(plan.time_limits[problem.name])}"
+                )
             if old.get("noise_rule", "paper") != problem.noise.rule:
-                refuse(f"problem {problem.name} was run under the {old.get('noise_rule', 'paper')} noise rule, "
-                       f"not {problem.noise.rule}")
+                refuse(
+                    f"problem {problem.name} was run under the {old.get('noise_rule', 'paper')} noise rule, "
+                    f"not {problem.noise.rule}"
+                )
     seeds = {spec.key: spec.seed for spec in plan.trials}
     for r in records:
         if r.key in seeds and seeds[r.key] != r.seed:
@@ -159,8 +181,12 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
-def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | None = None, *,
-              trial_fn: Callable[[TrialSpec], TrialRecord] = run_trial) -> BenchSummary:
+def run_bench(
+    config: BenchConfig,
+    progress: Callable[[BenchUpdate], None] | None = None,
+    *,
+    trial_fn: Callable[[TrialSpec], TrialRecord] = run_trial,
+) -> BenchSummary:
     """Run a bench and return its table; files go to `config.out` (see the module docstring).
 
     trial_fn runs one trial inside a worker (module-level, so it can be pickled); the planner by default.
@@ -172,8 +198,10 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
     records = read_trials(csv_path)
     stored = json.loads(json_path.read_text(encoding="utf-8")) if json_path.exists() else None
     if records and not config.resume:
-        raise SpecError("holds trials of an earlier bench: pass --resume to continue it, or choose another --out",
-                        file=str(csv_path))
+        raise SpecError(
+            "holds trials of an earlier bench: pass --resume to continue it, or choose another --out",
+            file=str(csv_path),
+        )
     if config.resume:
         _check_resume(config, plan, stored, records, out)
     else:
@@ -211,7 +239,7 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
     client = dask_client(config.scheduler) if config.scheduler else None
     out.mkdir(parents=True, exist_ok=True)
     if records and not current_format(csv_path):
-        write_trials(csv_path, records)          # an earlier bench's columns: rewrite before appending rows
+        write_trials(csv_path, records)  # an earlier bench's columns: rewrite before appending rows
     with _sigterm_as_interrupt(), TrialLog(csv_path) as log:
         summary(complete=False)
         if progress is not None:
@@ -228,24 +256,44 @@ def run_bench(config: BenchConfig, progress: Callable[[BenchUpdate], None] | Non
     return summary(complete=True)
 
 
-def write_ompl_logs(folder: Path, plan: BenchPlan, records: list[TrialRecord], seed: int,
-                    time_limits: dict[str, float | None], command: str, machine: dict, started: datetime) -> list[Path]:
+def write_ompl_logs(
+    folder: Path,
+    plan: BenchPlan,
+    records: list[TrialRecord],
+    seed: int,
+    time_limits: dict[str, float | None],
+    command: str,
+    machine: dict,
+    started: datetime,
+) -> list[Path]:
     """One OMPL benchmark log per (problem, formula) of the bench: `folder/PROBLEM-FORMULA.log`."""
     paths = []
     problems = {p.name: p for p in plan.problems}
     for name, formula in plan.pairs:
         problem = problems[name]
-        runs = {planner: [r for r in records if (r.problem, r.formula, r.planner) == (name, formula, planner)]
-                for planner in plan.planners}
-        setup = "\n".join([f"problem {name}: {problem.path} (sha256 {problem.sha256})",
-                           f"formula {formula}: {problem.formulas[formula]}", f"command: {command}"])
+        runs = {
+            planner: [r for r in records if (r.problem, r.formula, r.planner) == (name, formula, planner)]
+            for planner in plan.planners
+        }
+        setup = "\n".join(
+            [
+                f"problem {name}: {problem.path} (sha256 {problem.sha256})",
+                f"formula {formula}: {problem.formulas[formula]}",
+                f"command: {command}",
+            ]
+        )
         text = ompl_log_text(
-            experiment=f"{name}-{formula}", version=__version__, hostname=platform.node() or "localhost",
-            date=started.strftime("%Y-%m-%d %H:%M:%S"), setup=setup,
+            experiment=f"{name}-{formula}",
+            version=__version__,
+            hostname=platform.node() or "localhost",
+            date=started.strftime("%Y-%m-%d %H:%M:%S"),
+            setup=setup,
             cpuinfo=f"{machine['cpu']}, {machine['nproc']} cores, {machine['system']}\n{numerics_line(machine)}",
             seed=seed,
-            time_limit=time_limits[name], total_time=sum(r.time_s or 0.0 for rs in runs.values() for r in rs),
-            runs=runs)
+            time_limit=time_limits[name],
+            total_time=sum(r.time_s or 0.0 for rs in runs.values() for r in rs),
+            runs=runs,
+        )
         paths.append(atomic_write_text(folder / f"{name}-{formula}.log", text))
     return paths
 

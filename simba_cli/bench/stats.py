@@ -54,28 +54,36 @@ def _value(x) -> float | None:
     return None if x is None or not np.isfinite(x) else float(x)
 
 
-def summarize_group(problem: str, formula: str, planner: str, records: list[TrialRecord],
-                    time_limit: float | None) -> SummaryRow:
+def summarize_group(
+    problem: str, formula: str, planner: str, records: list[TrialRecord], time_limit: float | None
+) -> SummaryRow:
     """The statistics of one planner's trials on one formula."""
     times = counted_times(records, time_limit)
     success_times = np.asarray([r.time_s for r in records if r.success and r.time_s is not None], dtype=float)
     successes = sum(r.success for r in records)
     return SummaryRow(
-        problem=problem, formula=formula, planner=planner, trials=len(records), successes=successes,
+        problem=problem,
+        formula=formula,
+        planner=planner,
+        trials=len(records),
+        successes=successes,
         success_rate=successes / len(records) if records else 0.0,
         mean_time_s=_value(times.mean()) if len(times) else None,
         sem_time_s=_value(np.std(times, ddof=1) / np.sqrt(len(times))) if len(times) > 1 else None,
         median_time_s=_value(np.median(times)) if len(times) else None,
         mean_success_time_s=_value(success_times.mean()) if len(success_times) else None,
-        errors=sum(bool(r.error) for r in records), time_limit_s=time_limit,
+        errors=sum(bool(r.error) for r in records),
+        time_limit_s=time_limit,
         noise_rule="/".join(sorted({r.noise_rule for r in records})) or "gated",
         mc_trials=len(checked := [r for r in records if r.mc_runs]),
         mean_satisfaction=_value(np.mean([r.mc_satisfaction for r in checked])) if checked else None,
-        violating_trials=sum(bool(r.mc_violations) for r in checked))
+        violating_trials=sum(bool(r.mc_violations) for r in checked),
+    )
 
 
-def summarize(records: list[TrialRecord], groups: list[tuple[str, str, str]],
-              time_limits: dict[str, float | None]) -> list[SummaryRow]:
+def summarize(
+    records: list[TrialRecord], groups: list[tuple[str, str, str]], time_limits: dict[str, float | None]
+) -> list[SummaryRow]:
     """One row per (problem, formula, planner) in `groups`, in that order, over the matching records."""
     by_group: dict[tuple[str, str, str], list[TrialRecord]] = {g: [] for g in groups}
     for r in records:

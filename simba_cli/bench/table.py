@@ -34,10 +34,12 @@ def _success(row: SummaryRow) -> str:
 
 
 # Column -> (value of a row, whether larger is better).
-_RANKED = {"success": (lambda r: r.success_rate if r.trials else None, True),
-           "mean": (lambda r: r.mean_time_s, False),
-           "median": (lambda r: r.median_time_s, False),
-           "mean_success": (lambda r: r.mean_success_time_s, False)}
+_RANKED = {
+    "success": (lambda r: r.success_rate if r.trials else None, True),
+    "mean": (lambda r: r.mean_time_s, False),
+    "median": (lambda r: r.median_time_s, False),
+    "mean_success": (lambda r: r.mean_success_time_s, False),
+}
 
 
 def best_cells(rows: list[SummaryRow]) -> set[tuple[int, str]]:
@@ -67,17 +69,26 @@ def caption(summary) -> str:
         counted = f"failed runs counted at the time limit ({limits.pop():g} s)"
     else:
         counted = "failed runs counted at their problem's time limit"
-    problems = {rule: sorted({r.problem for r in summary.rows if r.noise_rule == rule})
-                for rule in sorted({r.noise_rule for r in summary.rows})}
-    rules = (", ".join(problems) if len(problems) == 1
-             else ", ".join(f"{rule} ({', '.join(names)})" for rule, names in problems.items()))
-    text = (f"Times in seconds: mean ± standard error of the mean, and median, over all trials with {counted}, "
-            "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold. "
-            f"Noise rule: {rules}.")
+    problems = {
+        rule: sorted({r.problem for r in summary.rows if r.noise_rule == rule})
+        for rule in sorted({r.noise_rule for r in summary.rows})
+    }
+    rules = (
+        ", ".join(problems)
+        if len(problems) == 1
+        else ", ".join(f"{rule} ({', '.join(names)})" for rule, names in problems.items())
+    )
+    text = (
+        f"Times in seconds: mean ± standard error of the mean, and median, over all trials with {counted}, "
+        "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold. "
+        f"Noise rule: {rules}."
+    )
     if any(r.mc_trials for r in summary.rows):
-        text += (" Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
-                 "runs whose whole trace satisfies the formula, 'violating' the plans with a claimed literal "
-                 "below its threshold beyond sampling error.")
+        text += (
+            " Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
+            "runs whose whole trace satisfies the formula, 'violating' the plans with a claimed literal "
+            "below its threshold beyond sampling error."
+        )
     return text
 
 
@@ -88,19 +99,33 @@ def _monte_carlo(row: SummaryRow) -> str:
 
 
 def _cells(row: SummaryRow) -> dict[str, str]:
-    return {"success": _success(row), "mean": _mean(row), "median": _t(row.median_time_s),
-            "mean_success": _t(row.mean_success_time_s)}
+    return {
+        "success": _success(row),
+        "mean": _mean(row),
+        "median": _t(row.median_time_s),
+        "mean_success": _t(row.mean_success_time_s),
+    }
 
 
 def render_table(summary) -> Table:
     """The table as a rich Table (a section per problem and formula)."""
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
-    table = Table(title="simba bench" + ("" if summary.complete else " (incomplete)"), caption=caption(summary),
-                  caption_justify="left")
-    for name, justify in (("problem", "left"), ("formula", "left"), ("planner", "left"), ("trials", "right"),
-                          ("success", "right"), ("mean ± SEM", "right"), ("median", "right"),
-                          ("mean of successes", "right")):
+    table = Table(
+        title="simba bench" + ("" if summary.complete else " (incomplete)"),
+        caption=caption(summary),
+        caption_justify="left",
+    )
+    for name, justify in (
+        ("problem", "left"),
+        ("formula", "left"),
+        ("planner", "left"),
+        ("trials", "right"),
+        ("success", "right"),
+        ("mean ± SEM", "right"),
+        ("median", "right"),
+        ("mean of successes", "right"),
+    ):
         table.add_column(name, justify=justify)
     if checked:
         table.add_column("traces (MC)", justify="right")
@@ -111,9 +136,15 @@ def render_table(summary) -> Table:
         for i, row in enumerate(group):
             cells = _cells(row)
             styled = [f"[bold]{cells[c]}[/bold]" if (i, c) in best else cells[c] for c in _RANKED]
-            table.add_row(row.problem if i == 0 else "", row.formula if i == 0 else "", row.planner,
-                          str(row.trials), *styled, *([_monte_carlo(row)] if checked else []),
-                          *([str(row.errors)] if errors else []))
+            table.add_row(
+                row.problem if i == 0 else "",
+                row.formula if i == 0 else "",
+                row.planner,
+                str(row.trials),
+                *styled,
+                *([_monte_carlo(row)] if checked else []),
+                *([str(row.errors)] if errors else []),
+            )
         table.add_section()
     return table
 
@@ -132,30 +163,48 @@ def summary_markdown(summary) -> str:
     if not summary.complete:
         lines += ["*Incomplete: the bench is running or was interrupted; `--resume` finishes it.*", ""]
     machine = summary.machine
-    lines += [f"Machine: {machine['cpu']}, {machine['nproc']} cores ({machine['system']}, Python "
-              f"{machine['python']}, simba {machine['simba']})." + (f" Numerics: {numerics_line(machine)}."
-                                                                    if machine.get("numerics") else ""),
-              "", caption(summary), ""]
+    lines += [
+        f"Machine: {machine['cpu']}, {machine['nproc']} cores ({machine['system']}, Python "
+        f"{machine['python']}, simba {machine['simba']})."
+        + (f" Numerics: {numerics_line(machine)}." if machine.get("numerics") else ""),
+        "",
+        caption(summary),
+        "",
+    ]
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
-    header = ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)",
-              "mean of successes (s)"] + (["traces (MC)"] if checked else []) + (["errors"] if errors else [])
+    header = (
+        ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)", "mean of successes (s)"]
+        + (["traces (MC)"] if checked else [])
+        + (["errors"] if errors else [])
+    )
     lines += [_md_row(header), _md_row(["---"] * len(header))]
     for group in _formula_groups(summary.rows):
         best = best_cells(group)
         for i, row in enumerate(group):
             cells = _cells(row)
-            lines.append(_md_row([row.problem, row.formula, row.planner, row.trials,
-                                  *(_bold(cells[c], (i, c) in best) for c in _RANKED),
-                                  *([_monte_carlo(row)] if checked else []), *([row.errors] if errors else [])]))
+            lines.append(
+                _md_row(
+                    [
+                        row.problem,
+                        row.formula,
+                        row.planner,
+                        row.trials,
+                        *(_bold(cells[c], (i, c) in best) for c in _RANKED),
+                        *([_monte_carlo(row)] if checked else []),
+                        *([row.errors] if errors else []),
+                    ]
+                )
+            )
     lines += ["", "## Paper layout (success, mean ± SEM in s)", ""]
     for problem, rows in groupby(summary.rows, key=lambda r: r.problem):
         rows = list(rows)
         formulas = list(dict.fromkeys(r.formula for r in rows))
         planners = list(dict.fromkeys(r.planner for r in rows))
         cell = {(r.formula, r.planner): r for r in rows}
-        best = {(group[i].formula, group[i].planner, c) for group in _formula_groups(rows)
-                for i, c in best_cells(group)}
+        best = {
+            (group[i].formula, group[i].planner, c) for group in _formula_groups(rows) for i, c in best_cells(group)
+        }
         lines += [f"**{problem}**", "", _md_row(["planner", *formulas]), _md_row(["---"] * (len(formulas) + 1))]
         for planner in planners:
             out = [planner]

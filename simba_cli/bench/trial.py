@@ -19,25 +19,57 @@ LIMIT_STOPS = ("time_limit", "max_iterations")
 def run_trial(spec: TrialSpec) -> TrialRecord:
     """Run the planner once with the trial's seed and limits; with `monte_carlo` runs, execute a found plan on
     the realistic closed loop (seeded by the trial's seed; not counted in the planning time)."""
-    result = plan(spec.problem, spec.formula_text, planner=spec.planner, seed=spec.seed,
-                  max_iterations=spec.max_iterations, time_limit=spec.time_limit)
+    result = plan(
+        spec.problem,
+        spec.formula_text,
+        planner=spec.planner,
+        seed=spec.seed,
+        max_iterations=spec.max_iterations,
+        time_limit=spec.time_limit,
+    )
     steps = len(result.nominal_controls) if result.success else None
     error = "" if result.success or result.stop in LIMIT_STOPS else f"{StopReason(result.stop).value}: {result.reason}"
     mc = {}
     if result.success and spec.monte_carlo:
         report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))
-        mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction,
-              "mc_violations": len(report.violations)}
+        mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction, "mc_violations": len(report.violations)}
     guided = strategy_of(spec.planner).guided
-    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, result.success,
-                       result.time_s, result.iterations, result.belief_tree_size, result.guide_tree_size, steps,
-                       error, spec.problem.noise.rule, **mc, guide_found=result.guide_found if guided else None)
+    return TrialRecord(
+        spec.problem.name,
+        spec.formula,
+        spec.planner,
+        spec.trial,
+        spec.seed,
+        result.success,
+        result.time_s,
+        result.iterations,
+        result.belief_tree_size,
+        result.guide_tree_size,
+        steps,
+        error,
+        spec.problem.noise.rule,
+        **mc,
+        guide_found=result.guide_found if guided else None,
+    )
 
 
 def error_record(spec: TrialSpec, error: str, time_s: float | None) -> TrialRecord:
     """The record of a trial that raised, crashed or was killed: a failure with the reason."""
-    return TrialRecord(spec.problem.name, spec.formula, spec.planner, spec.trial, spec.seed, False, time_s,
-                       None, None, None, None, error, spec.problem.noise.rule)
+    return TrialRecord(
+        spec.problem.name,
+        spec.formula,
+        spec.planner,
+        spec.trial,
+        spec.seed,
+        False,
+        time_s,
+        None,
+        None,
+        None,
+        None,
+        error,
+        spec.problem.noise.rule,
+    )
 
 
 def guarded(trial_fn, spec: TrialSpec) -> TrialRecord:

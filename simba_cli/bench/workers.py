@@ -62,8 +62,12 @@ def _exit_reason(code: int | None) -> str:
     return f"worker exited with code {code} before reporting"
 
 
-def run_local(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialRecord], jobs: int,
-              on_record: Callable[[TrialRecord], None]) -> None:
+def run_local(
+    specs: Iterable[TrialSpec],
+    trial_fn: Callable[[TrialSpec], TrialRecord],
+    jobs: int,
+    on_record: Callable[[TrialRecord], None],
+) -> None:
     """Run every spec in its own process, `jobs` at a time; call `on_record` as each one finishes."""
     ctx = _context()
     pending: deque[TrialSpec] = deque(specs)
@@ -73,8 +77,12 @@ def run_local(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialR
             while pending and len(running) < jobs:
                 spec = pending.popleft()
                 receive, send = ctx.Pipe(duplex=False)
-                process = ctx.Process(target=_worker, args=(trial_fn, spec, send), daemon=True,
-                                      name=f"simba-trial-{spec.planner}-{spec.trial}")
+                process = ctx.Process(
+                    target=_worker,
+                    args=(trial_fn, spec, send),
+                    daemon=True,
+                    name=f"simba-trial-{spec.planner}-{spec.trial}",
+                )
                 process.start()
                 send.close()
                 running[receive] = _Running(process, spec, receive, time.monotonic())
@@ -91,8 +99,14 @@ def run_local(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialR
                     job.process.kill()
                     job.process.join()
                     conn.close()
-                    on_record(error_record(job.spec, f"worker hung: killed {now - job.started:.0f} s after start "
-                                                     f"(time limit {job.spec.time_limit:g} s)", now - job.started))
+                    on_record(
+                        error_record(
+                            job.spec,
+                            f"worker hung: killed {now - job.started:.0f} s after start "
+                            f"(time limit {job.spec.time_limit:g} s)",
+                            now - job.started,
+                        )
+                    )
     finally:
         for job in running.values():
             job.process.terminate()
@@ -135,8 +149,12 @@ def dask_client(scheduler):
         raise PlanningError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
 
 
-def run_dask(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], TrialRecord], client,
-             on_record: Callable[[TrialRecord], None]) -> None:
+def run_dask(
+    specs: Iterable[TrialSpec],
+    trial_fn: Callable[[TrialSpec], TrialRecord],
+    client,
+    on_record: Callable[[TrialRecord], None],
+) -> None:
     """Submit every spec as a task to the Dask `client` (`dask_client`)."""
     from distributed import as_completed
 

@@ -8,5 +8,18 @@ from simba_cli.check.intervals import clopper_pearson
 from simba_cli.check.montecarlo import FILTER_NOISE, LiteralCheck, MonteCarloReport, monte_carlo, simulate
 from simba_cli.check.verify import Verification, verify_plan
 
-__all__ = ["FILTER_NOISE", "CheckReport", "Difference", "LiteralCheck", "MonteCarloReport", "Verification",
-           "check_plan", "clopper_pearson", "judge_execution", "monte_carlo", "shortfalls", "simulate", "verify_plan"]
+__all__ = [
+    "FILTER_NOISE",
+    "CheckReport",
+    "Difference",
+    "LiteralCheck",
+    "MonteCarloReport",
+    "Verification",
+    "check_plan",
+    "clopper_pearson",
+    "judge_execution",
+    "monte_carlo",
+    "shortfalls",
+    "simulate",
+    "verify_plan",
+]

@@ -30,27 +30,36 @@ def shortfalls(report: MonteCarloReport) -> list[LiteralCheck]:
     return sorted(low, key=lambda c: c.probability - c.bound)
 
 
-def judge_execution(problem: Problem, formula_text: str, check: Verification, seed: int, *,
-                    keep: str = "--write-partial writes it") -> tuple[MonteCarloReport | None, str | None]:
+def judge_execution(
+    problem: Problem, formula_text: str, check: Verification, seed: int, *, keep: str = "--write-partial writes it"
+) -> tuple[MonteCarloReport | None, str | None]:
     """For an accepted plan of a problem that `needs_execution_check`, the execution judge's report (`monte_carlo`
     with the realistic filter, EXECUTION_RUNS runs seeded from the planner's seed) and, if a literal fell short in
     it (`shortfalls`), why the plan is refused, ending with how to keep the plan (`keep`); (None, None) otherwise."""
     if not (check.accepting and problem.needs_execution_check):
         return None, None
-    execution = monte_carlo(problem, (formula_text, check.controls), EXECUTION_RUNS,
-                            np.random.default_rng([seed, 0x5EB]))
+    execution = monte_carlo(
+        problem, (formula_text, check.controls), EXECUTION_RUNS, np.random.default_rng([seed, 0x5EB])
+    )
     low = shortfalls(execution)
     if not low:
         return execution, None
     worst = low[0]
-    threshold = ("below its threshold too" if worst.below_threshold else
-                 "its threshold is inside the interval" if worst.low < worst.threshold else "above its threshold")
-    reason = (f"a plan holds in the planning model, but in {execution.runs:,} simulated runs with the realistic filter "
-              f"{len(low)} claimed literal(s) fell below the plan's bound beyond sampling error, worst {worst.atom} "
-              f"at step {worst.k}: {worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound "
-              f"{worst.bound:.4f} ({threshold}, {worst.threshold:g}), so the model does not describe this loop. The "
-              f"closed loop overshoots ({problem.system.fix_overshoot:.2f} of an offset comes back past the nominal), "
-              "so runs that get a fix the plan did not count on are pushed across it; a better damped controller "
-              "avoids this, and a robot that degrades unplanned fixes to the planned R keeps the plan's promise "
-              f"(simba check --filter-noise plan; {keep})")
+    threshold = (
+        "below its threshold too"
+        if worst.below_threshold
+        else "its threshold is inside the interval"
+        if worst.low < worst.threshold
+        else "above its threshold"
+    )
+    reason = (
+        f"a plan holds in the planning model, but in {execution.runs:,} simulated runs with the realistic filter "
+        f"{len(low)} claimed literal(s) fell below the plan's bound beyond sampling error, worst {worst.atom} "
+        f"at step {worst.k}: {worst.probability:.4f} [{worst.low:.4f}, {worst.high:.4f}] against the bound "
+        f"{worst.bound:.4f} ({threshold}, {worst.threshold:g}), so the model does not describe this loop. The "
+        f"closed loop overshoots ({problem.system.fix_overshoot:.2f} of an offset comes back past the nominal), "
+        "so runs that get a fix the plan did not count on are pushed across it; a better damped controller "
+        "avoids this, and a robot that degrades unplanned fixes to the planned R keeps the plan's promise "
+        f"(simba check --filter-noise plan; {keep})"
+    )
     return execution, reason

@@ -15,4 +15,3 @@ def clopper_pearson(successes: np.ndarray, trials: int, confidence: float) -> tu
         low = np.where(k > 0, betaincinv(k, trials - k + 1, tail), 0.0)
         high = np.where(k < trials, betaincinv(k + 1, trials - k, 1.0 - tail), 1.0)
     return low, high
-

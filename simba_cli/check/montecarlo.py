@@ -52,10 +52,20 @@ class LiteralCheck:
         return self.high < self.bound
 
     def to_dict(self) -> dict:
-        return {"k": self.k, "atom": self.atom, "probability": self.probability, "low": self.low,
-                "high": self.high, "bound": self.bound, "threshold": self.threshold, "successes": self.successes,
-                "runs": self.runs, "in_formula": self.in_formula, "below_threshold": self.below_threshold,
-                "below_bound": self.below_bound}
+        return {
+            "k": self.k,
+            "atom": self.atom,
+            "probability": self.probability,
+            "low": self.low,
+            "high": self.high,
+            "bound": self.bound,
+            "threshold": self.threshold,
+            "successes": self.successes,
+            "runs": self.runs,
+            "in_formula": self.in_formula,
+            "below_threshold": self.below_threshold,
+            "below_bound": self.below_bound,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,17 +130,32 @@ class MonteCarloReport:
     def to_dict(self) -> dict:
         std = np.sqrt(np.diagonal(self.error_covariance, axis1=1, axis2=2))
         planned = np.sqrt(np.diagonal(self.planned_covariance, axis1=1, axis2=2))
-        return {"ok": self.ok, "problem": self.problem, "formula": self.formula, "runs": self.runs,
-                "filter_noise": self.filter_noise, "confidence": self.confidence, "time_s": self.time_s,
-                "satisfied": self.satisfied, "satisfaction": self.satisfaction,
-                "satisfaction_interval": [self.satisfied_low, self.satisfied_high],
-                "violations": [c.to_dict() for c in self.violations],
-                "other_shortfalls": [c.to_dict() for c in self.other_shortfalls],
-                "worst": [c.to_dict() for c in self.worst()],
-                "literals": [c.to_dict() for c in self.literals],
-                "steps": [{"k": k, "p_inside": dict(zip(self.propositions, self.p_inside[k].tolist(), strict=True)),
-                           "error_mean": self.error_mean[k].tolist(), "error_std": std[k].tolist(),
-                           "planned_std": planned[k].tolist()} for k in range(len(self.p_inside))]}
+        return {
+            "ok": self.ok,
+            "problem": self.problem,
+            "formula": self.formula,
+            "runs": self.runs,
+            "filter_noise": self.filter_noise,
+            "confidence": self.confidence,
+            "time_s": self.time_s,
+            "satisfied": self.satisfied,
+            "satisfaction": self.satisfaction,
+            "satisfaction_interval": [self.satisfied_low, self.satisfied_high],
+            "violations": [c.to_dict() for c in self.violations],
+            "other_shortfalls": [c.to_dict() for c in self.other_shortfalls],
+            "worst": [c.to_dict() for c in self.worst()],
+            "literals": [c.to_dict() for c in self.literals],
+            "steps": [
+                {
+                    "k": k,
+                    "p_inside": dict(zip(self.propositions, self.p_inside[k].tolist(), strict=True)),
+                    "error_mean": self.error_mean[k].tolist(),
+                    "error_std": std[k].tolist(),
+                    "planned_std": planned[k].tolist(),
+                }
+                for k in range(len(self.p_inside))
+            ],
+        }
 
 
 def _psd_root(S: np.ndarray) -> np.ndarray:
@@ -159,8 +184,17 @@ def _degradation(model: BeliefModel) -> tuple[np.ndarray, np.ndarray]:
     return below, roots
 
 
-def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.ndarray, runs: int,
-             rng: np.random.Generator, filter_noise: str, visit=None, planned: np.ndarray | None = None) -> None:
+def simulate(
+    model: BeliefModel,
+    b0: Belief,
+    controls: np.ndarray,
+    nominal: np.ndarray,
+    runs: int,
+    rng: np.random.Generator,
+    filter_noise: str,
+    visit=None,
+    planned: np.ndarray | None = None,
+) -> None:
     """Execute nominal controls (N, m) with nominal states (N+1, n) `runs` times at once: the true system
     x' = A x + B u + w (eq. (1)), measurements z = C x + v with v ~ N(0, R(x)) at the true state, a Kalman
     filter, and u = u_check - K (x_hat - x_check) (eq. (2)). Calls visit(k, x, x_hat) at every step k = 0..N.
@@ -195,8 +229,9 @@ def simulate(model: BeliefModel, b0: Belief, controls: np.ndarray, nominal: np.n
             R = R_true
         elif filter_noise == "plan":
             degrade = below[received, scheduled]
-            z[degrade] += np.einsum("ipq,iq->ip", extra[received[degrade], scheduled],
-                                    rng.standard_normal((int(degrade.sum()), model.p)))
+            z[degrade] += np.einsum(
+                "ipq,iq->ip", extra[received[degrade], scheduled], rng.standard_normal((int(degrade.sum()), model.p))
+            )
             R = np.where(degrade[:, None, None], model.noise.R[scheduled], R_true)
         elif filter_noise == "estimate":
             R = noise_at(model, prediction[:, pos])
@@ -229,8 +264,16 @@ def _generator(rng) -> np.random.Generator:
     raise SpecError(f"rng must be a numpy.random.Generator or a seed (an integer >= 0), got {rng!r}", field="rng")
 
 
-def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator | int, filter_noise: str = "true", *,
-                confidence: float = 0.99, keep_paths: int = 100) -> MonteCarloReport:
+def monte_carlo(
+    problem: Problem,
+    plan,
+    runs: int,
+    rng: np.random.Generator | int,
+    filter_noise: str = "true",
+    *,
+    confidence: float = 0.99,
+    keep_paths: int = 100,
+) -> MonteCarloReport:
     """Execute a plan `runs` times on the real closed loop (see `simulate`) and compare, per step and per
     literal the plan claims, the fraction of runs whose true state satisfies it with the proposition's
     threshold (Clopper-Pearson interval at `confidence`); also the fraction of runs whose own trace of
@@ -242,8 +285,9 @@ def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator | in
     plan's noise rule (a pair: the problem's). `rng` is a numpy Generator or a seed (int >= 0) for one."""
     rng = _generator(rng)
     if filter_noise not in FILTER_NOISE:
-        raise SpecError(f"unknown filter noise {filter_noise!r}: use one of {', '.join(FILTER_NOISE)}",
-                        field="filter_noise")
+        raise SpecError(
+            f"unknown filter noise {filter_noise!r}: use one of {', '.join(FILTER_NOISE)}", field="filter_noise"
+        )
     if runs < 1:
         raise SpecError(f"the number of runs must be positive, got {runs}", field="runs")
     start = time.perf_counter()
@@ -279,7 +323,7 @@ def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator | in
             error_sum[k] += error.sum(axis=0)
             error_outer[k] += error.T @ error
             end = min(kept, first + size)
-            paths[first:end, k] = x[:max(end - first, 0), pos]
+            paths[first:end, k] = x[: max(end - first, 0), pos]
 
         simulate(model, b0, verification.controls, nominal, size, rng, filter_noise, visit, planned)
         satisfied += int(np.count_nonzero(dfa.accepting_mask[q]))
@@ -296,15 +340,36 @@ def monte_carlo(problem: Problem, plan, runs: int, rng: np.random.Generator | in
             plan_bounds.append(verification.p_in[k, j] if atom.inside else verification.p_out[k, j])
     low, high = clopper_pearson(np.array(successes, dtype=float), runs, confidence)
     read = frozenset(dfa.atoms)
-    literals = tuple(LiteralCheck(k=k, atom=str(atom), threshold=thresholds[atom.name], bound=float(bound),
-                                  successes=int(s), runs=runs, low=float(lo), high=float(hi),
-                                  in_formula=atom in read)
-                     for (k, atom), s, bound, lo, hi
-                     in zip(literal_keys, successes, plan_bounds, low, high, strict=True))
+    literals = tuple(
+        LiteralCheck(
+            k=k,
+            atom=str(atom),
+            threshold=thresholds[atom.name],
+            bound=float(bound),
+            successes=int(s),
+            runs=runs,
+            low=float(lo),
+            high=float(hi),
+            in_formula=atom in read,
+        )
+        for (k, atom), s, bound, lo, hi in zip(literal_keys, successes, plan_bounds, low, high, strict=True)
+    )
     sat_low, sat_high = clopper_pearson(np.array([satisfied]), runs, confidence)
-    return MonteCarloReport(problem=problem.name, formula=formula, runs=runs, filter_noise=filter_noise,
-                            confidence=confidence, literals=literals, satisfied=satisfied,
-                            satisfied_low=float(sat_low[0]), satisfied_high=float(sat_high[0]),
-                            propositions=model.propositions, p_inside=counts / runs, error_mean=error_mean,
-                            error_covariance=error_cov, planned_covariance=verification.Sigma + verification.Lambda,
-                            paths=paths, time_s=time.perf_counter() - start)
+    return MonteCarloReport(
+        problem=problem.name,
+        formula=formula,
+        runs=runs,
+        filter_noise=filter_noise,
+        confidence=confidence,
+        literals=literals,
+        satisfied=satisfied,
+        satisfied_low=float(sat_low[0]),
+        satisfied_high=float(sat_high[0]),
+        propositions=model.propositions,
+        p_inside=counts / runs,
+        error_mean=error_mean,
+        error_covariance=error_cov,
+        planned_covariance=verification.Sigma + verification.Lambda,
+        paths=paths,
+        time_s=time.perf_counter() - start,
+    )

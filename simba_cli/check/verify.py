@@ -52,8 +52,9 @@ class Verification:
         return self.accepting
 
 
-def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
-                initial_belief: Belief | None = None) -> Verification:
+def verify_plan(
+    problem: Problem, dfa_or_formula, controls: np.ndarray, initial_belief: Belief | None = None
+) -> Verification:
     """Re-check a plan from scratch: propagate `initial_belief` (default: the problem's b0) under the per-step
     nominal `controls` (N x m) by the problem's noise rule, check control and state bounds, relabel every
     belief (less its risk), run the DFA on L(b_0) ... L(b_N) and evaluate the formula on that trace directly;
@@ -80,8 +81,18 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)
-    result = dict(controls=U, means=means, Sigma=Sigma, Lambda=Lambda, risk=risk, symbols=labels, p_in=p_in,
-                  p_out=p_out, propositions=model.propositions, noise_rule=model.noise.rule)
+    result = dict(
+        controls=U,
+        means=means,
+        Sigma=Sigma,
+        Lambda=Lambda,
+        risk=risk,
+        symbols=labels,
+        p_in=p_in,
+        p_out=p_out,
+        propositions=model.propositions,
+        noise_rule=model.noise.rule,
+    )
 
     low, high = system.control_bounds[:, 0], system.control_bounds[:, 1]
     outside_u = np.flatnonzero(np.any((U < low - CONTROL_TOLERANCE) | (U > high + CONTROL_TOLERANCE), axis=1))
@@ -92,27 +103,44 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
     for k, symbol in enumerate(labels):
         if k and k - 1 in outside_u:
             j = int(np.argmax((U[k - 1] < low - CONTROL_TOLERANCE) | (U[k - 1] > high + CONTROL_TOLERANCE)))
-            return Verification(False, f"the control of step {k - 1} leaves the control bounds: u[{j}] = "
-                                f"{U[k - 1, j]:.4g} is outside [{low[j]:g}, {high[j]:g}] by "
-                                f"{max(low[j] - U[k - 1, j], U[k - 1, j] - high[j]):.3g}", k - 1,
-                                dfa_states=states, **result)
+            return Verification(
+                False,
+                f"the control of step {k - 1} leaves the control bounds: u[{j}] = "
+                f"{U[k - 1, j]:.4g} is outside [{low[j]:g}, {high[j]:g}] by "
+                f"{max(low[j] - U[k - 1, j], U[k - 1, j] - high[j]):.3g}",
+                k - 1,
+                dfa_states=states,
+                **result,
+            )
         if k in outside_x:
             j = int(np.argmax((means[k] < state_low) | (means[k] > state_high)))
-            return Verification(False, f"the nominal state of step {k} leaves the state bounds: x[{j}] = "
-                                f"{means[k, j]:.4g} is outside [{state_low[j]:g}, {state_high[j]:g}] by "
-                                f"{max(state_low[j] - means[k, j], means[k, j] - state_high[j]):.3g}", k,
-                                dfa_states=states, **result)
+            return Verification(
+                False,
+                f"the nominal state of step {k} leaves the state bounds: x[{j}] = "
+                f"{means[k, j]:.4g} is outside [{state_low[j]:g}, {state_high[j]:g}] by "
+                f"{max(state_low[j] - means[k, j], means[k, j] - state_high[j]):.3g}",
+                k,
+                dfa_states=states,
+                **result,
+            )
         bits = dfa.bits(symbol & alphabet)
         previous, q = q, dfa.step_bits(q, bits)
         shown = "{" + ", ".join(sorted(str(a) for a in symbol)) + "}"
         if q < 0:
-            return Verification(False, f"step {k}: the label {shown} is not in the DFA's alphabet", k,
-                                dfa_states=states, **result)
+            return Verification(
+                False, f"step {k}: the label {shown} is not in the DFA's alphabet", k, dfa_states=states, **result
+            )
         if q == dfa.sink:
             needed = _needed(dfa, previous, bits, lambda r: r >= 0 and r != dfa.sink)
-            return Verification(False, f"step {k}: the label {shown} sends the DFA to its rejecting sink"
-                                + _explain(needed, model, p_in, p_out, before, [k]), k, dfa_states=states,
-                                blocking=needed, **result)
+            return Verification(
+                False,
+                f"step {k}: the label {shown} sends the DFA to its rejecting sink"
+                + _explain(needed, model, p_in, p_out, before, [k]),
+                k,
+                dfa_states=states,
+                blocking=needed,
+                **result,
+            )
         states.append(int(q))
     if q not in dfa.accepting:
         k = len(labels) - 1
@@ -128,13 +156,23 @@ def verify_plan(problem: Problem, dfa_or_formula, controls: np.ndarray,
             closer = dfa.dist_to_accepting
             needed = dfa.necessary_atoms(q, lambda r: r >= 0 and r != dfa.sink and closer[r] < closer[q])
             steps = list(range(stay, len(labels)))
-        return Verification(False, f"the run ends in DFA state {q}, which is not accepting"
-                            + _explain(needed, model, p_in, p_out, before, steps), k, dfa_states=states,
-                            blocking=needed, **result)
+        return Verification(
+            False,
+            f"the run ends in DFA state {q}, which is not accepting"
+            + _explain(needed, model, p_in, p_out, before, steps),
+            k,
+            dfa_states=states,
+            blocking=needed,
+            **result,
+        )
     if not satisfies(formula, labels):
-        return Verification(False, "internal error: the DFA accepts the label trace but the direct LTLf "
-                                   "evaluation of the formula rejects it", len(labels) - 1,
-                            dfa_states=states, **result)
+        return Verification(
+            False,
+            "internal error: the DFA accepts the label trace but the direct LTLf evaluation of the formula rejects it",
+            len(labels) - 1,
+            dfa_states=states,
+            **result,
+        )
     return Verification(True, "accepting", None, dfa_states=states, **result)
 
 
@@ -154,8 +192,9 @@ def shown_bound(value: float) -> str:
     return f"{math.floor(float(value) * 1e4) / 1e4:.4f}"
 
 
-def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray, before: np.ndarray | None,
-             steps: list[int]) -> str:
+def _explain(
+    needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarray, before: np.ndarray | None, steps: list[int]
+) -> str:
     """'; it needed !o (P(outside o) >= 0.95, bound 0.912)' for the blocking literals of a failed step, or with
     several `steps` the best bound among them and its step; where the gated rule's risk was subtracted from
     that bound, the risk too (it is often what broke the literal)."""
@@ -171,6 +210,7 @@ def _explain(needed: tuple[Atom, ...], model, p_in: np.ndarray, p_out: np.ndarra
         where = "inside" if atom.inside else "outside"
         at = f" at step {k}, its best from step {steps[0]} on" if len(steps) > 1 else ""
         risk = "" if before is None or before[k] <= 0.0 else f", after subtracting the risk {before[k]:.3g} so far"
-        parts.append(f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {shown_bound(values[best])}{at}"
-                     f"{risk})")
+        parts.append(
+            f"{atom} (P({where} {atom.name}) >= {model.thresholds[i]:g}, bound {shown_bound(values[best])}{at}{risk})"
+        )
     return "; it needed " + " or ".join(parts)

@@ -19,6 +19,19 @@ from simba_cli.geometry.realizable import (
     unusable_noise_regions,
 )
 
-__all__ = ["FREE", "mean_set", "point_distances", "realizable_symbols", "region_adjacency", "spread_limit",
-           "start_reach", "step_bound", "sufficient_spread", "symbol_distances", "symbol_has_interior",
-           "tightest_spread", "unholdable_atoms", "unusable_noise_regions"]
+__all__ = [
+    "FREE",
+    "mean_set",
+    "point_distances",
+    "realizable_symbols",
+    "region_adjacency",
+    "spread_limit",
+    "start_reach",
+    "step_bound",
+    "sufficient_spread",
+    "symbol_distances",
+    "symbol_has_interior",
+    "tightest_spread",
+    "unholdable_atoms",
+    "unusable_noise_regions",
+]

@@ -60,8 +60,9 @@ def region_adjacency(problem: Problem, reach: float = 0.0) -> nx.Graph:
                 g.add_edge(u, v, distance=dist)
         return g
     for u, v in itertools.combinations(names, 2):
-        dist = min(linf_distance((p.A, p.b), (q.A, q.b))
-                   for p in problem.regions[u].pieces for q in problem.regions[v].pieces)
+        dist = min(
+            linf_distance((p.A, p.b), (q.A, q.b)) for p in problem.regions[u].pieces for q in problem.regions[v].pieces
+        )
         if dist <= reach:
             g.add_edge(u, v, distance=dist)
     for u in names:

@@ -31,8 +31,13 @@ def _chebyshev_radius(A: np.ndarray, b: np.ndarray, cap: float | None) -> float:
     Chebyshev-centre LP."""
     d = A.shape[1]
     norms = np.linalg.norm(A, axis=1)
-    res = linprog(np.r_[np.zeros(d), -1.0], A_ub=np.hstack([A, norms[:, None]]), b_ub=b,
-                  bounds=[(None, None)] * d + [(0, cap)], method="highs")
+    res = linprog(
+        np.r_[np.zeros(d), -1.0],
+        A_ub=np.hstack([A, norms[:, None]]),
+        b_ub=b,
+        bounds=[(None, None)] * d + [(0, cap)],
+        method="highs",
+    )
     return float(-res.fun) if res.status == 0 else 0.0
 
 
@@ -53,8 +58,13 @@ def sufficient_spread(piece: Polytope, threshold: float) -> float:
     faces): a spread that suffices, where `inradius` / Phi^-1(p) is one that is needed."""
     norms = np.linalg.norm(piece.A, axis=1)
     centres = [piece.vertices.mean(axis=0)]
-    res = linprog(np.r_[np.zeros(piece.A.shape[1]), -1.0], A_ub=np.c_[piece.A, norms], b_ub=piece.b,
-                  bounds=[(None, None)] * piece.A.shape[1] + [(0, None)], method="highs")
+    res = linprog(
+        np.r_[np.zeros(piece.A.shape[1]), -1.0],
+        A_ub=np.c_[piece.A, norms],
+        b_ub=piece.b,
+        bounds=[(None, None)] * piece.A.shape[1] + [(0, None)],
+        method="highs",
+    )
     if res.status == 0:
         centres.append(res.x[:-1])
     best = 0.0
@@ -62,8 +72,10 @@ def sufficient_spread(piece: Polytope, threshold: float) -> float:
         margins = (piece.b - piece.A @ centre) / norms
         if margins.min() <= 0.0:
             continue
+
         def excess(sigma: float, m=margins) -> float:
             return float(ndtr(-m / sigma).sum()) - (1.0 - threshold)
+
         high = float(margins.max())
         while excess(high) < 0.0:
             high *= 2.0
@@ -81,7 +93,7 @@ def difference_has_interior(cell: tuple[np.ndarray, np.ndarray], holes: list[Pol
         return True
     hole, rest = holes[0], holes[1:]
     if not has_interior(np.vstack([A, hole.A]), np.r_[b, hole.b]):
-        return difference_has_interior(cell, rest)     # this hole does not cut the cell
+        return difference_has_interior(cell, rest)  # this hole does not cut the cell
     for a_j, b_j in zip(hole.A, hole.b, strict=True):
         if difference_has_interior((np.vstack([A, -a_j]), np.r_[b, -b_j]), rest):
             return True
@@ -93,12 +105,19 @@ def linf_distance(first: tuple[np.ndarray, np.ndarray], second: tuple[np.ndarray
     (A1, b1), (A2, b2) = first, second
     d = A1.shape[1]
     eye = np.eye(d)
-    rows = [np.hstack([A1, np.zeros((len(A1), d)), np.zeros((len(A1), 1))]),
-            np.hstack([np.zeros((len(A2), d)), A2, np.zeros((len(A2), 1))]),
-            np.hstack([eye, -eye, -np.ones((d, 1))]),
-            np.hstack([-eye, eye, -np.ones((d, 1))])]
-    res = linprog(np.r_[np.zeros(2 * d), 1.0], A_ub=np.vstack(rows), b_ub=np.r_[b1, b2, np.zeros(2 * d)],
-                  bounds=[(None, None)] * (2 * d) + [(0, None)], method="highs")
+    rows = [
+        np.hstack([A1, np.zeros((len(A1), d)), np.zeros((len(A1), 1))]),
+        np.hstack([np.zeros((len(A2), d)), A2, np.zeros((len(A2), 1))]),
+        np.hstack([eye, -eye, -np.ones((d, 1))]),
+        np.hstack([-eye, eye, -np.ones((d, 1))]),
+    ]
+    res = linprog(
+        np.r_[np.zeros(2 * d), 1.0],
+        A_ub=np.vstack(rows),
+        b_ub=np.r_[b1, b2, np.zeros(2 * d)],
+        bounds=[(None, None)] * (2 * d) + [(0, None)],
+        method="highs",
+    )
     if res.status != 0:
         return np.inf if res.status == 2 else 0.0
     return float(res.fun)

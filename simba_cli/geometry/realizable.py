@@ -38,7 +38,7 @@ def symbol_has_interior(problem: Problem, symbol: Iterable[Atom]) -> bool:
         return symbol_has_interior_lp(problem, symbol)
     inside, outside = _regions(problem, symbol, True), _regions(problem, symbol, False)
     if not inside:
-        return True   # the complement of bounded regions is never thin
+        return True  # the complement of bounded regions is never thin
     core = polygon(inside[0])
     for region in inside[1:]:
         core = core.intersection(polygon(region))
@@ -82,8 +82,9 @@ def tightest_spread(problem: Problem) -> float:
     state's covariance floor (`system.covariance_floor`) with the smallest R of the noise map
     (`system.noise_floor`)."""
     system, pos = problem.system, np.asarray(problem.system.position)
-    start = np.asarray(problem.initial.covariance, dtype=float) + np.asarray(problem.initial.estimate_covariance,
-                                                                             dtype=float)
+    start = np.asarray(problem.initial.covariance, dtype=float) + np.asarray(
+        problem.initial.estimate_covariance, dtype=float
+    )
     least = np.linalg.eigvalsh(start[np.ix_(pos, pos)])[0]
     R_floor = noise_floor([problem.noise.default] + [R for _, R in problem.noise.entries])
     for Y in covariance_floor(system.A, system.Q, system.C, R_floor, problem.initial.covariance):
@@ -105,9 +106,11 @@ def unusable_noise_regions(problem: Problem) -> list[str]:
             continue
         r, limit = spread_limit(problem.regions[name], 1.0 - problem.noise.gate)
         if tightest > limit:
-            notes.append(f"measurement_noise: the gated rule never uses {name}'s R: a belief must be inside it with "
-                         f"probability 1 - gate = {1.0 - problem.noise.gate:g}, which needs a position std of at "
-                         f"most {limit:.3g} (its inscribed radius {r:.3g}), and no belief gets below {tightest:.3g}")
+            notes.append(
+                f"measurement_noise: the gated rule never uses {name}'s R: a belief must be inside it with "
+                f"probability 1 - gate = {1.0 - problem.noise.gate:g}, which needs a position std of at "
+                f"most {limit:.3g} (its inscribed radius {r:.3g}), and no belief gets below {tightest:.3g}"
+            )
     return notes
 
 
@@ -123,10 +126,12 @@ def unholdable_atoms(problem: Problem, atoms: Iterable[Atom]) -> dict[Atom, str]
         prop = problem.propositions[atom.name]
         r, limit = spread_limit(problem.regions[prop.region], prop.probability)
         if tightest > limit * (1.0 + FLOOR_MARGIN):
-            out[atom] = (f"{atom.name} needs a position std of at most {limit:.3g} in some direction (its region's "
-                         f"largest inscribed radius {r:.3g} over {float(ndtri(prop.probability)):.3g}, the normal "
-                         f"quantile of {prop.probability:g}), and no belief gets below {tightest:.3g} (the start's "
-                         "spread, or the filter's with the smallest R of the noise map at every step)")
+            out[atom] = (
+                f"{atom.name} needs a position std of at most {limit:.3g} in some direction (its region's "
+                f"largest inscribed radius {r:.3g} over {float(ndtri(prop.probability)):.3g}, the normal "
+                f"quantile of {prop.probability:g}), and no belief gets below {tightest:.3g} (the start's "
+                "spread, or the filter's with the smallest R of the noise map at every step)"
+            )
     return out
 
 

@@ -15,9 +15,25 @@ from pathlib import Path
 
 from simba_cli.io.files import atomic_write_text
 
-TRIAL_COLUMNS = ("problem", "formula", "planner", "trial", "seed", "success", "time_s", "iterations",
-                 "belief_vertices", "guide_vertices", "plan_steps", "error", "noise_rule", "mc_runs",
-                 "mc_satisfaction", "mc_violations", "guide_found")
+TRIAL_COLUMNS = (
+    "problem",
+    "formula",
+    "planner",
+    "trial",
+    "seed",
+    "success",
+    "time_s",
+    "iterations",
+    "belief_vertices",
+    "guide_vertices",
+    "plan_steps",
+    "error",
+    "noise_rule",
+    "mc_runs",
+    "mc_satisfaction",
+    "mc_violations",
+    "guide_found",
+)
 EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16])
 """The columns of benches run before noise rules and the Monte Carlo columns existed (read as the paper's rule),
 and before guide_found did."""
@@ -100,16 +116,27 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
         raise ValueError(f"{source}: unexpected columns {reader.fieldnames}; expected {list(TRIAL_COLUMNS)}")
     records = []
     for row in reader:
-        records.append(TrialRecord(
-            problem=row["problem"], formula=row["formula"], planner=row["planner"], trial=int(row["trial"]),
-            seed=int(row["seed"]), success=row["success"] == "true", time_s=_optional(row["time_s"], float),
-            iterations=_optional(row["iterations"], int), belief_vertices=_optional(row["belief_vertices"], int),
-            guide_vertices=_optional(row["guide_vertices"], int), plan_steps=_optional(row["plan_steps"], int),
-            error=row["error"], noise_rule=row.get("noise_rule") or "paper",
-            mc_runs=_optional(row.get("mc_runs", ""), int),
-            mc_satisfaction=_optional(row.get("mc_satisfaction", ""), float),
-            mc_violations=_optional(row.get("mc_violations", ""), int),
-            guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true")))
+        records.append(
+            TrialRecord(
+                problem=row["problem"],
+                formula=row["formula"],
+                planner=row["planner"],
+                trial=int(row["trial"]),
+                seed=int(row["seed"]),
+                success=row["success"] == "true",
+                time_s=_optional(row["time_s"], float),
+                iterations=_optional(row["iterations"], int),
+                belief_vertices=_optional(row["belief_vertices"], int),
+                guide_vertices=_optional(row["guide_vertices"], int),
+                plan_steps=_optional(row["plan_steps"], int),
+                error=row["error"],
+                noise_rule=row.get("noise_rule") or "paper",
+                mc_runs=_optional(row.get("mc_runs", ""), int),
+                mc_satisfaction=_optional(row.get("mc_satisfaction", ""), float),
+                mc_violations=_optional(row.get("mc_violations", ""), int),
+                guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true"),
+            )
+        )
     return records
 
 
@@ -162,8 +189,14 @@ class TrialLog:
         self.close()
 
 
-OMPL_RUN_PROPERTIES = (("time", "REAL"), ("solved", "BOOLEAN"), ("seed", "INTEGER"), ("iterations", "INTEGER"),
-                       ("graph states", "INTEGER"), ("solution length", "REAL"))
+OMPL_RUN_PROPERTIES = (
+    ("time", "REAL"),
+    ("solved", "BOOLEAN"),
+    ("seed", "INTEGER"),
+    ("iterations", "INTEGER"),
+    ("graph states", "INTEGER"),
+    ("solution length", "REAL"),
+)
 
 
 def _ompl_value(value) -> str:
@@ -174,20 +207,40 @@ def _ompl_value(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def ompl_log_text(*, experiment: str, version: str, hostname: str, date: str, setup: str, cpuinfo: str,
-                  seed: int, time_limit: float | None, total_time: float, runs: dict[str, list[TrialRecord]]) -> str:
+def ompl_log_text(
+    *,
+    experiment: str,
+    version: str,
+    hostname: str,
+    date: str,
+    setup: str,
+    cpuinfo: str,
+    seed: int,
+    time_limit: float | None,
+    total_time: float,
+    runs: dict[str, list[TrialRecord]],
+) -> str:
     """An OMPL benchmark log (the format `ompl_benchmark_statistics.py` and Planner Arena read).
 
     `runs` maps planner name -> its records, one block per planner with the per-run properties
     OMPL_RUN_PROPERTIES; "graph states" is the belief tree's size, "solution length" the plan's steps.
     A missing measurement is an empty field (NULL in the database)."""
     counts = {len(records) for records in runs.values()}
-    lines = [f"simba version {version}", f"Experiment {experiment}", f"Running on {hostname}",
-             f"Starting at {date}", "<<<|", *setup.rstrip("\n").splitlines(), "|>>>",
-             "<<<|", *cpuinfo.rstrip("\n").splitlines(), "|>>>",
-             f"{seed} is the random seed",
-             f"{_ompl_value(float(time_limit)) if time_limit is not None else 'inf'} seconds per run",
-             "0 MB per run"]
+    lines = [
+        f"simba version {version}",
+        f"Experiment {experiment}",
+        f"Running on {hostname}",
+        f"Starting at {date}",
+        "<<<|",
+        *setup.rstrip("\n").splitlines(),
+        "|>>>",
+        "<<<|",
+        *cpuinfo.rstrip("\n").splitlines(),
+        "|>>>",
+        f"{seed} is the random seed",
+        f"{_ompl_value(float(time_limit)) if time_limit is not None else 'inf'} seconds per run",
+        "0 MB per run",
+    ]
     if len(counts) == 1:
         lines.append(f"{counts.pop()} runs per planner")
     lines += [f"{total_time!r} seconds spent to collect the data", "0 enum types", f"{len(runs)} planners"]
@@ -196,8 +249,14 @@ def ompl_log_text(*, experiment: str, version: str, hostname: str, date: str, se
         lines += [f"{name} {kind}" for name, kind in OMPL_RUN_PROPERTIES]
         lines.append(f"{len(records)} runs")
         for r in records:
-            values = (r.time_s, r.success, r.seed, r.iterations, r.belief_vertices,
-                      None if r.plan_steps is None else float(r.plan_steps))
+            values = (
+                r.time_s,
+                r.success,
+                r.seed,
+                r.iterations,
+                r.belief_vertices,
+                None if r.plan_steps is None else float(r.plan_steps),
+            )
             lines.append("".join(f"{_ompl_value(v)}; " for v in values))
         lines.append(".")
     return "\n".join(lines) + "\n"

@@ -43,8 +43,11 @@ def _check_folder(folder: Path, target: Path, option: str) -> None:
     try:
         fd, probe = tempfile.mkstemp(prefix=".simba-probe-", dir=existing)
     except OSError as err:
-        raise SpecError(f"cannot be written: no new file can be made in {existing} ({err.strerror or err})",
-                        file=str(target), field=option) from None
+        raise SpecError(
+            f"cannot be written: no new file can be made in {existing} ({err.strerror or err})",
+            file=str(target),
+            field=option,
+        ) from None
     os.close(fd)
     os.unlink(probe)
 

@@ -63,18 +63,22 @@ def plan_document(result, problem) -> dict:
     if v is not None:
         N = len(v.controls)
         for k in range(len(v.means)):
-            steps.append({
-                "k": k,
-                "nominal_state": v.means[k].tolist(),
-                "nominal_control": v.controls[k].tolist() if k < N else None,
-                "Sigma": v.Sigma[k].tolist(),
-                "Lambda": v.Lambda[k].tolist(),
-                "risk": float(v.risk[k]),
-                "dfa_state": int(v.dfa_states[k]) if k < len(v.dfa_states) else None,
-                "symbol": sorted(str(a) for a in v.symbols[k]),
-                "bounds": {name: {"inside": float(v.p_in[k, j]), "outside": float(v.p_out[k, j])}
-                           for j, name in enumerate(v.propositions)},
-            })
+            steps.append(
+                {
+                    "k": k,
+                    "nominal_state": v.means[k].tolist(),
+                    "nominal_control": v.controls[k].tolist() if k < N else None,
+                    "Sigma": v.Sigma[k].tolist(),
+                    "Lambda": v.Lambda[k].tolist(),
+                    "risk": float(v.risk[k]),
+                    "dfa_state": int(v.dfa_states[k]) if k < len(v.dfa_states) else None,
+                    "symbol": sorted(str(a) for a in v.symbols[k]),
+                    "bounds": {
+                        name: {"inside": float(v.p_in[k, j]), "outside": float(v.p_out[k, j])}
+                        for j, name in enumerate(v.propositions)
+                    },
+                }
+            )
     document = {
         "format_version": FORMAT_VERSION,
         "problem": problem.name,
@@ -95,8 +99,9 @@ def plan_document(result, problem) -> dict:
         "guide_found": bool(result.guide_found),
         "task_plan": [int(q) for q in result.task_plan],
         "execution": _execution_record(result),
-        "controls": [{"u_check": u.tolist(), "steps": int(s)}
-                     for u, s in (control_segments(v.controls) if v is not None else [])],
+        "controls": [
+            {"u_check": u.tolist(), "steps": int(s)} for u, s in (control_segments(v.controls) if v is not None else [])
+        ],
         "steps": steps,
     }
     PlanFile.model_validate(document)
@@ -117,14 +122,24 @@ def run_summary(result) -> dict:
     """What `simba plan --json` prints: the run's outcome, sizes and times, and the failure report (null with a
     plan)."""
     v = result.verification
-    return {"success": bool(result.success), "reason": result.reason, "stop": str(result.stop.value),
-            "planner": result.planner, "formula": result.formula, "seed": result.seed, "noise_rule": result.noise_rule,
-            "time_s": float(result.time_s), "iterations": int(result.iterations),
-            "belief_tree_size": int(result.belief_tree_size), "guide_tree_size": int(result.guide_tree_size),
-            "guide_found": bool(result.guide_found), "task_plan": [int(q) for q in result.task_plan],
-            "steps": len(v.controls) if result.success else None,
-            "risk": float(v.risk[-1]) if result.success else None,
-            "report": result.report.to_dict() if result.report is not None else None}
+    return {
+        "success": bool(result.success),
+        "reason": result.reason,
+        "stop": str(result.stop.value),
+        "planner": result.planner,
+        "formula": result.formula,
+        "seed": result.seed,
+        "noise_rule": result.noise_rule,
+        "time_s": float(result.time_s),
+        "iterations": int(result.iterations),
+        "belief_tree_size": int(result.belief_tree_size),
+        "guide_tree_size": int(result.guide_tree_size),
+        "guide_found": bool(result.guide_found),
+        "task_plan": [int(q) for q in result.task_plan],
+        "steps": len(v.controls) if result.success else None,
+        "risk": float(v.risk[-1]) if result.success else None,
+        "report": result.report.to_dict() if result.report is not None else None,
+    }
 
 
 def csv_columns(n: int, m: int, propositions) -> list[str]:
@@ -147,12 +162,20 @@ def plan_csv(result, problem) -> str:
     writer.writerow(csv_columns(n, m, props))
     for st in doc["steps"]:
         u = st["nominal_control"] if st["nominal_control"] is not None else [""] * m
-        writer.writerow([st["k"], *map(repr, st["nominal_state"]), *(repr(x) if x != "" else "" for x in u),
-                         *(repr(x) for row in st["Sigma"] for x in row),
-                         *(repr(x) for row in st["Lambda"] for x in row), repr(st["risk"]),
-                         "" if st["dfa_state"] is None else st["dfa_state"], " ".join(st["symbol"]),
-                         *(repr(st["bounds"][p]["inside"]) for p in props),
-                         *(repr(st["bounds"][p]["outside"]) for p in props)])
+        writer.writerow(
+            [
+                st["k"],
+                *map(repr, st["nominal_state"]),
+                *(repr(x) if x != "" else "" for x in u),
+                *(repr(x) for row in st["Sigma"] for x in row),
+                *(repr(x) for row in st["Lambda"] for x in row),
+                repr(st["risk"]),
+                "" if st["dfa_state"] is None else st["dfa_state"],
+                " ".join(st["symbol"]),
+                *(repr(st["bounds"][p]["inside"]) for p in props),
+                *(repr(st["bounds"][p]["outside"]) for p in props),
+            ]
+        )
     return out.getvalue()
 
 
@@ -188,8 +211,11 @@ def read_plan(path: str | Path) -> dict:
         raise SpecError("the plan file is empty", file=str(path))
     if not text.lstrip().startswith("k,"):
         raise SpecError("not a simba plan: a plan is the JSON object simba plan -o PLAN.json writes", file=str(path))
-    raise SpecError("not a JSON plan; a CSV plan (--format csv) is an export of the steps without the problem's "
-                    "hash and the formula, so check or plot the JSON plan (simba plan -o PLAN.json)", file=str(path))
+    raise SpecError(
+        "not a JSON plan; a CSV plan (--format csv) is an export of the steps without the problem's "
+        "hash and the formula, so check or plot the JSON plan (simba plan -o PLAN.json)",
+        file=str(path),
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,8 +262,11 @@ def check_trees(trees, problem: Problem, file: str) -> dict:
         raise SpecError("is not a tree file (the JSON object simba plan --tree writes)", file=file)
     sha = trees.get("problem_sha256")
     if sha is not None and problem.sha256 and sha != problem.sha256:
-        raise SpecError(f"holds the trees of another problem file ({trees.get('problem')!r}, sha256 {str(sha)[:12]}); "
-                        f"this one is {problem.name!r}, sha256 {problem.sha256[:12]}", file=file)
+        raise SpecError(
+            f"holds the trees of another problem file ({trees.get('problem')!r}, sha256 {str(sha)[:12]}); "
+            f"this one is {problem.name!r}, sha256 {problem.sha256[:12]}",
+            file=file,
+        )
     for key in ("belief_tree", "guide_tree"):
         data = trees.get(key)
         if not data:
@@ -247,10 +276,18 @@ def check_trees(trees, problem: Problem, file: str) -> dict:
             parent = np.asarray(data["parent"], dtype=int)
         except (KeyError, TypeError, ValueError):
             raise SpecError("needs 'mean' and 'parent' lists", file=file, field=key) from None
-        if mean.ndim != 2 or mean.shape[1] != problem.system.n or parent.shape != (len(mean),) or (
-                len(parent) and (parent.min() < -1 or parent.max() >= len(mean))):
-            raise SpecError(f"is not a tree of this problem: its vertices must be {problem.system.n}-vector means "
-                            "with one parent each (-1 or a vertex)", file=file, field=key)
+        if (
+            mean.ndim != 2
+            or mean.shape[1] != problem.system.n
+            or parent.shape != (len(mean),)
+            or (len(parent) and (parent.min() < -1 or parent.max() >= len(mean)))
+        ):
+            raise SpecError(
+                f"is not a tree of this problem: its vertices must be {problem.system.n}-vector means "
+                "with one parent each (-1 or a vertex)",
+                file=file,
+                field=key,
+            )
     return trees
 
 
@@ -267,14 +304,16 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
     of the wrong structure or shape are bad input: SpecError naming the field."""
     spec = plan_file(plan, file=file)
     if spec.problem_sha256 != problem.sha256:
-        raise SpecError(f"the plan was made for problem {spec.problem!r} with sha256 {spec.problem_sha256[:12]}..., "
-                        f"not for {problem.path} ({problem.name!r}, sha256 {problem.sha256[:12]}...)",
-                        file=file, field="problem_sha256")
-    try:   # the check builds this automaton: a formula that does not parse or outgrows the limits is bad input
+        raise SpecError(
+            f"the plan was made for problem {spec.problem!r} with sha256 {spec.problem_sha256[:12]}..., "
+            f"not for {problem.path} ({problem.name!r}, sha256 {problem.sha256[:12]}...)",
+            file=file,
+            field="problem_sha256",
+        )
+    try:  # the check builds this automaton: a formula that does not parse or outgrows the limits is bad input
         problem_dfa(problem, spec.formula, field="formula")
-    except FormulaError as err:   # the plan's formula: name the plan file, not the problem's
-        raise FormulaError(err.reason, formula=err.formula, position=err.position, file=file,
-                           field="formula") from None
+    except FormulaError as err:  # the plan's formula: name the plan file, not the problem's
+        raise FormulaError(err.reason, formula=err.formula, position=err.position, file=file, field="formula") from None
     n, m = problem.system.n, problem.system.m
     try:
         controls = expand_controls([(seg.u_check, seg.steps) for seg in spec.controls], m)
@@ -286,31 +325,50 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         where = f"steps[{k}]"
         if step.k != k:
             raise SpecError(f"expected k = {k}, got {step.k}", file=file, field=f"{where}.k")
-        arrays = {"nominal_state": (step.nominal_state, (n,)), "Sigma": (step.Sigma, (n, n)),
-                  "Lambda": (step.Lambda, (n, n))}
+        arrays = {
+            "nominal_state": (step.nominal_state, (n,)),
+            "Sigma": (step.Sigma, (n, n)),
+            "Lambda": (step.Lambda, (n, n)),
+        }
         if k < len(steps) - 1:
             arrays["nominal_control"] = (step.nominal_control, (m,))
         for key, (value, shape) in arrays.items():
             if value is None:
-                raise SpecError(f"expected {m} numbers (only the last step has no control), got null", file=file,
-                                field=f"{where}.{key}")
+                raise SpecError(
+                    f"expected {m} numbers (only the last step has no control), got null",
+                    file=file,
+                    field=f"{where}.{key}",
+                )
             if np.shape(value) != shape:
-                raise SpecError(f"expected shape {list(shape)}, got {list(np.shape(value))}", file=file,
-                                field=f"{where}.{key}")
+                raise SpecError(
+                    f"expected shape {list(shape)}, got {list(np.shape(value))}", file=file, field=f"{where}.{key}"
+                )
         missing = [name for name in names if name not in step.bounds]
         if missing:
-            raise SpecError(f"missing proposition {missing[0]!r} (the bounds name every proposition of the problem)",
-                            file=file, field=f"{where}.bounds")
-    return StoredPlan(formula=spec.formula, success=spec.success, noise_rule=spec.noise_rule,
-                      execution_refused=spec.execution is not None and spec.execution.refused, gate=spec.gate,
-                      nominal_controls=controls, means=np.array([st.nominal_state for st in steps], dtype=float),
-                      Sigma=np.array([st.Sigma for st in steps], dtype=float),
-                      Lambda=np.array([st.Lambda for st in steps], dtype=float),
-                      risk=np.array([st.risk for st in steps], dtype=float),
-                      step_controls=np.array([st.nominal_control for st in steps[:-1]], dtype=float).reshape(-1, m),
-                      symbols=tuple(frozenset(Atom.parse(text) for text in st.symbol) for st in steps),
-                      dfa_states=tuple(st.dfa_state for st in steps),
-                      p_in=np.array([[st.bounds[name].inside for name in names] for st in steps],
-                                    dtype=float).reshape(-1, len(names)),
-                      p_out=np.array([[st.bounds[name].outside for name in names] for st in steps],
-                                     dtype=float).reshape(-1, len(names)), propositions=names)
+            raise SpecError(
+                f"missing proposition {missing[0]!r} (the bounds name every proposition of the problem)",
+                file=file,
+                field=f"{where}.bounds",
+            )
+    return StoredPlan(
+        formula=spec.formula,
+        success=spec.success,
+        noise_rule=spec.noise_rule,
+        execution_refused=spec.execution is not None and spec.execution.refused,
+        gate=spec.gate,
+        nominal_controls=controls,
+        means=np.array([st.nominal_state for st in steps], dtype=float),
+        Sigma=np.array([st.Sigma for st in steps], dtype=float),
+        Lambda=np.array([st.Lambda for st in steps], dtype=float),
+        risk=np.array([st.risk for st in steps], dtype=float),
+        step_controls=np.array([st.nominal_control for st in steps[:-1]], dtype=float).reshape(-1, m),
+        symbols=tuple(frozenset(Atom.parse(text) for text in st.symbol) for st in steps),
+        dfa_states=tuple(st.dfa_state for st in steps),
+        p_in=np.array([[st.bounds[name].inside for name in names] for st in steps], dtype=float).reshape(
+            -1, len(names)
+        ),
+        p_out=np.array([[st.bounds[name].outside for name in names] for st in steps], dtype=float).reshape(
+            -1, len(names)
+        ),
+        propositions=names,
+    )

@@ -43,6 +43,7 @@ def _finite(x: Any) -> bool:
 # The before-validators below check a field whole, so that a message names the field (not an entry of it) and
 # says what the field expects; the schema comes from the type each one wraps.
 
+
 def _vector(value: Any) -> Any:
     if not isinstance(value, list):
         raise ValueError(f"expected a list of numbers, got {quoted(value)}")
@@ -94,8 +95,9 @@ def _steps(value: Any) -> Any:
     if not isinstance(value, list) or not value:
         raise ValueError("expected a non-empty list of steps")
     if len(value) > MAX_PLAN_STEPS + 1:
-        raise ValueError(f"the plan has {len(value):,} steps; the limit is {MAX_PLAN_STEPS + 1:,} (k = 0 .. "
-                         f"{MAX_PLAN_STEPS:,})")
+        raise ValueError(
+            f"the plan has {len(value):,} steps; the limit is {MAX_PLAN_STEPS + 1:,} (k = 0 .. {MAX_PLAN_STEPS:,})"
+        )
     return value
 
 
@@ -158,20 +160,25 @@ class PlanStep(_Strict):
     k: int = Field(ge=0, description="Time step.")
     nominal_state: Vector = Field(description="Nominal mean x_check_k (n).")
     nominal_control: Vector | None = Field(
-        description="Control u_check_k applied from step k to k+1; null on the last step.")
+        description="Control u_check_k applied from step k to k+1; null on the last step."
+    )
     Sigma: Matrix = Field(description="Estimation-error covariance Sigma_k (n x n).")
     Lambda: Matrix = Field(description="Covariance Lambda_k of the state estimate around the nominal (n x n).")
     risk: float = Field(
-        ge=0, allow_inf_nan=False,
+        ge=0,
+        allow_inf_nan=False,
         description="Upper bound on the chance that the executed closed loop has left the belief model by this "
-                    "step's measurement (gated noise rule); the next step's bounds subtract it. 0 under the paper's "
-                    "rule.")
+        "step's measurement (gated noise rule); the next step's bounds subtract it. 0 under the paper's "
+        "rule.",
+    )
     dfa_state: int | None = Field(description="DFA state after reading this step's symbol (null past a failure).")
     symbol: Annotated[list[str], BeforeValidator(_atoms)] = Field(
-        description="Atoms that hold: `a` (inside with its probability) or `!a` (outside).")
+        description="Atoms that hold: `a` (inside with its probability) or `!a` (outside)."
+    )
     bounds: Annotated[dict[str, PropositionBounds], BeforeValidator(_bounds)] = Field(
         description="Per proposition: lower bounds on P(inside), P(outside) for the executed closed loop "
-                    "(docs/noise-rules.md).")
+        "(docs/noise-rules.md)."
+    )
 
 
 class ExecutionRecord(_Strict):
@@ -186,17 +193,22 @@ class PlanFile(_Strict):
     """A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan` or `simba steer`."""
 
     format_version: Annotated[int, BeforeValidator(_version)] = Field(
-        default=1, ge=1, le=FORMAT_VERSION,
+        default=1,
+        ge=1,
+        le=FORMAT_VERSION,
         description=f"Plan format version; simba writes {FORMAT_VERSION}. A plan without it is format 1 (before the "
-                    "noise rules), read as the paper's rule with zero risk.")
+        "noise rules), read as the paper's rule with zero risk.",
+    )
     problem: str = Field(description="Name of the problem.")
     problem_sha256: str = Field(description="SHA-256 of the problem file's bytes.")
     formula: Annotated[str, BeforeValidator(_ltlf)] = Field(description="The LTLf formula planned for.")
     planner: Literal[PLAN_SOURCES] = Field(
-        description="The planner that found the plan, or steer for `simba steer`'s plan through waypoints.")
+        description="The planner that found the plan, or steer for `simba steer`'s plan through waypoints."
+    )
     seed: int = Field(description="Seed of the planner's random generator.")
     noise_rule: Literal[NOISE_RULES] = Field(
-        description="How the belief model picks R: gated (default) or paper (eq. (5)).")
+        description="How the belief model picks R: gated (default) or paper (eq. (5))."
+    )
     gate: float | None = Field(allow_inf_nan=False, description="The gated rule's per-step level (unused by paper).")
     options: dict[str, Any] = Field(description="The planner options used (PlannerOptions).")
     success: bool = Field(description="True iff the plan satisfies the formula (checked).")
@@ -209,12 +221,14 @@ class PlanFile(_Strict):
     guide_found: bool = Field(description="Whether a guide (SiMBA path or lead) was found.")
     task_plan: list[int] = Field(default_factory=list, description="Last task plan T.")
     execution: ExecutionRecord | None = Field(
-        default=None, description="The execution judge's verdict where it ran (an overshooting closed loop), else "
-                                  "null.")
+        default=None, description="The execution judge's verdict where it ran (an overshooting closed loop), else null."
+    )
     controls: Annotated[list[ControlSegment], BeforeValidator(_segments)] = Field(
-        description="The nominal controls as segments held for `steps` steps.")
+        description="The nominal controls as segments held for `steps` steps."
+    )
     steps: Annotated[list[PlanStep], BeforeValidator(_steps)] = Field(
-        min_length=1, max_length=MAX_PLAN_STEPS + 1, description="One object per time step.")
+        min_length=1, max_length=MAX_PLAN_STEPS + 1, description="One object per time step."
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -245,9 +259,16 @@ def plan_file(doc: Any, *, file: str | None = None) -> PlanFile:
         raise SpecError(reason, file=file, field=field) from None
 
 
-_EXPECTED = {"bool_type": "true or false", "int_type": "a whole number", "float_type": "a finite number",
-             "finite_number": "a finite number", "string_type": "text", "list_type": "a list",
-             "dict_type": "an object", "model_type": "an object"}
+_EXPECTED = {
+    "bool_type": "true or false",
+    "int_type": "a whole number",
+    "float_type": "a finite number",
+    "finite_number": "a finite number",
+    "string_type": "text",
+    "list_type": "a list",
+    "dict_type": "an object",
+    "model_type": "an object",
+}
 """What a field of a pydantic type error's kind expects, as the message says it."""
 
 
@@ -260,8 +281,12 @@ def _problem(error: dict) -> tuple[str, str]:
         return _path(loc), unknown_key(loc[-1], _keys(loc[:-1]))
     if kind == "value_error":
         return _path(loc), error["msg"].removeprefix("Value error, ")
-    expected = (_EXPECTED.get(kind) or ctx.get("expected") or ("ge" in ctx and f"at least {ctx['ge']:g}")
-                or ("le" in ctx and f"at most {ctx['le']:g}"))
+    expected = (
+        _EXPECTED.get(kind)
+        or ctx.get("expected")
+        or ("ge" in ctx and f"at least {ctx['ge']:g}")
+        or ("le" in ctx and f"at most {ctx['le']:g}")
+    )
     if not expected:
         return _path(loc), f"{error['msg']} (got {quoted(error['input'])})"
     return _path(loc), f"expected {expected}, got {quoted(error['input'])}"

@@ -127,8 +127,13 @@ class Dfa:
     @cached_property
     def dist_to_accepting(self) -> tuple[float, ...]:
         """DistFromAcc(q) of eq. (9): unweighted BFS distance to an accepting state; math.inf if none."""
-        lengths = nx.multi_source_dijkstra_path_length(self.graph().reverse(copy=False), set(self.accepting),
-                                                       weight=lambda u, v, d: 1) if self.accepting else {}
+        lengths = (
+            nx.multi_source_dijkstra_path_length(
+                self.graph().reverse(copy=False), set(self.accepting), weight=lambda u, v, d: 1
+            )
+            if self.accepting
+            else {}
+        )
         return tuple(lengths.get(q, math.inf) for q in range(self.num_states))
 
     def with_removed(self, removed: Iterable[tuple[int, int]]) -> Dfa:
@@ -173,8 +178,9 @@ def consistent_symbols(atoms: tuple[Atom, ...]) -> tuple[int, ...]:
     """All bitmasks over `atoms` that do not hold both `a` and `!a` (the default alphabet, 2^AP for one
     polarity per proposition)."""
     index = {atom: i for i, atom in enumerate(atoms)}
-    clash = [(1 << index[a]) | (1 << index[Atom(a.name, False)])
-             for a in atoms if a.inside and Atom(a.name, False) in index]
+    clash = [
+        (1 << index[a]) | (1 << index[Atom(a.name, False)]) for a in atoms if a.inside and Atom(a.name, False) in index
+    ]
     return tuple(bits for bits in range(1 << len(atoms)) if not any(bits & c == c for c in clash))
 
 
@@ -189,8 +195,8 @@ class _Progression:
 
     def __init__(self, atoms: tuple[Atom, ...]):
         self.index = {atom: i for i, atom in enumerate(atoms)}
-        self.nodes: list[tuple] = []       # (op, children ids, bit)
-        self.masks: list[int] = []         # atoms a node's present step depends on
+        self.nodes: list[tuple] = []  # (op, children ids, bit)
+        self.masks: list[int] = []  # atoms a node's present step depends on
         self.ids: dict[tuple, int] = {}
         self.memo: dict[tuple[int, int], frozenset] = {}
         self.clause_memo: dict[tuple, frozenset] = {}
@@ -309,10 +315,10 @@ class _Progression:
             out = self.simplify(self.prog(ch[0], bits) | self.single(True, g))
         elif op == "G":
             out = self.conj(self.prog(ch[0], bits), self.single(False, g))
-        elif op in ("U", "W"):   # g = f2 | (f1 & X g), with N for W
+        elif op in ("U", "W"):  # g = f2 | (f1 & X g), with N for W
             f1, f2 = ch
             out = self.simplify(self.prog(f2, bits) | self.conj(self.prog(f1, bits), self.single(op == "U", g)))
-        elif op in ("R", "M"):   # g = f2 & (f1 | N g), with X for M
+        elif op in ("R", "M"):  # g = f2 & (f1 | N g), with X for M
             f1, f2 = ch
             out = self.conj(self.prog(f2, bits), self.simplify(self.prog(f1, bits) | self.single(op == "M", g)))
         else:
@@ -350,6 +356,7 @@ class _Progression:
 
 # ---------------------------------------------------------------------------------------------- construction
 
+
 def _alphabet_bits(atoms: tuple[Atom, ...], alphabet) -> tuple[int, ...]:
     if alphabet is None:
         return consistent_symbols(atoms)
@@ -380,12 +387,15 @@ def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None 
     nnf = to_nnf(f)
     atoms = atoms_of(nnf)
     if len(atoms) > MAX_DFA_ATOMS:
-        raise FormulaError(f"the formula has {len(atoms)} distinct literals ({', '.join(map(str, atoms))}); the "
-                           f"limit is {MAX_DFA_ATOMS}", formula=str(formula) if isinstance(formula, str) else "")
+        raise FormulaError(
+            f"the formula has {len(atoms)} distinct literals ({', '.join(map(str, atoms))}); the "
+            f"limit is {MAX_DFA_ATOMS}",
+            formula=str(formula) if isinstance(formula, str) else "",
+        )
     symbols = _alphabet_bits(atoms, alphabet)
     prog = _Progression(atoms)
     root = prog.compile(nnf)
-    initial = prog.single(True, root)   # X phi: the trace is non-empty and phi holds at its first position
+    initial = prog.single(True, root)  # X phi: the trace is non-empty and phi holds at its first position
     ids = {initial: 0}
     states = [initial]
     rows: list[np.ndarray] = []
@@ -404,14 +414,21 @@ def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None 
                 states.append(nxt)
                 queue.append(nxt)
                 if len(states) > MAX_DFA_STATES or len(states) << len(atoms) > MAX_DFA_CELLS:
-                    raise FormulaError(f"the formula's automaton grows past {len(states) - 1:,} states over "
-                                       f"{len(atoms)} literals (the limits: {MAX_DFA_STATES:,} states, states x "
-                                       f"2^literals <= {MAX_DFA_CELLS:,}); simplify the formula")
+                    raise FormulaError(
+                        f"the formula's automaton grows past {len(states) - 1:,} states over "
+                        f"{len(atoms)} literals (the limits: {MAX_DFA_STATES:,} states, states x "
+                        f"2^literals <= {MAX_DFA_CELLS:,}); simplify the formula"
+                    )
             succ.append(j)
         rows.append(np.asarray(succ, dtype=np.int64)[inverse.reshape(-1)])
     accepting = [any(not strong for strong, _ in s) for s in states]
-    return _minimal(atoms, symbols, np.array(rows, dtype=np.int64).reshape(len(states), len(symbols)),
-                    np.array(accepting, dtype=bool), str(f))
+    return _minimal(
+        atoms,
+        symbols,
+        np.array(rows, dtype=np.int64).reshape(len(states), len(symbols)),
+        np.array(accepting, dtype=bool),
+        str(f),
+    )
 
 
 def hopcroft(delta: np.ndarray, accepting: np.ndarray) -> np.ndarray:
@@ -478,5 +495,12 @@ def _minimal(atoms, symbols, delta, accepting, text) -> Dfa:
     reverse.add_edges_from((int(r), i) for i in range(m) for r in np.unique(table[i, cols]))
     reach = set(acc).union(*(nx.descendants(reverse, a) for a in acc)) if acc else set()
     dead = [i for i in range(m) if i not in reach]
-    return Dfa(atoms=atoms, table=table, initial=0, accepting=acc, sink=dead[0] if dead else None,
-               alphabet=tuple(int(c) for c in cols), formula=text)
+    return Dfa(
+        atoms=atoms,
+        table=table,
+        initial=0,
+        accepting=acc,
+        sink=dead[0] if dead else None,
+        alphabet=tuple(int(c) for c in cols),
+        formula=text,
+    )

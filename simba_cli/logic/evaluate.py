@@ -60,13 +60,13 @@ def _backward(op: str, sub: list[np.ndarray], n: int) -> np.ndarray:
             value = sub[0][i] or bool(later)
         elif op == "G":
             value = sub[0][i] and (later is None or later)
-        elif op == "U":   # f U g: g now, or f now and (f U g) next (strong: needs a next position)
+        elif op == "U":  # f U g: g now, or f now and (f U g) next (strong: needs a next position)
             value = sub[1][i] or (sub[0][i] and bool(later))
-        elif op == "W":   # f W g: as U, but f to the end also satisfies it
+        elif op == "W":  # f W g: as U, but f to the end also satisfies it
             value = sub[1][i] or (sub[0][i] and (later is None or later))
-        elif op == "R":   # f R g: g now, and f now or (f R g) next (weak: the end releases)
+        elif op == "R":  # f R g: g now, and f now or (f R g) next (weak: the end releases)
             value = sub[1][i] and (sub[0][i] or later is None or later)
-        elif op == "M":   # f M g: as R, but f must eventually hold
+        elif op == "M":  # f M g: as R, but f must eventually hold
             value = sub[1][i] and (sub[0][i] or bool(later))
         else:
             raise ValueError(f"operator {op!r} is not in negation normal form")

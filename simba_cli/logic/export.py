@@ -126,9 +126,14 @@ def guard_symbols(dfa: Dfa, guard: str) -> frozenset[int]:
                 return not bits >> index[Atom(f.name, False)] & 1
             raise FormulaError(f"'{f.name}' is not an atom of this DFA", formula=guard)
         vals = [holds(arg, bits) for arg in f.args]
-        boolean = {"not": lambda: not vals[0], "and": lambda: all(vals), "or": lambda: any(vals),
-                   "xor": lambda: vals[0] != vals[1], "implies": lambda: not vals[0] or vals[1],
-                   "equiv": lambda: vals[0] == vals[1]}
+        boolean = {
+            "not": lambda: not vals[0],
+            "and": lambda: all(vals),
+            "or": lambda: any(vals),
+            "xor": lambda: vals[0] != vals[1],
+            "implies": lambda: not vals[0] or vals[1],
+            "equiv": lambda: vals[0] == vals[1],
+        }
         if op not in boolean:
             raise FormulaError(f"a guard is a Boolean formula, not '{op}'", formula=guard)
         return boolean[op]()
@@ -166,8 +171,13 @@ def dfa_to_json(dfa: Dfa, report=None) -> dict:
 
 def dfa_to_dot(dfa: Dfa) -> str:
     """Graphviz DOT: accepting states double circles, the sink dashed, edges labelled with their guards."""
-    lines = ["digraph dfa {", "  rankdir=LR;", "  node [shape=circle];", "  start [shape=point];",
-             f"  start -> {dfa.initial};"]
+    lines = [
+        "digraph dfa {",
+        "  rankdir=LR;",
+        "  node [shape=circle];",
+        "  start [shape=point];",
+        f"  start -> {dfa.initial};",
+    ]
     for q in range(dfa.num_states):
         attrs = []
         if q in dfa.accepting:
@@ -188,11 +198,13 @@ def dfa_to_text(dfa: Dfa, report=None) -> str:
     lines = []
     if dfa.formula:
         lines.append(f"formula:   {dfa.formula}")
-    lines += [f"atoms:     {', '.join(str(a) for a in dfa.atoms) or 'none'}",
-              f"states:    {dfa.num_states}  (initial {dfa.initial}; accepting {accepting}; "
-              f"sink {dfa.sink if dfa.sink is not None else 'none'})",
-              f"alphabet:  {len(dfa.alphabet)} symbols",
-              "transitions:"]
+    lines += [
+        f"atoms:     {', '.join(str(a) for a in dfa.atoms) or 'none'}",
+        f"states:    {dfa.num_states}  (initial {dfa.initial}; accepting {accepting}; "
+        f"sink {dfa.sink if dfa.sink is not None else 'none'})",
+        f"alphabet:  {len(dfa.alphabet)} symbols",
+        "transitions:",
+    ]
     rows = transitions(dfa)
     width = max((len(f"{q} -> {r}") for q, r, _ in rows), default=0)
     for q, r, g in rows:

@@ -45,8 +45,7 @@ def neg(f: Formula) -> Formula:
 
 # ---------------------------------------------------------------------------------------------- printing
 
-_SYMBOL = {"and": "&", "or": "|", "xor": "^", "implies": "->", "equiv": "<->",
-           "U": "U", "R": "R", "W": "W", "M": "M"}
+_SYMBOL = {"and": "&", "or": "|", "xor": "^", "implies": "->", "equiv": "<->", "U": "U", "R": "R", "W": "W", "M": "M"}
 _PREFIX = {"not": "!", "X": "X", "N": "N", "F": "F", "G": "G"}
 _LEVEL = {"implies": 1, "equiv": 1, "or": 2, "xor": 3, "and": 4, "U": 5, "R": 5, "W": 5, "M": 5}
 _RIGHT_ASSOC = {"implies", "equiv", "U", "R", "W", "M"}
@@ -84,13 +83,16 @@ def to_text(f: Formula) -> str:
 
 # ---------------------------------------------------------------------------------------------- lexing
 
-_TOKEN = re.compile(r"""
+_TOKEN = re.compile(
+    r"""
     (?P<space>\s+)
   | (?P<op><->|->|&&|\|\||&|\||\^|!|\(|\))
   | (?P<strongx>X\[!\])
   | (?P<word>[A-Za-z_][A-Za-z0-9_]*~?)
   | (?P<number>[0-9]+)
-""", re.VERBOSE)
+""",
+    re.VERBOSE,
+)
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*~?")
 _UNARY_WORDS = {"X": "X", "N": "N", "WX": "N", "F": "F", "G": "G", "X[!]": "X"}
@@ -116,8 +118,7 @@ def tokenize(text: str) -> list[Token]:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:
-            raise FormulaError(f"unexpected character '{text[pos]}' at column {pos + 1}", formula=text,
-                               position=pos)
+            raise FormulaError(f"unexpected character '{text[pos]}' at column {pos + 1}", formula=text, position=pos)
         kind, word = m.lastgroup, m.group()
         if kind == "op":
             tokens.append(Token("op", {"&&": "&", "||": "|"}.get(word, word), pos))
@@ -125,8 +126,11 @@ def tokenize(text: str) -> list[Token]:
             tokens.append(Token("op", "X[!]", pos))
         elif kind == "number":
             if word not in ("0", "1"):
-                raise FormulaError(f"unexpected number '{word}' at column {pos + 1}: only 0 and 1 are constants",
-                                   formula=text, position=pos)
+                raise FormulaError(
+                    f"unexpected number '{word}' at column {pos + 1}: only 0 and 1 are constants",
+                    formula=text,
+                    position=pos,
+                )
             tokens.append(Token("const", "true" if word == "1" else "false", pos))
         elif kind == "word":
             tokens.extend(_split_word(word, pos, text))
@@ -147,8 +151,12 @@ def _split_word(word: str, pos: int, text: str) -> list[Token]:
     if run and (not rest or _NAME.fullmatch(rest)):
         out = [Token("op", letter, pos + i) for i, letter in enumerate(word[:run])]
         return out + ([Token("ap", rest, pos + run)] if rest else [])
-    raise FormulaError(f"unexpected '{word}' at column {pos + 1}: proposition names are lower case "
-                       "([a-z_][a-z0-9_]*) and the operators are X N WX F G U R W M", formula=text, position=pos)
+    raise FormulaError(
+        f"unexpected '{word}' at column {pos + 1}: proposition names are lower case "
+        "([a-z_][a-z0-9_]*) and the operators are X N WX F G U R W M",
+        formula=text,
+        position=pos,
+    )
 
 
 # ---------------------------------------------------------------------------------------------- parsing
@@ -186,9 +194,11 @@ class _Parser:
         return FormulaError(f"{message} at column {pos + 1}", formula=self.text, position=pos)
 
     def too_deep(self, tok: Token) -> FormulaError:
-        return self.error(f"the formula nests more than {MAX_FORMULA_DEPTH} levels deep (each operator and "
-                          f"parenthesis is a level, and a chain such as a & b & c counts one level per operator)",
-                          tok.pos)
+        return self.error(
+            f"the formula nests more than {MAX_FORMULA_DEPTH} levels deep (each operator and "
+            f"parenthesis is a level, and a chain such as a & b & c counts one level per operator)",
+            tok.pos,
+        )
 
     def enter(self, tok: Token) -> None:
         self.level += 1
@@ -208,8 +218,9 @@ class _Parser:
         if self.tok.kind != "end":
             if self.tok.text == ")":
                 raise self.error("unexpected ')' without a matching '('", self.tok.pos)
-            raise self.error(f"expected an operator or the end of the formula, found {_describe(self.tok)}",
-                             self.tok.pos)
+            raise self.error(
+                f"expected an operator or the end of the formula, found {_describe(self.tok)}", self.tok.pos
+            )
         return f
 
     def implication(self, prev: Token | None) -> tuple[Formula, int]:
@@ -264,8 +275,9 @@ class _Parser:
             inner = self.implication(tok)
             self.level -= 1
             if self.tok.kind != "op" or self.tok.text != ")":
-                raise self.error(f"expected ')' to close the '(' of column {tok.pos + 1}, found "
-                                 f"{_describe(self.tok)}", self.tok.pos)
+                raise self.error(
+                    f"expected ')' to close the '(' of column {tok.pos + 1}, found {_describe(self.tok)}", self.tok.pos
+                )
             self.take()
             return inner
         if prev is not None and prev.text != "(":
@@ -309,7 +321,7 @@ def _nnf(f: Formula, negate: bool) -> Formula:
     if op == "false":
         return TRUE if negate else FALSE
     if op == "ap":
-        if f.name.endswith("~"):   # `a~` is another spelling of the literal `!a`
+        if f.name.endswith("~"):  # `a~` is another spelling of the literal `!a`
             base = ap(f.name[:-1])
             return base if negate else neg(base)
         return neg(f) if negate else f
@@ -322,10 +334,20 @@ def _nnf(f: Formula, negate: bool) -> Formula:
         left, right = f.args
         positive = (op == "equiv") != negate  # an equivalence after the negations are counted
         if positive:
-            return Formula("and", (Formula("or", (_nnf(left, True), _nnf(right, False))),
-                                   Formula("or", (_nnf(left, False), _nnf(right, True)))))
-        return Formula("and", (Formula("or", (_nnf(left, False), _nnf(right, False))),
-                               Formula("or", (_nnf(left, True), _nnf(right, True)))))
+            return Formula(
+                "and",
+                (
+                    Formula("or", (_nnf(left, True), _nnf(right, False))),
+                    Formula("or", (_nnf(left, False), _nnf(right, True))),
+                ),
+            )
+        return Formula(
+            "and",
+            (
+                Formula("or", (_nnf(left, False), _nnf(right, False))),
+                Formula("or", (_nnf(left, True), _nnf(right, True))),
+            ),
+        )
     new_op = _DUAL[op] if negate else op
     return Formula(new_op, tuple(_nnf(arg, negate) for arg in f.args))
 

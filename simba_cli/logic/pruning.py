@@ -70,10 +70,12 @@ class PruneReport:
         return out
 
     def __str__(self) -> str:
-        lines = [f"pruning: {self.symbols_removed} of {self.symbols_total} symbols unrealizable; "
-                 f"states {self.states_full} -> {self.states}; edges {self.edges_full} -> {self.edges_alphabet} "
-                 f"(alphabet) -> {self.edges} (adjacency, {self.transitions_removed} transitions removed; an edge "
-                 "goes only with all of its transitions)"]
+        lines = [
+            f"pruning: {self.symbols_removed} of {self.symbols_total} symbols unrealizable; "
+            f"states {self.states_full} -> {self.states}; edges {self.edges_full} -> {self.edges_alphabet} "
+            f"(alphabet) -> {self.edges} (adjacency, {self.transitions_removed} transitions removed; an edge "
+            "goes only with all of its transitions)"
+        ]
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)
 
@@ -87,10 +89,15 @@ def check_names(problem: Problem, text: str, f: Formula, field: str | None = Non
         name = min(unknown, key=lambda n: positions.get(n, 0))
         pos = positions.get(name, 0)
         close = difflib.get_close_matches(name, list(problem.propositions), n=1)
-        raise FormulaError(f"unknown proposition '{name}' at column {pos + 1} (the problem defines "
-                           f"{', '.join(sorted(problem.propositions)) or 'none'}"
-                           + (f"; did you mean '{close[0]}'?)" if close else ")"), formula=text, position=pos,
-                           file=problem.path, field=field)
+        raise FormulaError(
+            f"unknown proposition '{name}' at column {pos + 1} (the problem defines "
+            f"{', '.join(sorted(problem.propositions)) or 'none'}"
+            + (f"; did you mean '{close[0]}'?)" if close else ")"),
+            formula=text,
+            position=pos,
+            file=problem.path,
+            field=field,
+        )
 
 
 def in_context(err: FormulaError, file: str | None, field: str | None) -> FormulaError:
@@ -121,8 +128,11 @@ def check_formulas(problem: Problem) -> None:
             raise in_context(err, problem.path, field) from None
         check_names(problem, text, f, field)
         if len(atoms) > MAX_DFA_ATOMS:
-            raise FormulaError(f"the formula has {len(atoms)} distinct literals; the limit is {MAX_DFA_ATOMS}",
-                               file=problem.path, field=field)
+            raise FormulaError(
+                f"the formula has {len(atoms)} distinct literals; the limit is {MAX_DFA_ATOMS}",
+                file=problem.path,
+                field=field,
+            )
 
 
 def _edge_count(dfa: Dfa) -> int:
@@ -140,8 +150,12 @@ def prune_transitions(dfa: Dfa, compatible) -> frozenset[tuple[int, int]]:
     removed: set[tuple[int, int]] = set()
     while True:
         reach, incoming = _incoming(dfa, removed)
-        new = {(q, s) for q in reach for s in dfa.alphabet
-               if (q, s) not in removed and not any(compatible(p, s) for p in incoming.get(q, ()))}
+        new = {
+            (q, s)
+            for q in reach
+            for s in dfa.alphabet
+            if (q, s) not in removed and not any(compatible(p, s) for p in incoming.get(q, ()))
+        }
         if not new:
             return frozenset(removed)
         removed |= new
@@ -155,8 +169,9 @@ def _incoming(dfa: Dfa, removed) -> tuple[set[int], dict[int, set[int]]]:
     reach = {dfa.initial}
     queue = deque([dfa.initial])
     incoming: dict[int, set[int]] = {dfa.initial: {START}}
-    reenters = any(dfa.table[q, s] == dfa.initial and (q, s) not in removed
-                   for q in range(dfa.num_states) for s in dfa.alphabet)
+    reenters = any(
+        dfa.table[q, s] == dfa.initial and (q, s) not in removed for q in range(dfa.num_states) for s in dfa.alphabet
+    )
     while queue:
         q = queue.popleft()
         for s in dfa.alphabet:
@@ -248,16 +263,28 @@ def unsatisfiable(problem: Problem, formula_text: str, *, field: str | None = No
     never = "; ".join(unholdable_atoms(problem, full.atoms).values())
     if not dfa.accepting:
         disjoint = ", ".join(f"{a} and {b}" for a, b in _disjoint_pairs(problem, full))
-        return ("the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
-                "belief can hold" + (f": {never}" if never else " (regions that would have to overlap do not"
-                                     + (f"; among them {disjoint}" if disjoint else "") + ")"))
+        return (
+            "the formula cannot be satisfied in this problem: every trace that satisfies it needs a symbol no "
+            "belief can hold"
+            + (
+                f": {never}"
+                if never
+                else " (regions that would have to overlap do not"
+                + (f"; among them {disjoint}" if disjoint else "")
+                + ")"
+            )
+        )
     start = _start_position(problem)
     first = start_reach(problem.system, problem.initial.mean)
-    return ("the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
-            "through the transitions that one-step motion between the regions allows, from the start at ("
-            + ", ".join(f"{v:.4g}" for v in start) + ")" + (f", which the first step moves at most {first:.3g}"
-                                                             if first is not None else "")
-            + _cut_steps(problem, dfa) + (f" (and {never})" if never else ""))
+    return (
+        "the formula cannot be satisfied in this problem: no accepting state of its automaton is reachable "
+        "through the transitions that one-step motion between the regions allows, from the start at ("
+        + ", ".join(f"{v:.4g}" for v in start)
+        + ")"
+        + (f", which the first step moves at most {first:.3g}" if first is not None else "")
+        + _cut_steps(problem, dfa)
+        + (f" (and {never})" if never else "")
+    )
 
 
 def _cut_steps(problem: Problem, dfa: Dfa) -> str:
@@ -265,10 +292,17 @@ def _cut_steps(problem: Problem, dfa: Dfa) -> str:
     that would have brought the run closer to acceptance (and that no kept transition makes instead), the
     symbol and what it could not follow (`_incoming`)."""
     closer = dfa.with_removed(()).dist_to_accepting
-    made = {(q, int(dfa.table[q, bits])) for q in range(dfa.num_states) for bits in dfa.alphabet
-            if (q, bits) not in dfa.removed}
-    cuts = sorted((q, bits) for q, bits in dfa.removed if closer[int(dfa.table[q, bits])] < closer[q]
-                  and (q, int(dfa.table[q, bits])) not in made)
+    made = {
+        (q, int(dfa.table[q, bits]))
+        for q in range(dfa.num_states)
+        for bits in dfa.alphabet
+        if (q, bits) not in dfa.removed
+    }
+    cuts = sorted(
+        (q, bits)
+        for q, bits in dfa.removed
+        if closer[int(dfa.table[q, bits])] < closer[q] and (q, int(dfa.table[q, bits])) not in made
+    )
     if not cuts:
         return ""
     bound, first = step_bound(problem.system), start_reach(problem.system, problem.initial.mean)
@@ -278,12 +312,17 @@ def _cut_steps(problem: Problem, dfa: Dfa) -> str:
         before = incoming.get(q, set())
         why = ["the start is not inside its regions"] if START in before else []
         if AFTER_START in before:
-            why.append("the first step from the start" + (f" (at most {first:.3g})" if first is not None else "")
-                       + " does not reach them")
+            why.append(
+                "the first step from the start"
+                + (f" (at most {first:.3g})" if first is not None else "")
+                + " does not reach them"
+            )
         symbols = sorted(_symbol_text(dfa, b) for b in before - {START, AFTER_START})
         if symbols:
-            why.append(f"no symbol that leads into state {q} ({', '.join(symbols[:3])}"
-                       f"{', ...' if len(symbols) > 3 else ''}) has its regions within one step ({bound:.3g}) of them")
+            why.append(
+                f"no symbol that leads into state {q} ({', '.join(symbols[:3])}"
+                f"{', ...' if len(symbols) > 3 else ''}) has its regions within one step ({bound:.3g}) of them"
+            )
         parts.append(f"{_symbol_text(dfa, bits)} from state {q} ({'; '.join(why)})")
     return "; the steps toward acceptance that no motion can make: " + "; ".join(parts)
 
@@ -306,16 +345,25 @@ def _problem_dfas(problem: Problem, formula_text: str, field: str | None) -> tup
     notes = []
     bound = step_bound(problem.system)
     if bound is None:
-        notes.append("no finite bound on the one-step motion (state or control bounds infinite): "
-                     "adjacency pruning skipped")
+        notes.append(
+            "no finite bound on the one-step motion (state or control bounds infinite): adjacency pruning skipped"
+        )
         removed: frozenset[tuple[int, int]] = frozenset()
     else:
         removed = prune_transitions(dfa, _follows(problem, dfa, bound))
         dfa = dfa.with_removed(removed)
-    report = PruneReport(symbols_total=len(full.alphabet), symbols_kept=len(dfa.alphabet),
-                         states_full=full.num_states, states=dfa.num_states, edges_full=_edge_count(full),
-                         edges_alphabet=edges_alphabet, edges=_edge_count(dfa), transitions_removed=len(removed),
-                         step_bound=bound, notes=tuple(notes))
+    report = PruneReport(
+        symbols_total=len(full.alphabet),
+        symbols_kept=len(dfa.alphabet),
+        states_full=full.num_states,
+        states=dfa.num_states,
+        edges_full=_edge_count(full),
+        edges_alphabet=edges_alphabet,
+        edges=_edge_count(dfa),
+        transitions_removed=len(removed),
+        step_bound=bound,
+        notes=tuple(notes),
+    )
     return full, dfa, report
 
 
@@ -342,10 +390,15 @@ def formula_notes(problem: Problem) -> list[str]:
                 if overlap[target, obstacle]:
                     overlaps.setdefault((target, obstacle), []).append(name)
     where = ", ".join(f"{v:.4g}" for v in start)
-    notes = [f"the start ({where}) is inside {obstacle}, always avoided by {_formulas(names)}"
-             for obstacle, names in inside.items()]
-    notes += [f"{target} overlaps {obstacle}, always avoided by {_formulas(names)}: only the part of {target} "
-              f"outside {obstacle} can be used there" for (target, obstacle), names in overlaps.items()]
+    notes = [
+        f"the start ({where}) is inside {obstacle}, always avoided by {_formulas(names)}"
+        for obstacle, names in inside.items()
+    ]
+    notes += [
+        f"{target} overlaps {obstacle}, always avoided by {_formulas(names)}: only the part of {target} "
+        f"outside {obstacle} can be used there"
+        for (target, obstacle), names in overlaps.items()
+    ]
     return notes
 
 

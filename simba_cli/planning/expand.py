@@ -14,8 +14,9 @@ from simba_cli.logic.dfa import Dfa
 from simba_cli.planning.tree import HybridTree
 
 
-def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarray,
-             allowed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def dfa_runs(
+    dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarray, allowed: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Run the DFA from q_start (k,) over each row's symbols' bits (k, s) for lengths[r] steps.
 
     Returns the state after each step (k, s) and the valid length of each row: cut before the first step
@@ -44,8 +45,17 @@ def dfa_runs(dfa: Dfa, q_start: np.ndarray, bits: np.ndarray, lengths: np.ndarra
     return qs, valid
 
 
-def add_rollouts(tree: HybridTree, parents: np.ndarray, qs: np.ndarray, valid: np.ndarray, means: np.ndarray,
-                 Sigma: np.ndarray, Lambda: np.ndarray, risk: np.ndarray, edges: np.ndarray) -> list[int]:
+def add_rollouts(
+    tree: HybridTree,
+    parents: np.ndarray,
+    qs: np.ndarray,
+    valid: np.ndarray,
+    means: np.ndarray,
+    Sigma: np.ndarray,
+    Lambda: np.ndarray,
+    risk: np.ndarray,
+    edges: np.ndarray,
+) -> list[int]:
     """Add each row's valid prefix as a chain of vertices (a vertex where q changes, and at the end).
 
     `edges` (k, s, .) is the per-step payload stored on the incoming edges. Returns the new vertex ids."""
@@ -62,8 +72,15 @@ def add_rollouts(tree: HybridTree, parents: np.ndarray, qs: np.ndarray, valid: n
             ends.append(length - 1)
         start = 0
         for t in ends:
-            parent = tree.add(means[r, t], Sigma[r, t], Lambda[r, t], int(row_q[t]), parent, edges[r, start:t + 1],
-                              float(risk[r, t]))
+            parent = tree.add(
+                means[r, t],
+                Sigma[r, t],
+                Lambda[r, t],
+                int(row_q[t]),
+                parent,
+                edges[r, start : t + 1],
+                float(risk[r, t]),
+            )
             added.append(parent)
             start = t + 1
     return added

@@ -75,8 +75,11 @@ def product_graph(space: SearchSpace) -> ProductGraph:
     centres = low + (grid + 0.5) * size
     problem, dfa = space.problem, space.dfa
     props = space.model.propositions
-    inside = np.stack([problem.regions[problem.propositions[p].region].contains(centres)
-                       for p in props], axis=1) if props else np.zeros((len(grid), 0), bool)
+    inside = (
+        np.stack([problem.regions[problem.propositions[p].region].contains(centres) for p in props], axis=1)
+        if props
+        else np.zeros((len(grid), 0), bool)
+    )
     bits = space.letters.bits(inside, ~inside)
     nq = dfa.num_states
     sink = -2 if dfa.sink is None else dfa.sink
@@ -103,8 +106,18 @@ def product_graph(space: SearchSpace) -> ProductGraph:
     reverse = csr_matrix((np.ones(len(u)), (v, u)), shape=(n_nodes, n_nodes))
     hops = dijkstra(reverse, indices=accepting, unweighted=True, min_only=True)
     hops = np.where(np.isfinite(hops), np.maximum(hops, ACCEPTING_EPSILON), np.inf)
-    return ProductGraph(low=low, size=size, cells=cells, grid=grid, strides=strides, nq=nq, u=u, v=v,
-                        accepting_nodes=accepting, hops=hops)
+    return ProductGraph(
+        low=low,
+        size=size,
+        cells=cells,
+        grid=grid,
+        strides=strides,
+        nq=nq,
+        u=u,
+        v=v,
+        accepting_nodes=accepting,
+        hops=hops,
+    )
 
 
 class GridLead:
@@ -175,8 +188,9 @@ class GridLead:
             lead.append(node)
         self.lead = lead[::-1]
 
-    def select(self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int,
-               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def select(
+        self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs: a lead product state that holds vertices, drawn by weight; a
         sample in the lead's next cell with probability pr (else uniform); its nearest member vertex within
         the sample's covariance level. (No guide follows this lead.)"""
@@ -188,7 +202,7 @@ class GridLead:
             lead = held_nodes
             held = list(range(len(held_nodes)))
         w = self.weights()[[lead[i] for i in held]]
-        if not w.sum() > 0.0:                  # no held product state reaches acceptance: draw them uniformly
+        if not w.sum() > 0.0:  # no held product state reaches acceptance: draw them uniformly
             w = np.ones(len(held))
         picks = np.asarray(held)[rng.choice(len(held), size=k, p=w / w.sum())]
         points = uniform_in_box(rng, self.space.workspace, k)

@@ -30,8 +30,17 @@ def guide_step(problem: Problem, lookahead: float) -> float:
     return step
 
 
-def kinematic_rollouts(model: BeliefModel, starts: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray,
-                       risk: np.ndarray, targets: np.ndarray, step: float, max_steps: int, sba: bool):
+def kinematic_rollouts(
+    model: BeliefModel,
+    starts: np.ndarray,
+    Sigma: np.ndarray,
+    Lambda: np.ndarray,
+    risk: np.ndarray,
+    targets: np.ndarray,
+    step: float,
+    max_steps: int,
+    sba: bool,
+):
     """Straight kinematic moves of length `step` from positions `starts` (k, d) toward `targets` (k, d).
 
     Returns full-state means (k, s, n) (positions set, other coordinates 0), Sigma and Lambda (k, s, n, n)
@@ -135,10 +144,19 @@ class Guide:
             parents = tree.nearest_batch(qs, points, sampler.levels(k))
             starts = tree.mean[parents][:, space.position]
             means, S, L, risk, inside, outside, positions, lengths = kinematic_rollouts(
-                space.model, starts, tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents], points,
-                self.step, opts.guide_max_steps, self.sba)
-            q_runs, valid = dfa_runs(space.dfa, tree.q[parents], space.letters.bits(inside, outside), lengths,
-                                     allowed=allowed)
+                space.model,
+                starts,
+                tree.Sigma[parents],
+                tree.Lambda[parents],
+                tree.risk[parents],
+                points,
+                self.step,
+                opts.guide_max_steps,
+                self.sba,
+            )
+            q_runs, valid = dfa_runs(
+                space.dfa, tree.q[parents], space.letters.bits(inside, outside), lengths, allowed=allowed
+            )
             for vid in add_rollouts(tree, parents, q_runs, valid, means, S, L, risk, positions):
                 if space.dfa.accepting_mask[tree.q[vid]]:
                     self.points, states = guide_path(tree, vid)

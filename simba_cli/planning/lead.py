@@ -41,8 +41,9 @@ class Lead(Protocol):
         """Recompute the lead; True when what follows it (the guide) must be rebuilt."""
         ...
 
-    def select(self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int,
-               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def select(
+        self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs for the next batch of extensions."""
         ...
 
@@ -123,8 +124,9 @@ class TaskLead:
             numsel[q] = numsel.get(q, 0) + 1
         return chosen
 
-    def select(self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int,
-               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def select(
+        self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs for the belief search: states of T drawn by weight, samples near the
         guide's segment of each (if there is a guide), in its target regions or uniform, and for each the
         nearest vertex of its state within the sample's covariance level."""

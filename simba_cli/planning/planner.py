@@ -194,8 +194,16 @@ class _Budget:
         return n
 
 
-def _search_layer(space: SearchSpace, search: BeliefSearch, lead: Lead, guide: Guide | None, sampler: GuidedSampler,
-                  rng: np.random.Generator, budget: _Budget, status) -> bool:
+def _search_layer(
+    space: SearchSpace,
+    search: BeliefSearch,
+    lead: Lead,
+    guide: Guide | None,
+    sampler: GuidedSampler,
+    rng: np.random.Generator,
+    budget: _Budget,
+    status,
+) -> bool:
     """Grow the belief tree until a vertex accepts (True) or the budget is spent (False). A batch of
     `batch_size` expansions is chosen by the lead (and guide), steered and propagated together; its rows share
     one random duration (the marginal per expansion is unchanged), so no propagation is spent on padding."""
@@ -224,14 +232,24 @@ def _check_bounds(seed, max_iterations, time_limit) -> None:
         raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
     if max_iterations is not None and (not _whole(max_iterations) or max_iterations < 1):
         raise PlanningError(f"max_iterations must be an integer >= 1 (or None), got {max_iterations!r}")
-    if time_limit is not None and (isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real)
-                                   or not 0 < time_limit < math.inf):
+    if time_limit is not None and (
+        isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real) or not 0 < time_limit < math.inf
+    ):
         raise PlanningError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
 
 
-def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", options: PlannerOptions | None = None,
-         seed: int = 0, max_iterations: int | None = None, time_limit: float | None = None,
-         progress=None, field: str | None = None) -> PlanResult:
+def plan(
+    problem: Problem,
+    formula_text: str,
+    *,
+    planner: str = "sba-simba",
+    options: PlannerOptions | None = None,
+    seed: int = 0,
+    max_iterations: int | None = None,
+    time_limit: float | None = None,
+    progress=None,
+    field: str | None = None,
+) -> PlanResult:
     """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts and, for a
     problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`). A formula
     the problem cannot satisfy (`logic.unsatisfiable`) is a result with `unsatisfiable` set, found before any
@@ -269,9 +287,20 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
         last_report = now
         found = guide.found if guide is not None else lead.found
         best = space.distance.get(int(search.tree.q[search.best]), -1) if search.tree.size else -1
-        progress(PlanStatus(planner, now - start, iteration, tuple(lead.plan), search.tree.size,
-                            guide.tree.size if guide is not None and guide.tree is not None else 0, found, best,
-                            layer, time_limit))
+        progress(
+            PlanStatus(
+                planner,
+                now - start,
+                iteration,
+                tuple(lead.plan),
+                search.tree.size,
+                guide.tree.size if guide is not None and guide.tree is not None else 0,
+                found,
+                best,
+                layer,
+                time_limit,
+            )
+        )
 
     def layer_budget(seconds: float, expansions: int) -> _Budget:
         if max_iterations is not None:
@@ -282,13 +311,19 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
     judged = _Judged()
     impossible = space.dfa.dist_to_accepting[space.dfa.initial] == math.inf
     if impossible:
-        stop, reason = StopReason.NO_TASK_PLAN, (unsatisfiable(problem, formula_text) or "the formula has no "
-                                                 "accepting run: every accepting run needs a region change no robot "
-                                                 "can make")
+        stop, reason = (
+            StopReason.NO_TASK_PLAN,
+            (
+                unsatisfiable(problem, formula_text)
+                or "the formula has no accepting run: every accepting run needs a region change no robot can make"
+            ),
+        )
     elif space.q0 is None:
         first = verify_plan(problem, space.dfa, np.zeros((0, problem.system.m)), space.start)
-        stop, reason = StopReason.INFEASIBLE_START, ("the initial belief's label already violates the formula ("
-                                                     + first.reason.removeprefix("step 0: ") + ")")
+        stop, reason = (
+            StopReason.INFEASIBLE_START,
+            ("the initial belief's label already violates the formula (" + first.reason.removeprefix("step 0: ") + ")"),
+        )
     elif space.distance_of(space.q0) == math.inf:
         stop, reason = StopReason.NO_TASK_PLAN, "the pruned DFA has no accepting run from the initial belief's state"
     elif search.solution is not None:
@@ -307,8 +342,16 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
             if not guide.found:
                 guide.grow(layer_budget(options.guide_time, options.guide_expansions), lead, sampler, rng, status)
         closest = search.closest
-        if _search_layer(space, search, lead, guide, sampler, rng,
-                         layer_budget(options.search_time, options.search_expansions), status):
+        if _search_layer(
+            space,
+            search,
+            lead,
+            guide,
+            sampler,
+            rng,
+            layer_budget(options.search_time, options.search_expansions),
+            status,
+        ):
             if _judged(space, search, formula_text, seed, judged):
                 stop = StopReason.SOLVED
         elif search.closest < closest:
@@ -317,8 +360,9 @@ def plan(problem: Problem, formula_text: str, *, planner: str = "sba-simba", opt
             sampler.stalled()
         iteration += 1
         status("iteration")
-    return _result(space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged,
-                   impossible)
+    return _result(
+        space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged, impossible
+    )
 
 
 @dataclass
@@ -344,9 +388,21 @@ def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: i
     return False
 
 
-def _result(space: SearchSpace, search: BeliefSearch, lead: Lead, guide: Guide | None, planner: str,
-            formula_text: str, seed: int, stop: StopReason, reason: str, iteration: int, start: float,
-            judged: _Judged, impossible: bool) -> PlanResult:
+def _result(
+    space: SearchSpace,
+    search: BeliefSearch,
+    lead: Lead,
+    guide: Guide | None,
+    planner: str,
+    formula_text: str,
+    seed: int,
+    stop: StopReason,
+    reason: str,
+    iteration: int,
+    start: float,
+    judged: _Judged,
+    impossible: bool,
+) -> PlanResult:
     """The PlanResult of a finished loop: the solution re-checked by `verify_plan`, or the best partial branch
     with the failure report (none when the formula is `impossible` in the problem: nothing was searched)."""
     tree = search.tree
@@ -356,20 +412,36 @@ def _result(space: SearchSpace, search: BeliefSearch, lead: Lead, guide: Guide |
         if guide.points is not None:
             trees["guide_path"] = guide.points.tolist()
     found = guide.found if guide is not None else lead.found
-    result = PlanResult(success=False, reason=reason, stop=stop, planner=planner, formula=formula_text, seed=seed,
-                        noise_rule=space.problem.noise.rule, options=space.options, time_s=0.0,
-                        iterations=iteration, belief_tree_size=tree.size,
-                        guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
-                        guide_found=found, task_plan=list(lead.plan), unsatisfiable=impossible, trees=trees)
+    result = PlanResult(
+        success=False,
+        reason=reason,
+        stop=stop,
+        planner=planner,
+        formula=formula_text,
+        seed=seed,
+        noise_rule=space.problem.noise.rule,
+        options=space.options,
+        time_s=0.0,
+        iterations=iteration,
+        belief_tree_size=tree.size,
+        guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
+        guide_found=found,
+        task_plan=list(lead.plan),
+        unsatisfiable=impossible,
+        trees=trees,
+    )
     if search.solution is None and judged.refused is not None:
         result.verification, result.execution, refusal = judged.refused
         count = judged.count
         result.stop, result.partial = StopReason.EXECUTION_FAILED, True
-        result.reason = (f"{reason}, after the execution judge refused {count} plan{'s' if count > 1 else ''}; the "
-                         f"last: {refusal}")
+        result.reason = (
+            f"{reason}, after the execution judge refused {count} plan{'s' if count > 1 else ''}; the last: {refusal}"
+        )
     elif search.solution is not None:
         check, result.execution = judged.accepted or (
-            verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start), None)
+            verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start),
+            None,
+        )
         result.verification = check
         if check.accepting:
             result.success, result.reason = True, "accepting"

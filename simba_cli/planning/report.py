@@ -1,4 +1,4 @@
-""""No plan" explained: how far a failed run got, which task-plan transition it never made, which literal blocked
+""" "No plan" explained: how far a failed run got, which task-plan transition it never made, which literal blocked
 it with the best probability reached and where, and whether its beliefs ever got good measurements."""
 
 from __future__ import annotations
@@ -45,38 +45,53 @@ class LiteralShortfall:
         if self.best <= 0.0:
             text = f"{what}: its lower bound never rose above 0 (threshold {self.threshold:g})"
         elif self.best >= self.threshold:
-            text = (f"{what} reached {shown_bound(self.best)} (threshold {self.threshold:g}) at "
-                    "some belief, never together with the other literals the transition needs")
+            text = (
+                f"{what} reached {shown_bound(self.best)} (threshold {self.threshold:g}) at "
+                "some belief, never together with the other literals the transition needs"
+            )
         else:
             near = ", ".join(f"{x:.1f}" for x in self.where)
             text = f"{what} reached at most {shown_bound(self.best)} < {self.threshold:g}"
             text += f" near ({near})" if self.where else ""
             if self.spread_there is not None and not self.too_spread:
                 narrow, wide = self.spread_there
-                text += (f", where the belief's position std was {narrow:.3g} in its narrowest direction and "
-                         f"{wide:.3g} in its widest")
+                text += (
+                    f", where the belief's position std was {narrow:.3g} in its narrowest direction and "
+                    f"{wide:.3g} in its widest"
+                )
                 if self.spread_limit is not None and narrow > self.spread_limit:
                     text += f" (it needs at most {self.spread_limit:.3g} in some direction)"
                 elif self.spread_limit is not None:
-                    text += (f" (the narrowest meets the necessary {self.spread_limit:.3g}; "
-                             + (f"{self.spread_enough:.3g} in every direction would suffice at its centre)"
-                                if self.spread_enough is not None else
-                                "the region must also hold the spread along the other directions)"))
+                    text += f" (the narrowest meets the necessary {self.spread_limit:.3g}; " + (
+                        f"{self.spread_enough:.3g} in every direction would suffice at its centre)"
+                        if self.spread_enough is not None
+                        else "the region must also hold the spread along the other directions)"
+                    )
             if self.risk_there > 0.0:
                 text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
         if self.too_spread:
-            text += (f"; no belief the search reached can hold it: it needs a position std of at most "
-                     f"{self.spread_limit:.3g} in some direction ({self.atom}'s largest inscribed radius "
-                     f"{self.inradius:.3g} over {norm_quantile(self.threshold):.3g}, the threshold's normal "
-                     f"quantile), and the tightest belief had {self.tightest:.3g} in its narrowest direction")
+            text += (
+                f"; no belief the search reached can hold it: it needs a position std of at most "
+                f"{self.spread_limit:.3g} in some direction ({self.atom}'s largest inscribed radius "
+                f"{self.inradius:.3g} over {norm_quantile(self.threshold):.3g}, the threshold's normal "
+                f"quantile), and the tightest belief had {self.tightest:.3g} in its narrowest direction"
+            )
         return text
 
     def to_dict(self) -> dict:
-        return {"atom": self.atom, "best": self.best, "threshold": self.threshold, "where": list(self.where),
-                "spread_enough": self.spread_enough,
-                "cuts": self.cuts, "inradius": self.inradius, "spread_limit": self.spread_limit,
-                "tightest": self.tightest, "spread_there": list(self.spread_there) if self.spread_there else None,
-                "risk_there": self.risk_there}
+        return {
+            "atom": self.atom,
+            "best": self.best,
+            "threshold": self.threshold,
+            "where": list(self.where),
+            "spread_enough": self.spread_enough,
+            "cuts": self.cuts,
+            "inradius": self.inradius,
+            "spread_limit": self.spread_limit,
+            "tightest": self.tightest,
+            "spread_there": list(self.spread_there) if self.spread_there else None,
+            "risk_there": self.risk_there,
+        }
 
 
 def norm_quantile(p: float) -> float:
@@ -125,22 +140,34 @@ class FailureReport:
                 where = "the belief reached a good-measurement region"
             else:
                 where = "the belief never reached a good-measurement region"
-            parts.append(where + f" (position std, root mean square over the axes, down to "
-                                 f"{self.tightest_spread:.3g}, start {self.start_spread:.3g})")
+            parts.append(
+                where + f" (position std, root mean square over the axes, down to "
+                f"{self.tightest_spread:.3g}, start {self.start_spread:.3g})"
+            )
         if self.assumed_worst:
-            parts.append(f"near {', '.join(self.assumed_worst)} (an R not below the default's) the model "
-                         "assumed the worst R of the map, because the belief could be inside with more than the gate's "
-                         f"chance {self.gate:g}: a path about 3 standard deviations away keeps the default R")
+            parts.append(
+                f"near {', '.join(self.assumed_worst)} (an R not below the default's) the model "
+                "assumed the worst R of the map, because the belief could be inside with more than the gate's "
+                f"chance {self.gate:g}: a path about 3 standard deviations away keeps the default R"
+            )
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
-        return {"furthest_state": self.furthest_state, "distance": self.distance,
-                "transition": list(self.transition) if self.transition else None,
-                "needed": [s.to_dict() for s in self.needed], "blocked": [s.to_dict() for s in self.blocked],
-                "localized": self.localized, "noise_regions": self.noise_regions,
-                "better_regions": self.better_regions, "assumed_worst": list(self.assumed_worst),
-                "tightest_spread": self.tightest_spread,
-                "start_spread": self.start_spread, "vertices": self.vertices, "text": self.text}
+        return {
+            "furthest_state": self.furthest_state,
+            "distance": self.distance,
+            "transition": list(self.transition) if self.transition else None,
+            "needed": [s.to_dict() for s in self.needed],
+            "blocked": [s.to_dict() for s in self.blocked],
+            "localized": self.localized,
+            "noise_regions": self.noise_regions,
+            "better_regions": self.better_regions,
+            "assumed_worst": list(self.assumed_worst),
+            "tightest_spread": self.tightest_spread,
+            "start_spread": self.start_spread,
+            "vertices": self.vertices,
+            "text": self.text,
+        }
 
 
 def failure_report(space: SearchSpace, search, lead) -> FailureReport:
@@ -171,12 +198,20 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
                     if tightest is None:
                         tightest = _tightest_std(space, tree)
                     r, limit = spread_limit(region, float(model.thresholds[i]))
-                    needed.append(LiteralShortfall(name, float(p_in[best, i]), float(model.thresholds[i]),
-                                                   tuple(float(x) for x in means[best, space.position]),
-                                                   inradius=r, spread_limit=limit, tightest=tightest,
-                                                   spread_enough=sufficient_spread(region, float(model.thresholds[i])),
-                                                   spread_there=_std_range(space, covariances[best]),
-                                                   risk_there=float(risk[best]) if risk is not None else 0.0))
+                    needed.append(
+                        LiteralShortfall(
+                            name,
+                            float(p_in[best, i]),
+                            float(model.thresholds[i]),
+                            tuple(float(x) for x in means[best, space.position]),
+                            inradius=r,
+                            spread_limit=limit,
+                            tightest=tightest,
+                            spread_enough=sufficient_spread(region, float(model.thresholds[i])),
+                            spread_there=_std_range(space, covariances[best]),
+                            risk_there=float(risk[best]) if risk is not None else 0.0,
+                        )
+                    )
                     if p_in[best, i] <= 0.0:
                         centre = np.mean([piece.vertices.mean(axis=0) for piece in region.pieces], axis=0)
                         best = int(np.argmin(np.linalg.norm(means[:, space.position] - centre, axis=1)))
@@ -187,20 +222,40 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
             i = index[atom.name]
             best = int(np.argmax(p_out[:, i]))
             if p_out[best, i] >= model.thresholds[i]:
-                continue                                    # held somewhere: not what stopped the transition
-            needed.append(LiteralShortfall(str(atom), float(p_out[best, i]), float(model.thresholds[i]),
-                                           tuple(float(x) for x in means[best, space.position])))
+                continue  # held somewhere: not what stopped the transition
+            needed.append(
+                LiteralShortfall(
+                    str(atom),
+                    float(p_out[best, i]),
+                    float(model.thresholds[i]),
+                    tuple(float(x) for x in means[best, space.position]),
+                )
+            )
     blocked = sorted(search.blocked.values(), key=lambda b: -b.cuts)
-    shortfalls = tuple(LiteralShortfall(str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]),
-                                        tuple(float(x) for x in b.where), b.cuts) for b in blocked)
-    spread = tree.spread[:tree.size]
+    shortfalls = tuple(
+        LiteralShortfall(
+            str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]), tuple(float(x) for x in b.where), b.cuts
+        )
+        for b in blocked
+    )
+    spread = tree.spread[: tree.size]
     fixes, worst = _noise_use(space, tree)
-    return FailureReport(furthest_state=q, distance=space.distance.get(q), transition=(q, nxt) if nxt >= 0 else None,
-                         needed=tuple(needed), blocked=shortfalls, localized=fixes,
-                         noise_regions=bool(model.noise.entries),
-                         better_regions=any(space.problem.noise.better), assumed_worst=worst, gate=model.noise.gate,
-                         tightest_spread=float(spread.min()), start_spread=float(spread[0]), vertices=tree.size,
-                         best_vertex=best_vertex)
+    return FailureReport(
+        furthest_state=q,
+        distance=space.distance.get(q),
+        transition=(q, nxt) if nxt >= 0 else None,
+        needed=tuple(needed),
+        blocked=shortfalls,
+        localized=fixes,
+        noise_regions=bool(model.noise.entries),
+        better_regions=any(space.problem.noise.better),
+        assumed_worst=worst,
+        gate=model.noise.gate,
+        tightest_spread=float(spread.min()),
+        start_spread=float(spread[0]),
+        vertices=tree.size,
+        best_vertex=best_vertex,
+    )
 
 
 def _stds(space: SearchSpace, covariances: np.ndarray) -> np.ndarray:
@@ -218,7 +273,7 @@ def _std_range(space: SearchSpace, covariance: np.ndarray) -> tuple[float, float
 
 def _tightest_std(space: SearchSpace, tree) -> float:
     """The smallest position standard deviation, in any direction, of any vertex's belief."""
-    return float(_stds(space, tree.Sigma[:tree.size] + tree.Lambda[:tree.size])[..., 0].min())
+    return float(_stds(space, tree.Sigma[: tree.size] + tree.Lambda[: tree.size])[..., 0].min())
 
 
 def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
@@ -230,7 +285,7 @@ def _noise_use(space: SearchSpace, tree) -> tuple[bool, tuple[str, ...]]:
     if not entries:
         return False, ()
     better = np.array(space.problem.noise.better, dtype=bool)
-    means = tree.mean[:tree.size][:, model.position]
+    means = tree.mean[: tree.size][:, model.position]
     if model.noise.rule != "gated":
         index = noise_index(model, means)
         return bool(better[index[index < entries]].any()), ()

@@ -32,8 +32,11 @@ def sample_in_region(rng: np.random.Generator, region: Region, workspace: np.nda
 def necessary_regions(dfa, problem, q: int, target: int) -> list[Region]:
     """Regions of the inside atoms every symbol that moves the DFA from q to `target` holds (`Dfa.necessary_atoms`:
     the places a sample must reach for that transition); empty if none is forced."""
-    return [problem.regions[problem.propositions[atom.name].region]
-            for atom in dfa.necessary_atoms(q, lambda r: r == target) if atom.inside]
+    return [
+        problem.regions[problem.propositions[atom.name].region]
+        for atom in dfa.necessary_atoms(q, lambda r: r == target)
+        if atom.inside
+    ]
 
 
 class GuidedSampler:

@@ -56,15 +56,25 @@ class BeliefSearch:
         return the new vertex ids."""
         space, tree = self.space, self.tree
         system = space.problem.system
-        controls, lengths = steer(system.A, system.B, system.K, space.position, tree.mean[parents], points, horizon,
-                                  space.options.steer_lookahead, system.control_bounds, system.state_bounds)
-        batch = propagate_batch(space.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents],
-                                              tree.risk[parents]), controls)
+        controls, lengths = steer(
+            system.A,
+            system.B,
+            system.K,
+            space.position,
+            tree.mean[parents],
+            points,
+            horizon,
+            space.options.steer_lookahead,
+            system.control_bounds,
+            system.state_bounds,
+        )
+        batch = propagate_batch(
+            space.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents]), controls
+        )
         bits = space.letters.bits(batch.inside, batch.outside)
         q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths)
         self._note_cuts(tree.q[parents], q_runs, valid, lengths, bits, batch)
-        added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk,
-                             controls)
+        added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk, controls)
         for vid in added:
             q = int(tree.q[vid])
             if space.distance_of(q) < space.distance_of(int(tree.q[self.best])):

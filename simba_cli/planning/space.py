@@ -30,8 +30,9 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
 
     Extension lengths derived here are checked against the batch budget (`planner_budget_problems`)."""
     extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
-    lookahead = (0.75 * safe_lookahead(problem, extent / 5.0) if options.steer_lookahead is None
-                 else options.steer_lookahead)
+    lookahead = (
+        0.75 * safe_lookahead(problem, extent / 5.0) if options.steer_lookahead is None else options.steer_lookahead
+    )
     reach = position_step(problem, lookahead)
     finite = reach[np.isfinite(reach) & (reach > 0.0)]
     r = float(finite.min()) if len(finite) else extent / 100.0
@@ -49,8 +50,11 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     }
     resolved = options.model_copy(update=derived)
     if resolved.min_steps > resolved.max_steps:
-        raise SpecError(f"min_steps ({resolved.min_steps}) exceeds the derived max_steps ({resolved.max_steps})",
-                        file=problem.path, field="planner.min_steps")
+        raise SpecError(
+            f"min_steps ({resolved.min_steps}) exceeds the derived max_steps ({resolved.max_steps})",
+            file=problem.path,
+            field="planner.min_steps",
+        )
     problems = planner_budget_problems(resolved, problem.system.n, problem.dim)
     if problems:
         field, message = problems[0]
@@ -58,8 +62,9 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
     return resolved
 
 
-def _straight_runs(problem: Problem, directions: np.ndarray, lookahead: float, steps: int
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _straight_runs(
+    problem: Problem, directions: np.ndarray, lookahead: float, steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The steering law's straight runs from the initial mean toward points a workspace extent away along
     `directions` (k, d), positions unbounded, the other coordinates within their state bounds: the start
     states (k, n), the per-step controls (k, steps, m) and each run's length inside the bounds (`steer`)."""
@@ -70,8 +75,18 @@ def _straight_runs(problem: Problem, directions: np.ndarray, lookahead: float, s
     start = np.asarray(problem.initial.mean, dtype=float)
     extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
     x0 = np.repeat(start[None], len(directions), axis=0)
-    controls, lengths = steer(system.A, system.B, system.K, position, x0, start[position] + extent * directions,
-                              steps, lookahead, system.control_bounds, bounds)
+    controls, lengths = steer(
+        system.A,
+        system.B,
+        system.K,
+        position,
+        x0,
+        start[position] + extent * directions,
+        steps,
+        lookahead,
+        system.control_bounds,
+        bounds,
+    )
     return x0, controls, lengths
 
 
@@ -87,8 +102,13 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
         return longest
     eye = np.eye(d)
     directions = [sign * eye[i] for i in range(d) for sign in (1.0, -1.0)]
-    directions += [(a * eye[i] + b * eye[j]) / np.sqrt(2.0) for i in range(d) for j in range(i + 1, d)
-                   for a in (1.0, -1.0) for b in (1.0, -1.0)]
+    directions += [
+        (a * eye[i] + b * eye[j]) / np.sqrt(2.0)
+        for i in range(d)
+        for j in range(i + 1, d)
+        for a in (1.0, -1.0)
+        for b in (1.0, -1.0)
+    ]
     directions = np.array(directions)
 
     def stays(lookahead: float) -> bool:
@@ -100,7 +120,7 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
     while high - low > 0.01 * longest:
         mid = 0.5 * (low + high)
         low, high = (mid, high) if stays(mid) else (low, mid)
-    while low == 0.0 and high > 1e-6 * longest:     # safe only below 1 % of longest: halve, then bisect
+    while low == 0.0 and high > 1e-6 * longest:  # safe only below 1 % of longest: halve, then bisect
         high *= 0.5
         if stays(high):
             low, high = high, 2.0 * high
@@ -172,6 +192,14 @@ def search_space(problem: Problem, dfa: Dfa, options: PlannerOptions) -> SearchS
     start = initial_belief(problem)
     q0 = dfa.step_bits(dfa.initial, dfa.bits(label(model, start)))
     valid = q0 >= 0 and q0 != dfa.sink
-    return SearchSpace(problem=problem, model=model, dfa=dfa, letters=dfa.letters(model.propositions), graph=graph,
-                       distance=distance, start=start, q0=int(q0) if valid else None,
-                       options=resolve_options(problem, options))
+    return SearchSpace(
+        problem=problem,
+        model=model,
+        dfa=dfa,
+        letters=dfa.letters(model.propositions),
+        graph=graph,
+        distance=distance,
+        start=start,
+        q0=int(q0) if valid else None,
+        options=resolve_options(problem, options),
+    )

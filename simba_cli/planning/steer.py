@@ -12,9 +12,18 @@ from __future__ import annotations
 import numpy as np
 
 
-def steer(A: np.ndarray, B: np.ndarray, K: np.ndarray, position: np.ndarray, x0: np.ndarray,
-          targets: np.ndarray, steps: int, lookahead: float, control_bounds: np.ndarray,
-          state_bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def steer(
+    A: np.ndarray,
+    B: np.ndarray,
+    K: np.ndarray,
+    position: np.ndarray,
+    x0: np.ndarray,
+    targets: np.ndarray,
+    steps: int,
+    lookahead: float,
+    control_bounds: np.ndarray,
+    state_bounds: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Steer k nominal states x0 (k, n) toward `targets` (k, d) for `steps` steps, all rows at once.
 
     Returns the per-step controls (k, steps, m) and, per row, the number of leading steps whose nominal

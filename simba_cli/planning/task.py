@@ -22,13 +22,20 @@ def dfa_task_graph(dfa) -> nx.DiGraph:
     return graph
 
 
-def state_weights(states, coverage: Mapping[int, int], selections: Mapping[int, int],
-                  distance: Mapping[int, int], epsilon: float = ACCEPTING_EPSILON) -> dict[int, float]:
+def state_weights(
+    states,
+    coverage: Mapping[int, int],
+    selections: Mapping[int, int],
+    distance: Mapping[int, int],
+    epsilon: float = ACCEPTING_EPSILON,
+) -> dict[int, float]:
     """w(q) = (cov(q) + 1) / (DistFromAcc(q) (numsel(q) + 1)^2), equation (9), for the states with a
     finite `distance` (`Dfa.dist_to_accepting`); DistFromAcc of an accepting state (0) is `epsilon`."""
-    return {q: (coverage.get(q, 0) + 1.0)
-            / (max(float(distance[q]), epsilon) * (selections.get(q, 0) + 1.0) ** 2)
-            for q in states if q in distance}
+    return {
+        q: (coverage.get(q, 0) + 1.0) / (max(float(distance[q]), epsilon) * (selections.get(q, 0) + 1.0) ** 2)
+        for q in states
+        if q in distance
+    }
 
 
 def task_plan(graph: nx.DiGraph, initial: int, accepting, weights: Mapping[int, float]) -> list[int] | None:

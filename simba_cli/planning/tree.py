@@ -34,8 +34,9 @@ def level_caps(levels: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndar
     return np.where(np.isnan(levels), np.inf, cap * (1.0 + 1e-12))
 
 
-def nearest_within(positions: np.ndarray, spread: np.ndarray, points: np.ndarray, caps: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def nearest_within(
+    positions: np.ndarray, spread: np.ndarray, points: np.ndarray, caps: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The nearest-vertex choice of an expansion, by a scan: for each sample r (points (r, d), caps (r, d)) the
     index of the vertex (positions (v, d), per-axis position standard deviations spread (v, d)) nearest to it
     among those within the sample's caps on every axis (`level_caps`) and its distance (inf where none is), and
@@ -100,8 +101,9 @@ class _StateBucket:
                     j, far, _, _ = nearest_within(self.positions[tight], self.spread[tight], points[rows], caps[rows])
                     best[rows], best_dist[rows] = tight[j], far
         if n > m:
-            within, within_dist, nearest, nearest_dist = nearest_within(self.positions[m:n], self.spread[m:n],
-                                                                        points, caps)
+            within, within_dist, nearest, nearest_dist = nearest_within(
+                self.positions[m:n], self.spread[m:n], points, caps
+            )
             closer = nearest_dist < any_dist
             any_best[closer], any_dist[closer] = m + nearest[closer], nearest_dist[closer]
             closer = within_dist < best_dist
@@ -141,8 +143,9 @@ class HybridTree:
         self.edges: list[np.ndarray] = []
         self.buckets: dict[int, _StateBucket] = {}
 
-    def add(self, mean, Sigma, Lambda, q: int, parent: int = -1, edge: np.ndarray | None = None,
-            risk: float = 0.0) -> int:
+    def add(
+        self, mean, Sigma, Lambda, q: int, parent: int = -1, edge: np.ndarray | None = None, risk: float = 0.0
+    ) -> int:
         """Append a vertex (its belief, DFA state, parent, incoming edge and risk) and return its id."""
         vid = self.size
         k = vid + 1
@@ -216,6 +219,12 @@ class HybridTree:
         k = self.size
         pos = self.position
         S = self.Sigma[:k][:, pos[:, None], pos] + self.Lambda[:k][:, pos[:, None], pos]
-        return {"size": k, "mean": self.mean[:k].tolist(), "position_covariance": S.tolist(),
-                "risk": self.risk[:k].tolist(), "dfa_state": self.q[:k].tolist(), "parent": self.parent[:k].tolist(),
-                "steps": self.steps[:k].tolist()}
+        return {
+            "size": k,
+            "mean": self.mean[:k].tolist(),
+            "position_covariance": S.tolist(),
+            "risk": self.risk[:k].tolist(),
+            "dfa_state": self.q[:k].tolist(),
+            "parent": self.parent[:k].tolist(),
+            "steps": self.steps[:k].tolist(),
+        }

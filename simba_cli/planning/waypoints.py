@@ -22,8 +22,9 @@ from simba_cli.problem.compiled import Problem
 from simba_cli.problem.model import MAX_PLAN_STEPS
 
 
-def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = None,
-                      lookahead: float | None = None, hold: int = 0) -> np.ndarray:
+def waypoint_controls(
+    problem: Problem, waypoints, *, tolerance: float | None = None, lookahead: float | None = None, hold: int = 0
+) -> np.ndarray:
     """Per-step nominal controls (N, m) that steer the nominal state from the initial mean to each waypoint
     (workspace coordinates, (W, d)) in turn, a leg ending at the first step within `tolerance` of its
     waypoint, then `hold` more steps toward the last one. Defaults: tolerance one step of the guide's
@@ -31,20 +32,24 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     system = problem.system
     points = np.asarray(waypoints, dtype=float)
     if points.ndim != 2 or points.shape[1] != problem.dim or not len(points):
-        raise SpecError(f"expected waypoints with {problem.dim} coordinates each, got {points.tolist()}",
-                        field="--via")
+        raise SpecError(f"expected waypoints with {problem.dim} coordinates each, got {points.tolist()}", field="--via")
     if not np.isfinite(points).all():
         raise SpecError("waypoint coordinates must be finite numbers", field="--via")
     low, high = problem.workspace[:, 0], problem.workspace[:, 1]
     outside = np.flatnonzero(np.any((points < low) | (points > high), axis=1))
     if len(outside):
-        raise SpecError(f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
-                        f"{problem.workspace.tolist()}", field="--via")
+        raise SpecError(
+            f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
+            f"{problem.workspace.tolist()}",
+            field="--via",
+        )
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
     step = position_step(problem, ahead)
     if not step.min() > 0.0:
-        raise PlanningError("the system cannot move its position within its state and control bounds (one-step "
-                            f"move per axis {step.tolist()})")
+        raise PlanningError(
+            "the system cannot move its position within its state and control bounds (one-step "
+            f"move per axis {step.tolist()})"
+        )
     reach = float(step.min())
     tol = reach if tolerance is None else float(tolerance)
     pos = np.asarray(system.position, dtype=np.intp)
@@ -55,10 +60,22 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     for w, target in enumerate(points):
         while np.linalg.norm(x[0, pos] - target) > tol:
             if total >= MAX_PLAN_STEPS:
-                raise PlanningError(f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
-                                    f"{MAX_PLAN_STEPS:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})")
-            controls, _ = steer(system.A, system.B, system.K, pos, x, target[None], chunk, ahead,
-                                system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
+                raise PlanningError(
+                    f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
+                    f"{MAX_PLAN_STEPS:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})"
+                )
+            controls, _ = steer(
+                system.A,
+                system.B,
+                system.K,
+                pos,
+                x,
+                target[None],
+                chunk,
+                ahead,
+                system.control_bounds,
+                np.tile([-np.inf, np.inf], (system.n, 1)),
+            )
             path = _rollout(system, x[0], controls[0])
             near = np.flatnonzero(np.linalg.norm(path[:, pos] - target, axis=1) <= tol)
             length = int(near[0]) + 1 if len(near) else chunk
@@ -68,8 +85,18 @@ def waypoint_controls(problem: Problem, waypoints, *, tolerance: float | None = 
     if total + hold > MAX_PLAN_STEPS:
         raise PlanningError(f"the plan would have {total + hold:,} steps; a plan may have at most {MAX_PLAN_STEPS:,}")
     if hold > 0:
-        controls, _ = steer(system.A, system.B, system.K, pos, x, points[-1][None], hold, ahead,
-                            system.control_bounds, np.tile([-np.inf, np.inf], (system.n, 1)))
+        controls, _ = steer(
+            system.A,
+            system.B,
+            system.K,
+            pos,
+            x,
+            points[-1][None],
+            hold,
+            ahead,
+            system.control_bounds,
+            np.tile([-np.inf, np.inf], (system.n, 1)),
+        )
         parts.append(controls[0])
     return np.concatenate(parts) if parts else np.zeros((0, system.m))
 
@@ -84,8 +111,16 @@ def _rollout(system, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
     return out
 
 
-def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: float | None = None,
-               lookahead: float | None = None, hold: int = 0, field: str | None = None) -> PlanResult:
+def steer_plan(
+    problem: Problem,
+    formula_text: str,
+    waypoints,
+    *,
+    tolerance: float | None = None,
+    lookahead: float | None = None,
+    hold: int = 0,
+    field: str | None = None,
+) -> PlanResult:
     """A plan through `waypoints` (see `waypoint_controls`), verified like `plan`'s: success iff the
     re-check accepts; otherwise `verification` says at which step and why it fails. As in `plan`, a formula the
     problem cannot satisfy is a result with `unsatisfiable` set (and no steps); `field` names the formula's
@@ -94,15 +129,43 @@ def steer_plan(problem: Problem, formula_text: str, waypoints, *, tolerance: flo
     dfa, _ = problem_dfa(problem, formula_text, field=field)
     impossible = unsatisfiable(problem, formula_text, field=field)
     if impossible:
-        return PlanResult(success=False, reason=impossible, stop=StopReason.NO_TASK_PLAN, planner="steer",
-                          formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
-                          time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
-                          guide_found=False, task_plan=[], unsatisfiable=True)
+        return PlanResult(
+            success=False,
+            reason=impossible,
+            stop=StopReason.NO_TASK_PLAN,
+            planner="steer",
+            formula=formula_text,
+            seed=0,
+            noise_rule=problem.noise.rule,
+            options=problem.planner,
+            time_s=time.perf_counter() - start,
+            iterations=0,
+            belief_tree_size=0,
+            guide_tree_size=0,
+            guide_found=False,
+            task_plan=[],
+            unsatisfiable=True,
+        )
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
     execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
     success = check.accepting and refusal is None
-    return PlanResult(success=success, reason=refusal or check.reason, stop=StopReason.STEERED, planner="steer",
-                      formula=formula_text, seed=0, noise_rule=problem.noise.rule, options=problem.planner,
-                      time_s=time.perf_counter() - start, iterations=0, belief_tree_size=0, guide_tree_size=0,
-                      guide_found=False, task_plan=[], partial=not success, verification=check, execution=execution)
+    return PlanResult(
+        success=success,
+        reason=refusal or check.reason,
+        stop=StopReason.STEERED,
+        planner="steer",
+        formula=formula_text,
+        seed=0,
+        noise_rule=problem.noise.rule,
+        options=problem.planner,
+        time_s=time.perf_counter() - start,
+        iterations=0,
+        belief_tree_size=0,
+        guide_tree_size=0,
+        guide_found=False,
+        task_plan=[],
+        partial=not success,
+        verification=check,
+        execution=execution,
+    )

@@ -4,5 +4,17 @@ from simba_cli.problem.compiled import Atom, InitialBelief, NoiseMap, Polytope, 
 from simba_cli.problem.loader import build_problem, load_problem
 from simba_cli.problem.model import PlannerOptions, ProblemFile
 
-__all__ = ["Atom", "InitialBelief", "NoiseMap", "PlannerOptions", "Polytope", "Problem", "ProblemFile", "Proposition",
-           "Region", "System", "build_problem", "load_problem"]
+__all__ = [
+    "Atom",
+    "InitialBelief",
+    "NoiseMap",
+    "PlannerOptions",
+    "Polytope",
+    "Problem",
+    "ProblemFile",
+    "Proposition",
+    "Region",
+    "System",
+    "build_problem",
+    "load_problem",
+]

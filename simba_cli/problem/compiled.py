@@ -108,8 +108,9 @@ class NoiseMap:
         """Per listed entry, whether it measures better than the default: its R is below the default's in the
         Loewner order and not equal to it."""
         default = np.asarray(self.default, dtype=float)
-        return tuple(loewner_leq(np.asarray(R, dtype=float), default) and not np.allclose(R, default)
-                     for _, R in self.entries)
+        return tuple(
+            loewner_leq(np.asarray(R, dtype=float), default) and not np.allclose(R, default) for _, R in self.entries
+        )
 
 
 EXECUTION_RUNS = 2000
@@ -129,7 +130,7 @@ def _unit_directions(d: int) -> np.ndarray:
         return np.c_[np.cos(t), np.sin(t)]
     i = np.arange(600) + 0.5
     z = 1 - 2 * i / 600
-    phi = np.pi * (1 + 5 ** 0.5) * i
+    phi = np.pi * (1 + 5**0.5) * i
     r = np.sqrt(1 - z * z)
     return np.c_[r * np.cos(phi), r * np.sin(phi), z]
 
@@ -259,8 +260,7 @@ class Problem:
         if rule is None or rule == self.noise.rule:
             return self
         if rule not in NOISE_RULES:
-            raise SpecError(f"unknown noise rule {rule!r}: use one of {', '.join(NOISE_RULES)}",
-                            field="--noise-rule")
+            raise SpecError(f"unknown noise rule {rule!r}: use one of {', '.join(NOISE_RULES)}", field="--noise-rule")
         return replace(self, noise=replace(self.noise, rule=rule))
 
     def formula_name(self, name: str | None = None) -> str:
@@ -269,11 +269,18 @@ class Problem:
         if name is None:
             name = self.default_formula or (next(iter(self.formulas)) if len(self.formulas) == 1 else None)
             if name is None:
-                raise SpecError(f"the problem has several formulas ({', '.join(self.formulas)}) and no "
-                                "default_formula: pick one with --formula", file=self.path, field="formulas")
+                raise SpecError(
+                    f"the problem has several formulas ({', '.join(self.formulas)}) and no "
+                    "default_formula: pick one with --formula",
+                    file=self.path,
+                    field="formulas",
+                )
         if name not in self.formulas:
-            raise SpecError(f"no formula named {name!r}; the problem defines {', '.join(self.formulas)}",
-                            file=self.path, field="formulas")
+            raise SpecError(
+                f"no formula named {name!r}; the problem defines {', '.join(self.formulas)}",
+                file=self.path,
+                field="formulas",
+            )
         return name
 
     def formula(self, name: str | None = None) -> str:
@@ -288,7 +295,11 @@ class Problem:
             return self.formulas[word], word
         if word.isidentifier() and word not in self.propositions and word not in ("true", "false"):
             close = difflib.get_close_matches(word, [*self.formulas, *self.propositions], n=1)
-            raise SpecError(f"{word!r} is neither a formula of the problem (it defines {', '.join(self.formulas)}) "
-                            f"nor one of its propositions ({', '.join(self.propositions)})"
-                            + (f"; did you mean {close[0]!r}?" if close else ""), file=self.path, field=field)
+            raise SpecError(
+                f"{word!r} is neither a formula of the problem (it defines {', '.join(self.formulas)}) "
+                f"nor one of its propositions ({', '.join(self.propositions)})"
+                + (f"; did you mean {close[0]!r}?" if close else ""),
+                file=self.path,
+                field=field,
+            )
         return word, None

@@ -48,14 +48,16 @@ def read_text(path: str | Path, *, what: str = "problem file", limit: int = MAX_
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise SpecError(f"not UTF-8 text (an invalid byte at offset {err.start}): is it a binary file?",
-                        file=file) from None
+        raise SpecError(
+            f"not UTF-8 text (an invalid byte at offset {err.start}): is it a binary file?", file=file
+        ) from None
     if "\x00" in text:
         raise SpecError(f"not text: it holds a NUL byte at offset {text.index(chr(0))}", file=file)
     return text, raw
 
 
 # ---------------------------------------------------------------------------------------------- JSON
+
 
 class _DuplicateKey(Exception):
     pass
@@ -84,8 +86,9 @@ def parse_json(text: str, file: str) -> Any:
         doc = json.loads(text, object_pairs_hook=_unique_pairs)
     except json.JSONDecodeError as err:
         hint = _json_hint(text, err)
-        raise SpecError(f"not valid JSON: {err.msg} at line {err.lineno}, column {err.colno}{hint}",
-                        file=file) from None
+        raise SpecError(
+            f"not valid JSON: {err.msg} at line {err.lineno}, column {err.colno}{hint}", file=file
+        ) from None
     except _DuplicateKey:
         raise SpecError(_json_duplicate(text), file=file) from None
     except RecursionError:
@@ -98,8 +101,8 @@ def parse_json(text: str, file: str) -> Any:
 
 def _json_hint(text: str, err: json.JSONDecodeError) -> str:
     """Name the usual culprit: a comma right before a closing bracket (JSON allows no trailing comma)."""
-    before = text[:err.pos].rstrip()
-    if before.endswith(",") and text[err.pos:err.pos + 1] in ("}", "]"):
+    before = text[: err.pos].rstrip()
+    if before.endswith(",") and text[err.pos : err.pos + 1] in ("}", "]"):
         line = text.count("\n", 0, len(before) - 1) + 1
         return f" (a trailing comma at line {line}: JSON allows none before '{text[err.pos]}')"
     return ""
@@ -118,12 +121,14 @@ def _json_duplicate(text: str) -> str:
         elif token in "}]":
             if stack:
                 stack.pop()
-        elif stack and stack[-1] is not None and text[m.end():].lstrip().startswith(":"):
+        elif stack and stack[-1] is not None and text[m.end() :].lstrip().startswith(":"):
             key = json.loads(token)
             line = _line(text, m.start())
             if key in stack[-1]:
-                return (f"duplicate key {key!r} at line {line}; the first is at line {stack[-1][key]}, and keys "
-                        "must be unique")
+                return (
+                    f"duplicate key {key!r} at line {line}; the first is at line {stack[-1][key]}, and keys "
+                    "must be unique"
+                )
             stack[-1][key] = line
     return "duplicate key: keys of an object must be unique"
 
@@ -153,6 +158,7 @@ def _too_deep(line: int | None, where: str = "") -> str:
 
 # ---------------------------------------------------------------------------------------------- YAML
 
+
 class _Refused(yaml.MarkedYAMLError):
     """A YAML document the loader refuses (too deep, a duplicate key): what, where (the mark of the offending
     node) and why, rendered as "WHAT at line L, column C; WHY"."""
@@ -174,8 +180,9 @@ class _SafeLoader(yaml.SafeLoader):
         try:
             if self._depth > MAX_NESTING:
                 mark = self.peek_event().start_mark
-                raise _Refused(f"lists and mappings nest more than {MAX_NESTING} levels deep", mark,
-                               f"the limit is {MAX_NESTING}")
+                raise _Refused(
+                    f"lists and mappings nest more than {MAX_NESTING} levels deep", mark, f"the limit is {MAX_NESTING}"
+                )
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -185,15 +192,18 @@ class _SafeLoader(yaml.SafeLoader):
             seen: dict = {}
             for key_node, _ in node.value:
                 if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue   # `<<: *base` merges; explicit keys override merged ones by design
+                    continue  # `<<: *base` merges; explicit keys override merged ones by design
                 key = self.construct_object(key_node, deep=True)
                 try:
                     first = seen.get(key)
                 except TypeError:
-                    continue   # an unhashable key: the base class reports it
+                    continue  # an unhashable key: the base class reports it
                 if first is not None:
-                    raise _Refused(f"duplicate key {key!r}", key_node.start_mark,
-                                   f"the first is at line {first.line + 1}, and keys must be unique")
+                    raise _Refused(
+                        f"duplicate key {key!r}",
+                        key_node.start_mark,
+                        f"the first is at line {first.line + 1}, and keys must be unique",
+                    )
                 seen[key] = key_node.start_mark
         return super().construct_mapping(node, deep=deep)
 
@@ -206,8 +216,9 @@ def parse_yaml(text: str, file: str) -> Any:
         doc = loader.get_single_data()
     except _Refused as err:
         mark = err.problem_mark
-        raise SpecError(f"{err.problem} at line {mark.line + 1}, column {mark.column + 1}; {err.why}",
-                        file=file) from None
+        raise SpecError(
+            f"{err.problem} at line {mark.line + 1}, column {mark.column + 1}; {err.why}", file=file
+        ) from None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -229,7 +240,7 @@ def check_shape(doc: Any, file: str, max_values: int | None = None) -> None:
     what YAML aliases repeat; JSON has no aliases, so its size limit bounds its values); walks iteratively and
     stops at the first excess."""
     count = 0
-    stack: list[tuple[Any, int, tuple]] = [(doc, 1, ())]   # value, depth, (parent's where, key)
+    stack: list[tuple[Any, int, tuple]] = [(doc, 1, ())]  # value, depth, (parent's where, key)
     while stack:
         value, depth, where = stack.pop()
         if isinstance(value, dict):
@@ -240,8 +251,10 @@ def check_shape(doc: Any, file: str, max_values: int | None = None) -> None:
             continue
         count += len(value)
         if max_values is not None and count > max_values:
-            raise SpecError(f"the document holds more than {max_values:,} values (are YAML aliases repeating a "
-                            "large part of it?)", file=file)
+            raise SpecError(
+                f"the document holds more than {max_values:,} values (are YAML aliases repeating a large part of it?)",
+                file=file,
+            )
         if depth >= MAX_NESTING and value:
             raise SpecError(_too_deep(None, _where(where)), file=file)
         stack.extend((v, depth + 1, (where, k)) for k, v in items)
@@ -255,8 +268,9 @@ def _where(link: tuple) -> str:
     return "".join(reversed(parts)).lstrip(".")
 
 
-def read_document(path: str | Path, *, what: str = "problem file", limit: int = MAX_PROBLEM_BYTES,
-                  json_only: bool = False) -> tuple[Any, bytes]:
+def read_document(
+    path: str | Path, *, what: str = "problem file", limit: int = MAX_PROBLEM_BYTES, json_only: bool = False
+) -> tuple[Any, bytes]:
     """The parsed document of `path` and its raw bytes: JSON for `.json` files (or always, with `json_only`),
     YAML otherwise. An empty file is bad input."""
     text, raw = read_text(path, what=what, limit=limit)

@@ -42,8 +42,15 @@ def read_document(path: str | Path) -> tuple[Any, bytes]:
     limits of `documents` (size, nesting, duplicate keys, alias expansion) apply."""
     doc, raw = documents.read_document(path)
     if not isinstance(doc, dict):
-        got = ("nothing (only comments or blank lines)" if doc is None else "a list" if isinstance(doc, list)
-               else f"a single value ({quoted(doc)})" if isinstance(doc, str | int | float) else type(doc).__name__)
+        got = (
+            "nothing (only comments or blank lines)"
+            if doc is None
+            else "a list"
+            if isinstance(doc, list)
+            else f"a single value ({quoted(doc)})"
+            if isinstance(doc, str | int | float)
+            else type(doc).__name__
+        )
         raise SpecError(f"the top level must be a mapping of keys (name, system, ...), got {got}", file=str(path))
     return doc, raw
 
@@ -67,13 +74,21 @@ def planner_options(problem: Problem, update: dict[str, Any], source: str) -> Pl
     try:
         options = PlannerOptions.model_validate({**problem.planner.model_dump(), **update})
     except ValidationError as err:
-        raise SpecError("invalid planner option", field=source, problems=[
-            (f"{source} {field}".rstrip(), message)              # a check of the whole model names no field
-            for field, message in _pydantic_problems(err, PlannerOptions)]) from None
+        raise SpecError(
+            "invalid planner option",
+            field=source,
+            problems=[
+                (f"{source} {field}".rstrip(), message)  # a check of the whole model names no field
+                for field, message in _pydantic_problems(err, PlannerOptions)
+            ],
+        ) from None
     budget = planner_budget_problems(options, problem.system.n, problem.dim)
     if budget:
-        raise SpecError("invalid planner option", field=source,
-                        problems=[(f"{source} {option}", message) for option, message in budget])
+        raise SpecError(
+            "invalid planner option",
+            field=source,
+            problems=[(f"{source} {option}", message) for option, message in budget],
+        )
     return options
 
 
@@ -96,8 +111,11 @@ def _check_magnitudes(doc: Any, file: str) -> None:
             if (isinstance(value, int) or math.isfinite(value)) and abs(value) > MAX_MAGNITUDE:
                 digits = len(str(abs(value))) if isinstance(value, int) else 0
                 shown = f"an integer of {digits} digits" if digits >= 300 else f"{value:g}"
-                raise SpecError(f"{shown} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
-                                file=file, field=_field_path(loc))
+                raise SpecError(
+                    f"{shown} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
+                    file=file,
+                    field=_field_path(loc),
+                )
 
 
 def _pydantic_problems(err: ValidationError, model: type[BaseModel] = ProblemFile) -> list[tuple[str, str]]:
@@ -115,8 +133,10 @@ def _pydantic_problems(err: ValidationError, model: type[BaseModel] = ProblemFil
         elif e["type"] == "missing":
             msg = "required field is missing"
         elif e["type"] in ("too_short", "too_long") and loc in (("workspace", "bounds"), ("system", "position")):
-            msg = (f"needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces "
-                   f"only), got {len(e['input'])}")
+            msg = (
+                f"needs 2 or 3 entries, one per workspace dimension (simba plans in 2D and 3D workspaces "
+                f"only), got {len(e['input'])}"
+            )
         elif e["type"] not in ("value_error", "assertion_error") and isinstance(e.get("input"), str | int | float):
             # pydantic's own checks (ranges, types: "Input should be a valid boolean") do not echo the value
             msg = f"{msg} (got {quoted(e['input'])})"
@@ -188,8 +208,10 @@ class _Builder:
         scale = max(1.0, float(np.max(np.abs(arr))))
         if not np.allclose(arr, arr.T, rtol=0, atol=1e-9 * scale):
             i, j = np.unravel_index(np.argmax(np.abs(arr - arr.T)), arr.shape)
-            self.fail(field, f"must be symmetric, but entry [{i}][{j}] = {arr[i, j]:g} differs from "
-                             f"[{j}][{i}] = {arr[j, i]:g}")
+            self.fail(
+                field,
+                f"must be symmetric, but entry [{i}][{j}] = {arr[i, j]:g} differs from [{j}][{i}] = {arr[j, i]:g}",
+            )
         arr = 0.5 * (arr + arr.T)
         problem = definiteness_problem(arr, definite)
         if problem:
@@ -218,46 +240,69 @@ class _Builder:
             self.fail(f"planner.{option}", message)
         notes += _shadowed_noise_regions(noise, regions)
         if s.measurement_noise.rule == "paper" and s.measurement_noise.gate is not None:
-            notes.append("measurement_noise.gate is unused under the paper noise rule (it sets the gated rule's "
-                         "level); simba plan --noise-rule gated uses it")
-        problem = Problem(name=s.name, description=s.description, path=self.file, sha256=sha256,
-                          workspace=workspace, system=system, regions=regions, propositions=propositions,
-                          noise=noise, initial=initial, formulas=formulas, default_formula=s.default_formula,
-                          planner=s.planner, notes=tuple(notes))
+            notes.append(
+                "measurement_noise.gate is unused under the paper noise rule (it sets the gated rule's "
+                "level); simba plan --noise-rule gated uses it"
+            )
+        problem = Problem(
+            name=s.name,
+            description=s.description,
+            path=self.file,
+            sha256=sha256,
+            workspace=workspace,
+            system=system,
+            regions=regions,
+            propositions=propositions,
+            noise=noise,
+            initial=initial,
+            formulas=formulas,
+            default_formula=s.default_formula,
+            planner=s.planner,
+            notes=tuple(notes),
+        )
         if problem.needs_execution_check:
-            problem = replace(problem, notes=problem.notes + (
+            note = (
                 f"the closed loop A - BK overshoots: a position offset comes back {system.fix_overshoot:.2f} times "
                 "its size on the far side of the nominal, so a fix the plan did not count on can push runs across "
                 f"it (chance about {problem.overshoot_risk:.2g} per crossing, above the gate {noise.gate:g}); simba "
                 f"plan runs every found plan {EXECUTION_RUNS:,} times with the realistic filter before returning it, "
-                "and a better damped controller avoids this",))
+                "and a better damped controller avoids this"
+            )
+            problem = replace(problem, notes=problem.notes + (note,))
         return problem
 
     def system(self, workspace: np.ndarray) -> tuple[System, list[str]]:
         sys_ = self.spec.system
         n, m, p = len(sys_.A), len(sys_.control_bounds), len(sys_.C)
-        for field, size, what in (("system.A", n, "the state dimension n"), ("system.control_bounds", m,
-                                  "the control dimension m"), ("system.C", p, "the measurement dimension p")):
+        for field, size, what in (
+            ("system.A", n, "the state dimension n"),
+            ("system.control_bounds", m, "the control dimension m"),
+            ("system.C", p, "the measurement dimension p"),
+        ):
             if size > MAX_DIMENSION:
                 self.fail(field, f"{what} is {size}; the limit is {MAX_DIMENSION}")
         A = self.matrix("system.A", sys_.A, (n, n), "n x n")
         B = self.matrix("system.B", sys_.B, (n, m), "n x m")
         C = self.matrix("system.C", sys_.C, (p, n), "p x n")
-        D = (np.zeros((p, m)) if sys_.D is None else self.matrix("system.D", sys_.D, (p, m), "p x m"))
+        D = np.zeros((p, m)) if sys_.D is None else self.matrix("system.D", sys_.D, (p, m), "p x m")
         Q = self.covariance("system.Q", sys_.Q, n, "n x n", definite=False)
         notes = []
         if sys_.continuous:
             with np.errstate(all="ignore"):
                 A, B, Q = discretize(A, B, Q, sys_.dt)
             if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(Q))):
-                self.fail("system.dt", f"discretizing the continuous-time system at dt = {sys_.dt:g} s overflows "
-                                       "(the matrices are not finite): choose a smaller dt")
+                self.fail(
+                    "system.dt",
+                    f"discretizing the continuous-time system at dt = {sys_.dt:g} s overflows "
+                    "(the matrices are not finite): choose a smaller dt",
+                )
             notes.append(f"continuous-time A, B, Q discretized with a zero-order hold at dt = {sys_.dt:g} s")
         d = workspace.shape[0]
         position = tuple(sys_.position)
         if len(position) != d:
-            self.fail("system.position", f"expected {d} state indices (one per workspace dimension), "
-                                         f"got {len(position)}")
+            self.fail(
+                "system.position", f"expected {d} state indices (one per workspace dimension), got {len(position)}"
+            )
         if len(set(position)) != d or not all(0 <= i < n for i in position):
             self.fail("system.position", f"indices must be distinct and within 0..{n - 1}, got {list(position)}")
         state_bounds = self.state_bounds(n, position, workspace)
@@ -268,11 +313,23 @@ class _Builder:
         K, source = self.gain(A, B, n, m)
         radius = spectral_radius(A - B @ K)
         if radius >= 1.0:
-            self.fail("controller", f"the closed loop A - BK is not stable: its spectral radius is "
-                                    f"{radius:.4g} (must be < 1)")
-        return System(A=A, B=B, C=C, D=D, Q=Q, K=K, dt=float(sys_.dt), position=position,
-                      state_bounds=state_bounds, control_bounds=control_bounds,
-                      discretized=sys_.continuous, gain_source=source), notes
+            self.fail(
+                "controller", f"the closed loop A - BK is not stable: its spectral radius is {radius:.4g} (must be < 1)"
+            )
+        return System(
+            A=A,
+            B=B,
+            C=C,
+            D=D,
+            Q=Q,
+            K=K,
+            dt=float(sys_.dt),
+            position=position,
+            state_bounds=state_bounds,
+            control_bounds=control_bounds,
+            discretized=sys_.continuous,
+            gain_source=source,
+        ), notes
 
     def state_bounds(self, n: int, position: tuple[int, ...], workspace: np.ndarray) -> np.ndarray:
         given = self.spec.system.state_bounds
@@ -308,8 +365,9 @@ class _Builder:
         # The sensor's map covers wherever the true state can be, so a region only the noise map uses may reach
         # past the workspace (a good-measurement region whose face is the workspace's edge would otherwise
         # charge the gated rule's risk at every step a belief spends near that edge).
-        noise_only = ({entry.region for entry in self.spec.measurement_noise.regions}
-                      - {prop.region for prop in self.spec.propositions.values()})
+        noise_only = {entry.region for entry in self.spec.measurement_noise.regions} - {
+            prop.region for prop in self.spec.propositions.values()
+        }
         for name, shape in self.spec.regions.items():
             if not _NAME.match(name):
                 self.fail(f"regions.{name}", "region names are lower-case identifiers ([a-z_][a-z0-9_]*)")
@@ -362,16 +420,26 @@ class _Builder:
         for axis, i in enumerate(system.position):
             lo, hi = workspace[axis]
             if not lo <= mean[i] <= hi:
-                self.fail(f"initial_belief.mean[{i}]", f"{mean[i]:g} lies outside workspace.bounds[{axis}] "
-                                                       f"[{lo:g}, {hi:g}]: the start must lie in the workspace")
+                self.fail(
+                    f"initial_belief.mean[{i}]",
+                    f"{mean[i]:g} lies outside workspace.bounds[{axis}] "
+                    f"[{lo:g}, {hi:g}]: the start must lie in the workspace",
+                )
         for i, (lo, hi) in enumerate(system.state_bounds):
             if not lo <= mean[i] <= hi:
-                self.fail(f"initial_belief.mean[{i}]", f"{mean[i]:g} lies outside system.state_bounds[{i}] "
-                                                       f"[{lo:g}, {hi:g}]: the start must lie within the state bounds")
+                self.fail(
+                    f"initial_belief.mean[{i}]",
+                    f"{mean[i]:g} lies outside system.state_bounds[{i}] "
+                    f"[{lo:g}, {hi:g}]: the start must lie within the state bounds",
+                )
         cov = self.covariance("initial_belief.covariance", ib.covariance, n, "n x n", definite=False)
-        est = (np.zeros((n, n)) if ib.estimate_covariance is None else
-               self.covariance("initial_belief.estimate_covariance", ib.estimate_covariance, n, "n x n",
-                               definite=False))
+        est = (
+            np.zeros((n, n))
+            if ib.estimate_covariance is None
+            else self.covariance(
+                "initial_belief.estimate_covariance", ib.estimate_covariance, n, "n x n", definite=False
+            )
+        )
         return InitialBelief(mean=mean, covariance=cov, estimate_covariance=est)
 
     def formulas(self) -> dict[str, str]:
@@ -391,8 +459,10 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     diag = np.diag(arr).copy()
     for i in range(len(diag)):
         if diag[i] < 0:
-            return (f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (its diagonal entry "
-                    f"[{i}][{i}] is {diag[i]:g})")
+            return (
+                f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (its diagonal entry "
+                f"[{i}][{i}] is {diag[i]:g})"
+            )
     scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
     zero = diag == 0.0
     if definite and np.any(zero):
@@ -401,8 +471,10 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     for i in np.flatnonzero(zero):
         j = int(np.argmax(np.abs(arr[i])))
         if abs(arr[i, j]) > 1e-12 * scale:
-            return (f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (entry [{i}][{i}] "
-                    f"is 0 but [{i}][{j}] is {arr[i, j]:g})")
+            return (
+                f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g} (entry [{i}][{i}] "
+                f"is 0 but [{i}][{j}] is {arr[i, j]:g})"
+            )
     keep = np.flatnonzero(~zero)
     if not len(keep):
         return None
@@ -410,8 +482,10 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     unit = arr[np.ix_(keep, keep)] / np.outer(root, root)
     low = float(np.min(np.linalg.eigvalsh(unit)))
     if definite and low <= 1e-12:
-        return (f"it is singular or indefinite (smallest eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}, "
-                f"{low:.3g} after scaling to unit diagonal)")
+        return (
+            f"it is singular or indefinite (smallest eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}, "
+            f"{low:.3g} after scaling to unit diagonal)"
+        )
     if not definite and low < -1e-9:
         return f"it has the negative eigenvalue {float(np.min(np.linalg.eigvalsh(arr))):g}"
     return None
@@ -423,20 +497,27 @@ def _shadowed_noise_regions(noise: NoiseMap, regions: dict[str, Region]) -> list
     notes = []
     for i, (name, _) in enumerate(noise.entries):
         earlier = [(other, piece) for other, _ in noise.entries[:i] for piece in regions[other].pieces]
-        covering = [next((other for other, q in earlier if q.contains(piece.vertices, tol=1e-9).all()), None)
-                    for piece in regions[name].pieces]
+        covering = [
+            next((other for other, q in earlier if q.contains(piece.vertices, tol=1e-9).all()), None)
+            for piece in regions[name].pieces
+        ]
         if None not in covering:
             listed = ", ".join(dict.fromkeys(covering))
-            notes.append(f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
-                         f"first listed region that contains a point gives its R, so {name}'s R never applies")
+            notes.append(
+                f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
+                f"first listed region that contains a point gives its R, so {name}'s R never applies"
+            )
     return notes
 
 
 def unknown_key(key, allowed: list[str]) -> str:
-    """"unknown key 'x' (did you mean 'y'?); allowed keys: ..." for a key the model does not have."""
+    """ "unknown key 'x' (did you mean 'y'?); allowed keys: ..." for a key the model does not have."""
     close = difflib.get_close_matches(str(key), allowed, n=1)
-    return (f"unknown key {key!r}" + (f" (did you mean {close[0]!r}?)" if close else "")
-            + (f"; allowed keys: {', '.join(allowed)}" if allowed else ""))
+    return (
+        f"unknown key {key!r}"
+        + (f" (did you mean {close[0]!r}?)" if close else "")
+        + (f"; allowed keys: {', '.join(allowed)}" if allowed else "")
+    )
 
 
 def _unknown(kind: str, name: str, known) -> str:

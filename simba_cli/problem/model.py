@@ -25,7 +25,7 @@ def _expand_matrix(value: Any) -> Any:
     if isinstance(value, dict):
         if len(value) != 1:
             raise ValueError("a matrix shorthand has exactly one key: diag, identity or scaled_identity")
-        (key, arg), = value.items()
+        ((key, arg),) = value.items()
         if key == "diag":
             if not isinstance(arg, list) or not arg or not all(_is_number(x) for x in arg):
                 raise ValueError("diag takes a non-empty list of numbers")
@@ -82,13 +82,31 @@ _MATRIX_SCHEMA = {
     "description": "A matrix: a list of rows, or a shorthand {diag: [...]}, {identity: n}, {scaled_identity: [n, s]}.",
     "anyOf": [
         {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
-        {"type": "object", "properties": {"diag": {"type": "array", "items": {"type": "number"}}},
-         "required": ["diag"], "additionalProperties": False},
-        {"type": "object", "properties": {"identity": {"type": "integer", "minimum": 1}},
-         "required": ["identity"], "additionalProperties": False},
-        {"type": "object", "properties": {"scaled_identity": {
-            "type": "array", "prefixItems": [{"type": "integer", "minimum": 1}, {"type": "number"}],
-            "minItems": 2, "maxItems": 2}}, "required": ["scaled_identity"], "additionalProperties": False},
+        {
+            "type": "object",
+            "properties": {"diag": {"type": "array", "items": {"type": "number"}}},
+            "required": ["diag"],
+            "additionalProperties": False,
+        },
+        {
+            "type": "object",
+            "properties": {"identity": {"type": "integer", "minimum": 1}},
+            "required": ["identity"],
+            "additionalProperties": False,
+        },
+        {
+            "type": "object",
+            "properties": {
+                "scaled_identity": {
+                    "type": "array",
+                    "prefixItems": [{"type": "integer", "minimum": 1}, {"type": "number"}],
+                    "minItems": 2,
+                    "maxItems": 2,
+                }
+            },
+            "required": ["scaled_identity"],
+            "additionalProperties": False,
+        },
     ],
 }
 
@@ -100,7 +118,8 @@ class Workspace(_Strict):
     """The bounded workspace W in R^d, d in {2, 3}."""
 
     bounds: list[Interval] = Field(
-        min_length=2, max_length=3, description="One [low, high] per workspace dimension (2 or 3 of them).")
+        min_length=2, max_length=3, description="One [low, high] per workspace dimension (2 or 3 of them)."
+    )
 
 
 class SystemSpec(_Strict):
@@ -111,21 +130,29 @@ class SystemSpec(_Strict):
     C: Matrix = Field(description="Measurement matrix (p x n).")
     D: Matrix | None = Field(default=None, description="Feed-through matrix (p x m); default zeros.")
     Q: Matrix = Field(description="Process-noise covariance (n x n, symmetric positive semi-definite).")
-    dt: float = Field(gt=0, allow_inf_nan=False,
-                      description="Seconds per time step (the discretization step when continuous); finite.")
+    dt: float = Field(
+        gt=0,
+        allow_inf_nan=False,
+        description="Seconds per time step (the discretization step when continuous); finite.",
+    )
     position: list[int] = Field(
-        min_length=2, max_length=3,
-        description="The state indices that map onto the workspace dimensions, in workspace order.")
+        min_length=2,
+        max_length=3,
+        description="The state indices that map onto the workspace dimensions, in workspace order.",
+    )
     state_bounds: list[Interval | None] | None = Field(
         default=None,
         description="n pairs [low, high]; null (or omitting the list) gives the workspace for position "
-                    "entries and no bound for the others.")
+        "entries and no bound for the others.",
+    )
     control_bounds: list[Interval] = Field(
-        min_length=1, description="m pairs [low, high] bounding the nominal control; m is their count.")
+        min_length=1, description="m pairs [low, high] bounding the nominal control; m is their count."
+    )
     continuous: bool = Field(
         default=False,
         description="If true, A, B and Q are continuous-time and are discretized with a zero-order hold "
-                    "(Q by Van Loan's method) at dt.")
+        "(Q by Van Loan's method) at dt.",
+    )
 
     @field_validator("control_bounds", mode="before")
     @classmethod
@@ -134,8 +161,10 @@ class SystemSpec(_Strict):
         if isinstance(value, list):
             for i, entry in enumerate(value):
                 if entry is None:
-                    raise ValueError(f"entry {i} is null: every control needs [low, high] (write [-.inf, .inf] "
-                                     "for an unbounded one; null means no bound only in state_bounds)")
+                    raise ValueError(
+                        f"entry {i} is null: every control needs [low, high] (write [-.inf, .inf] "
+                        "for an unbounded one; null means no bound only in state_bounds)"
+                    )
         return value
 
 
@@ -174,22 +203,28 @@ class MeasurementNoise(_Strict):
     rule: Literal["gated", "paper"] = Field(
         default="gated",
         description="How the planner's belief model picks R at each step. gated (default): a region's R only "
-                    "while the belief's predicted state is in the region with probability at least 1 - gate; the "
-                    "leftover chance that it is not is charged to every later label, so the labels hold when "
-                    "the robot runs the plan (docs/noise-rules.md). paper: R at the nominal mean (the paper's "
-                    "eq. (5)), which is optimistic where a path grazes a region's border.")
+        "while the belief's predicted state is in the region with probability at least 1 - gate; the "
+        "leftover chance that it is not is charged to every later label, so the labels hold when "
+        "the robot runs the plan (docs/noise-rules.md). paper: R at the nominal mean (the paper's "
+        "eq. (5)), which is optimistic where a path grazes a region's border.",
+    )
     gate: float | None = Field(
-        default=None, gt=0, lt=0.5,
+        default=None,
+        gt=0,
+        lt=0.5,
         description="gated rule: the largest chance, per step, that the state is outside the region whose R the "
-                    "model uses. Default: (1 - the largest proposition threshold) / 20, so that ten entries into "
-                    "and exits from good-measurement regions cost at most the tightest threshold's slack.")
+        "model uses. Default: (1 - the largest proposition threshold) / 20, so that ten entries into "
+        "and exits from good-measurement regions cost at most the tightest threshold's slack.",
+    )
 
     @model_validator(mode="before")
     @classmethod
     def _replaced(cls, data: Any) -> Any:
         if isinstance(data, dict) and "confidence" in data:
-            raise ValueError("'confidence' was replaced by the gated noise rule (rule: gated, the default, with an "
-                             "optional gate); remove the key")
+            raise ValueError(
+                "'confidence' was replaced by the gated noise rule (rule: gated, the default, with an "
+                "optional gate); remove the key"
+            )
         return data
 
 
@@ -207,15 +242,18 @@ class ShapeSpec(_Strict):
     halfspaces: HalfspacesSpec | None = Field(default=None, description="{A, b} with A x <= b.")
     vertices: list[list[float]] | None = Field(
         default=None,
-        description="A convex polygon's corners in order (2D) or points whose convex hull is the piece (3D).")
+        description="A convex polygon's corners in order (2D) or points whose convex hull is the piece (3D).",
+    )
     union: list[ShapeSpec] | None = Field(default=None, description="Convex pieces whose union is the region.")
 
     @model_validator(mode="after")
     def _one_of(self) -> ShapeSpec:
         given = [k for k in ("box", "halfspaces", "vertices", "union") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError("a shape has exactly one of box, halfspaces, vertices or union"
-                             + (f" (got {', '.join(given)})" if given else ""))
+            raise ValueError(
+                "a shape has exactly one of box, halfspaces, vertices or union"
+                + (f" (got {', '.join(given)})" if given else "")
+            )
         if self.union is not None:
             if not self.union:
                 raise ValueError("union needs at least one piece")
@@ -237,7 +275,8 @@ class InitialBeliefSpec(_Strict):
     mean: list[float] = Field(description="Nominal initial state (n).")
     covariance: Matrix = Field(description="Sigma0, estimation-error covariance (n x n, PSD).")
     estimate_covariance: Matrix | None = Field(
-        default=None, description="Lambda0, covariance of the estimate (n x n, PSD); default zeros.")
+        default=None, description="Lambda0, covariance of the estimate (n x n, PSD); default zeros."
+    )
 
 
 MAX_SECONDS = 86_400.0
@@ -273,54 +312,93 @@ class PlannerOptions(_Strict):
     guide_time: float = _seconds(1.0, "Guide-layer time bound per iteration (s, at most 86,400).")
     search_time: float = _seconds(4.0, "Belief-search time bound per iteration (s, at most 86,400).")
     bias_probability: float = Field(
-        default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment.")
+        default=0.5, ge=0, le=1, description="Probability pr that a sample is drawn near the guide segment."
+    )
     bias_decay: float = Field(
-        default=0.5, ge=0, le=1,
+        default=0.5,
+        ge=0,
+        le=1,
         description="Factor on pr after each iteration whose belief search brings no vertex closer to acceptance "
-                    "(pr is restored when one comes closer); 1 keeps pr fixed, as in the paper.")
+        "(pr is restored when one comes closer); 1 keeps pr fixed, as in the paper.",
+    )
     guide_radius: float | None = Field(
-        default=None, gt=0, allow_inf_nan=False,
-        description="Initial half-width d of the guided sampling box (default L / 20).")
+        default=None,
+        gt=0,
+        allow_inf_nan=False,
+        description="Initial half-width d of the guided sampling box (default L / 20).",
+    )
     guide_radius_growth: float | None = Field(
-        default=None, ge=0, allow_inf_nan=False,
-        description="Increase of d after every guide_radius_every guided samples (default d / 700).")
-    guide_radius_every: int = Field(default=30, ge=1, le=1_000_000,
-                                    description="Guided samples between increases of d (at most 1,000,000).")
+        default=None,
+        ge=0,
+        allow_inf_nan=False,
+        description="Increase of d after every guide_radius_every guided samples (default d / 700).",
+    )
+    guide_radius_every: int = Field(
+        default=30, ge=1, le=1_000_000, description="Guided samples between increases of d (at most 1,000,000)."
+    )
     guide_max_steps: int | None = Field(
-        default=None, ge=1, le=MAX_EXTENSION_STEPS,
-        description="Maximum steps of one guide-tree extension (default L / (8 r), 5 to 200; at most 1,000).")
-    min_steps: int = Field(default=1, ge=1, le=MAX_EXTENSION_STEPS,
-                           description="Minimum steps of one belief-tree extension (at most max_steps).")
+        default=None,
+        ge=1,
+        le=MAX_EXTENSION_STEPS,
+        description="Maximum steps of one guide-tree extension (default L / (8 r), 5 to 200; at most 1,000).",
+    )
+    min_steps: int = Field(
+        default=1,
+        ge=1,
+        le=MAX_EXTENSION_STEPS,
+        description="Minimum steps of one belief-tree extension (at most max_steps).",
+    )
     max_steps: int | None = Field(
-        default=None, ge=1, le=MAX_EXTENSION_STEPS,
-        description="Maximum steps of one belief-tree extension (default L / (3 r), 5 to 200; at most 1,000).")
+        default=None,
+        ge=1,
+        le=MAX_EXTENSION_STEPS,
+        description="Maximum steps of one belief-tree extension (default L / (3 r), 5 to 200; at most 1,000).",
+    )
     goal_bias: float = Field(default=0.05, ge=0, le=1, description="Probability of sampling inside a target region.")
     covariance_bias: float = Field(
-        default=0.5, ge=0, le=1,
+        default=0.5,
+        ge=0,
+        le=1,
         description="Probability that a sample asks, per workspace axis, for a belief at most as spread as a random "
-                    "level between the tightest and the widest of its DFA state's vertices (log-uniform): the "
-                    "nearest such vertex is extended, so well-localized vertices grow toward every part of the "
-                    "workspace.")
+        "level between the tightest and the widest of its DFA state's vertices (log-uniform): the "
+        "nearest such vertex is extended, so well-localized vertices grow toward every part of the "
+        "workspace.",
+    )
     steer_lookahead: float | None = Field(
-        default=None, gt=0, allow_inf_nan=False,
+        default=None,
+        gt=0,
+        allow_inf_nan=False,
         description="Distance (workspace units) of the steering reference ahead of the nominal position; it sets "
-                    "the cruise speed (default: 3/4 of the largest look-ahead, up to L / 5, whose straight steered "
-                    "runs keep the state bounds).")
+        "the cruise speed (default: 3/4 of the largest look-ahead, up to L / 5, whose straight steered "
+        "runs keep the state bounds).",
+    )
     batch_size: int = Field(
-        default=32, ge=1, le=MAX_BATCH,
+        default=32,
+        ge=1,
+        le=MAX_BATCH,
         description="Expansions propagated together in one batched belief call (at most 1,024; with the extension "
-                    "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^20).")
+        "length and n also bounded by batch_size x max(max_steps, guide_max_steps) x n^2 <= 2^20).",
+    )
     guide_expansions: int = Field(
-        default=100, ge=1, le=MAX_EXPANSIONS,
+        default=100,
+        ge=1,
+        le=MAX_EXPANSIONS,
         description="Guide-layer expansions per iteration when --max-iterations replaces time bounds (at most "
-                    "100,000).")
+        "100,000).",
+    )
     search_expansions: int = Field(
-        default=400, ge=1, le=MAX_EXPANSIONS,
+        default=400,
+        ge=1,
+        le=MAX_EXPANSIONS,
         description="Belief-search expansions per iteration when --max-iterations replaces time bounds (at most "
-                    "100,000).")
+        "100,000).",
+    )
     abs_cells: int = Field(
-        default=20, ge=2, le=ABS_CELLS_BUDGET,
-        description="Grid cells per workspace dimension of the abs-based planner (abs_cells^d at most 100,000).")
+        default=20,
+        ge=2,
+        le=ABS_CELLS_BUDGET,
+        description="Grid cells per workspace dimension of the abs-based planner (abs_cells^d at most 100,000).",
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> PlannerOptions:
@@ -339,13 +417,23 @@ def planner_budget_problems(options: PlannerOptions, n: int, d: int) -> list[tup
     cells = options.batch_size * steps * n * n
     if cells > BATCH_BUDGET:
         which = "max_steps" if max_steps >= guide_steps else "guide_max_steps"
-        out.append(("batch_size", f"batch_size x {which} x n^2 = {options.batch_size} x {steps} x {n * n} = "
-                                  f"{cells:,} exceeds the limit {BATCH_BUDGET:,} (one batch's beliefs would need "
-                                  f"more than 8 MiB per array): lower batch_size or {which}"))
-    if options.abs_cells ** d > ABS_CELLS_BUDGET:
-        out.append(("abs_cells", f"abs_cells^{d} = {options.abs_cells ** d:,} grid cells exceeds the limit "
-                                 f"{ABS_CELLS_BUDGET:,}: at most {int(ABS_CELLS_BUDGET ** (1 / d) + 1e-9)} cells per "
-                                 "dimension"))
+        out.append(
+            (
+                "batch_size",
+                f"batch_size x {which} x n^2 = {options.batch_size} x {steps} x {n * n} = "
+                f"{cells:,} exceeds the limit {BATCH_BUDGET:,} (one batch's beliefs would need "
+                f"more than 8 MiB per array): lower batch_size or {which}",
+            )
+        )
+    if options.abs_cells**d > ABS_CELLS_BUDGET:
+        out.append(
+            (
+                "abs_cells",
+                f"abs_cells^{d} = {options.abs_cells**d:,} grid cells exceeds the limit "
+                f"{ABS_CELLS_BUDGET:,}: at most {int(ABS_CELLS_BUDGET ** (1 / d) + 1e-9)} cells per "
+                "dimension",
+            )
+        )
     return out
 
 

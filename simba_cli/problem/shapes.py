@@ -26,8 +26,7 @@ class ShapeProblem(ValueError):
         super().__init__(message)
 
 
-def compile_shape(shape: ShapeSpec, workspace: np.ndarray, *, inside: bool = True
-                  ) -> tuple[tuple[Polytope, ...], str]:
+def compile_shape(shape: ShapeSpec, workspace: np.ndarray, *, inside: bool = True) -> tuple[tuple[Polytope, ...], str]:
     """The convex pieces of `shape` and its kind ("box", "polytope" or "union"); with `inside`, every piece
     must lie in the workspace."""
     if shape.union is not None:
@@ -57,12 +56,10 @@ def _compile_convex(shape: ShapeSpec, workspace: np.ndarray, inside: bool) -> Po
 def _as_box(bounds: list[tuple[float, float]], d: int) -> np.ndarray:
     box = np.asarray(bounds, dtype=float)
     if box.shape != (d, 2):
-        raise ShapeProblem(f"expected {d} [low, high] pairs (the workspace has {d} dimensions), got {len(box)}",
-                           "box")
+        raise ShapeProblem(f"expected {d} [low, high] pairs (the workspace has {d} dimensions), got {len(box)}", "box")
     for i, (lo, hi) in enumerate(box):
         if not lo < hi:
-            raise ShapeProblem(f"dimension {i}: low {lo:g} must be below high {hi:g} (empty or degenerate box)",
-                               "box")
+            raise ShapeProblem(f"dimension {i}: low {lo:g} must be below high {hi:g} (empty or degenerate box)", "box")
     return box
 
 
@@ -87,8 +84,11 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
     A = np.asarray(A_rows, dtype=float)
     b = np.asarray(b_vals, dtype=float)
     if A.ndim != 2 or A.shape[1] != d:
-        raise ShapeProblem(f"expected k x {d} (one row per half-space, {d} columns), got "
-                           f"{A.shape[0]}x{A.shape[1] if A.ndim == 2 else 0}", "halfspaces.A")
+        raise ShapeProblem(
+            f"expected k x {d} (one row per half-space, {d} columns), got "
+            f"{A.shape[0]}x{A.shape[1] if A.ndim == 2 else 0}",
+            "halfspaces.A",
+        )
     if b.shape != (A.shape[0],):
         raise ShapeProblem(f"expected {A.shape[0]} offsets (one per row of A), got {b.size}", "halfspaces.b")
     _finite(A, "halfspaces.A")
@@ -98,8 +98,13 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
         raise ShapeProblem(f"row {int(np.argmin(norms))} of A is zero", "halfspaces.A")
     A, b = A / norms[:, None], b / norms
     # Chebyshev centre: the largest ball inside; a radius of ~0 means empty or flat, unbounded means open.
-    res = linprog(np.r_[np.zeros(d), -1.0], A_ub=np.c_[A, np.ones(len(A))], b_ub=b,
-                  bounds=[(None, None)] * d + [(0, None)], method="highs")
+    res = linprog(
+        np.r_[np.zeros(d), -1.0],
+        A_ub=np.c_[A, np.ones(len(A))],
+        b_ub=b,
+        bounds=[(None, None)] * d + [(0, None)],
+        method="highs",
+    )
     if res.status == 3:
         raise ShapeProblem("the half-spaces do not bound a finite region", "halfspaces")
     if res.status != 0 or res.x[-1] <= 1e-7:
@@ -107,8 +112,11 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
     open_side = _unbounded_direction(A, b)
     if open_side is not None:
         axis, sign = open_side
-        raise ShapeProblem(f"the half-spaces do not bound a finite region: coordinate {axis} grows without bound "
-                           f"{'upwards' if sign > 0 else 'downwards'} (add a half-space that closes it)", "halfspaces")
+        raise ShapeProblem(
+            f"the half-spaces do not bound a finite region: coordinate {axis} grows without bound "
+            f"{'upwards' if sign > 0 else 'downwards'} (add a half-space that closes it)",
+            "halfspaces",
+        )
     try:
         hs = HalfspaceIntersection(np.c_[A, -b], res.x[:d])
     except QhullError as err:
@@ -122,8 +130,10 @@ def _unbounded_direction(A: np.ndarray, b: np.ndarray) -> tuple[int, int] | None
     bounded. Bounded iff A has full column rank and some lambda >= 1 has A^T lambda = 0 (Gordan: then no
     y != 0 has A y <= 0); only an unbounded piece pays for the per-axis programs that name a direction."""
     m, d = A.shape
-    if np.linalg.matrix_rank(A) == d and linprog(np.zeros(m), A_eq=A.T, b_eq=np.zeros(d), bounds=[(1, None)] * m,
-                                                 method="highs").status == 0:
+    if (
+        np.linalg.matrix_rank(A) == d
+        and linprog(np.zeros(m), A_eq=A.T, b_eq=np.zeros(d), bounds=[(1, None)] * m, method="highs").status == 0
+    ):
         return None
     for axis in range(d):
         for sign in (1, -1):
@@ -137,8 +147,7 @@ def _from_vertices(points: list[list[float]], d: int) -> Polytope:
     if widths != [d]:
         odd = next(i for i, p in enumerate(points) if len(p) != d) if points else 0
         got = f"point {odd} has {len(points[odd])}" if points else "no points"
-        raise ShapeProblem(f"expected points with {d} coordinates (the workspace's dimension), but {got}",
-                           "vertices")
+        raise ShapeProblem(f"expected points with {d} coordinates (the workspace's dimension), but {got}", "vertices")
     pts = np.asarray(points, dtype=float)
     _finite(pts, "vertices")
     if len(pts) < d + 1:
@@ -146,8 +155,9 @@ def _from_vertices(points: list[list[float]], d: int) -> Polytope:
     try:
         hull = ConvexHull(pts)
     except QhullError:
-        raise ShapeProblem("the points are degenerate (collinear or coplanar): the piece has no interior",
-                           "vertices") from None
+        raise ShapeProblem(
+            "the points are degenerate (collinear or coplanar): the piece has no interior", "vertices"
+        ) from None
     if hull.volume <= _TOL:
         raise ShapeProblem("the points enclose no area or volume", "vertices")
     if d == 2:
@@ -160,8 +170,11 @@ def _check_convex_polygon(pts: np.ndarray, hull: ConvexHull) -> None:
     """In 2D the list must be a convex polygon: every point a hull corner, in hull order (either way round)."""
     inner = sorted(set(range(len(pts))) - set(hull.vertices))
     if inner:
-        raise ShapeProblem(f"the polygon is not convex: vertex {inner[0]} {pts[inner[0]].tolist()} lies inside "
-                           "or on an edge of the others' hull (split it into convex pieces with union)", "vertices")
+        raise ShapeProblem(
+            f"the polygon is not convex: vertex {inner[0]} {pts[inner[0]].tolist()} lies inside "
+            "or on an edge of the others' hull (split it into convex pieces with union)",
+            "vertices",
+        )
     order = list(hull.vertices)  # counter-clockwise in 2D
     start = order.index(0)
     ccw = order[start:] + order[:start]
@@ -182,9 +195,11 @@ def _check_inside(piece: Polytope, workspace: np.ndarray) -> None:
     lo, hi = workspace[:, 0], workspace[:, 1]
     out = np.any((piece.vertices < lo - 1e-9) | (piece.vertices > hi + 1e-9), axis=1)
     if np.any(out):
-        raise ShapeProblem(f"the piece extends outside the workspace (a corner at "
-                           f"{np.round(piece.vertices[np.argmax(out)], 6).tolist()}); only a region that no "
-                           "proposition uses, only the measurement-noise map, may")
+        raise ShapeProblem(
+            f"the piece extends outside the workspace (a corner at "
+            f"{np.round(piece.vertices[np.argmax(out)], 6).tolist()}); only a region that no "
+            "proposition uses, only the measurement-noise map, may"
+        )
 
 
 def measure(pieces: tuple[Polytope, ...]) -> float:

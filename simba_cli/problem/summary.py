@@ -23,20 +23,33 @@ def problem_summary(problem: Problem) -> dict:
         "dt": s.dt,
         "discretized": s.discretized,
         "notes": list(problem.notes),
-        "regions": [{"name": r.name, "kind": r.kind, "pieces": len(r.pieces),
-                     "area" if d == 2 else "volume": measure(r.pieces)} for r in problem.regions.values()],
-        "propositions": [{"name": p.name, "region": p.region, "probability": p.probability}
-                         for p in problem.propositions.values()],
+        "regions": [
+            {"name": r.name, "kind": r.kind, "pieces": len(r.pieces), "area" if d == 2 else "volume": measure(r.pieces)}
+            for r in problem.regions.values()
+        ],
+        "propositions": [
+            {"name": p.name, "region": p.region, "probability": p.probability} for p in problem.propositions.values()
+        ],
         "formulas": dict(problem.formulas),
         "default_formula": problem.default_formula,
         "system": {"A": s.A.tolist(), "B": s.B.tolist(), "C": s.C.tolist(), "D": s.D.tolist(), "Q": s.Q.tolist()},
-        "controller": {"source": s.gain_source, "K": s.K.tolist(), "closed_loop_spectral_radius": s.spectral_radius,
-                       "fix_overshoot": s.fix_overshoot, "execution_judged": problem.needs_execution_check},
-        "noise": {"default": np.asarray(problem.noise.default).tolist(), "rule": problem.noise.rule,
-                  "gate": problem.noise.gate,
-                  "regions": [{"region": name, "R": np.asarray(R).tolist()} for name, R in problem.noise.entries]},
-        "initial_belief": {"mean": problem.initial.mean.tolist(),
-                           "covariance": np.asarray(problem.initial.covariance).tolist(),
-                           "estimate_covariance": np.asarray(problem.initial.estimate_covariance).tolist()},
+        "controller": {
+            "source": s.gain_source,
+            "K": s.K.tolist(),
+            "closed_loop_spectral_radius": s.spectral_radius,
+            "fix_overshoot": s.fix_overshoot,
+            "execution_judged": problem.needs_execution_check,
+        },
+        "noise": {
+            "default": np.asarray(problem.noise.default).tolist(),
+            "rule": problem.noise.rule,
+            "gate": problem.noise.gate,
+            "regions": [{"region": name, "R": np.asarray(R).tolist()} for name, R in problem.noise.entries],
+        },
+        "initial_belief": {
+            "mean": problem.initial.mean.tolist(),
+            "covariance": np.asarray(problem.initial.covariance).tolist(),
+            "estimate_covariance": np.asarray(problem.initial.estimate_covariance).tolist(),
+        },
         "planner": problem.planner.model_dump(),
     }

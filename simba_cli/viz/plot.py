@@ -31,8 +31,13 @@ ROLE_STYLE = {
     "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (always avoided)"},
     "target": {"facecolor": "#2ca02c", "edgecolor": "#1b6e1b", "alpha": 0.35, "label": "target"},
     "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.35, "label": "good measurements"},
-    "degraded": {"facecolor": "none", "edgecolor": "#b2182b", "alpha": 0.8, "hatch": "//",
-                 "label": "worse measurements"},
+    "degraded": {
+        "facecolor": "none",
+        "edgecolor": "#b2182b",
+        "alpha": 0.8,
+        "hatch": "//",
+        "label": "worse measurements",
+    },
     "other": {"facecolor": "none", "edgecolor": "#777777", "alpha": 1.0, "label": "other region"},
 }
 ROLE_ORDER = ("measurement", "degraded", "other", "target", "obstacle")
@@ -50,8 +55,17 @@ def region_roles(problem: Problem, formula_text: str | None) -> dict[str, str]:
     roles = {}
     for name in problem.regions:
         props = {p.name for p in problem.propositions.values() if p.region == name}
-        roles[name] = ("obstacle" if props & obstacles else "target" if props & targets
-                       else "measurement" if name in good else "degraded" if name in worse else "other")
+        roles[name] = (
+            "obstacle"
+            if props & obstacles
+            else "target"
+            if props & targets
+            else "measurement"
+            if name in good
+            else "degraded"
+            if name in worse
+            else "other"
+        )
     return roles
 
 
@@ -83,12 +97,23 @@ def _views(problem: Problem, view: str) -> list[tuple[str, tuple[int, int]]]:
     return [views["top"], views["side"]] if view == "auto" else [views[view]]
 
 
-def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str], plan: StoredPlan | None,
-               tree: dict | None, monte_carlo_paths, level: float) -> None:
+def _draw_view(
+    ax,
+    problem: Problem,
+    axes: tuple[int, int],
+    roles: dict[str, str],
+    plan: StoredPlan | None,
+    tree: dict | None,
+    monte_carlo_paths,
+    level: float,
+) -> None:
     i, j = axes
     ws = problem.workspace
-    ax.add_patch(Rectangle((ws[i, 0], ws[j, 0]), ws[i, 1] - ws[i, 0], ws[j, 1] - ws[j, 0], fill=False,
-                           edgecolor="black", linewidth=1.0))
+    ax.add_patch(
+        Rectangle(
+            (ws[i, 0], ws[j, 0]), ws[i, 1] - ws[i, 0], ws[j, 1] - ws[j, 0], fill=False, edgecolor="black", linewidth=1.0
+        )
+    )
     for role in ROLE_ORDER:
         for name, region in problem.regions.items():
             if roles[name] != role:
@@ -104,8 +129,17 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
             # Inside the largest piece (convex): part of the way from its centroid to its topmost corner.
             centre = largest.mean(axis=0)
             top = largest[np.argmax(largest[:, 1])]
-            ax.annotate(name, tuple(centre + 0.6 * (top - centre)), ha="center", va="top", fontsize=9, zorder=6,
-                        color="black", weight="bold", path_effects=LABEL_HALO)
+            ax.annotate(
+                name,
+                tuple(centre + 0.6 * (top - centre)),
+                ha="center",
+                va="top",
+                fontsize=9,
+                zorder=6,
+                color="black",
+                weight="bold",
+                path_effects=LABEL_HALO,
+            )
     radius = float(np.sqrt(chi2.ppf(level, df=2)))
     init = problem.initial
     pos = np.asarray(problem.system.position)
@@ -122,8 +156,15 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
             pts = _tree_positions(problem, np.asarray(data["mean"], dtype=float))[:, [i, j]]
             parent = np.asarray(data["parent"], dtype=int)
             child = np.flatnonzero(parent >= 0)
-            ax.add_collection(LineCollection(np.stack([pts[parent[child]], pts[child]], axis=1), colors=color,
-                                             linewidths=0.4, alpha=0.6, zorder=2))
+            ax.add_collection(
+                LineCollection(
+                    np.stack([pts[parent[child]], pts[child]], axis=1),
+                    colors=color,
+                    linewidths=0.4,
+                    alpha=0.6,
+                    zorder=2,
+                )
+            )
         if tree.get("guide_path"):
             guide = np.asarray(tree["guide_path"], dtype=float)
             guide = _tree_positions(problem, guide)[:, [i, j]]
@@ -136,12 +177,14 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
         xy = means[:, pos][:, [i, j]]
         cxy = covs[:, pos[:, None], pos][:, [i, j]][:, :, [i, j]]
         colors = [STATE_COLORS[(q if q is not None else -1) % len(STATE_COLORS)] for q in states]
-        ax.add_collection(LineCollection(np.stack([xy[:-1], xy[1:]], axis=1), colors=colors[1:], linewidths=2.2,
-                                         zorder=4))
+        ax.add_collection(
+            LineCollection(np.stack([xy[:-1], xy[1:]], axis=1), colors=colors[1:], linewidths=2.2, zorder=4)
+        )
         stride = max(1, len(xy) // 12)
         for k in sorted(set(range(0, len(xy), stride)) | {len(xy) - 1}):
-            ax.add_patch(_ellipse(xy[k], cxy[k], radius, facecolor=colors[k], edgecolor=colors[k], alpha=0.18,
-                                  zorder=4))
+            ax.add_patch(
+                _ellipse(xy[k], cxy[k], radius, facecolor=colors[k], edgecolor=colors[k], alpha=0.18, zorder=4)
+            )
         ax.plot(*xy[-1], marker="*", color=colors[-1], markersize=12, markeredgecolor="black", zorder=7)
     ax.set_xlim(ws[i])
     ax.set_ylim(ws[j])
@@ -149,15 +192,19 @@ def _draw_view(ax, problem: Problem, axes: tuple[int, int], roles: dict[str, str
     ax.set_ylabel(AXIS_NAMES[j])
 
 
-def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths,
-            level: float) -> list:
+def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths, level: float) -> list:
     handles = [Patch(**ROLE_STYLE[r]) for r in ROLE_ORDER[::-1] if r in roles.values()]
-    handles.append(Line2D([], [], marker="o", color="black", linestyle="--",
-                          label=f"start belief ({level:.0%} ellipse)"))
+    handles.append(
+        Line2D([], [], marker="o", color="black", linestyle="--", label=f"start belief ({level:.0%} ellipse)")
+    )
     if plan is not None:
         states = sorted({q for q in plan.dfa_states if q is not None})
-        handles += [Line2D([], [], color=STATE_COLORS[q % len(STATE_COLORS)], linewidth=2.2,
-                           label=f"nominal path, DFA state {q}") for q in states]
+        handles += [
+            Line2D(
+                [], [], color=STATE_COLORS[q % len(STATE_COLORS)], linewidth=2.2, label=f"nominal path, DFA state {q}"
+            )
+            for q in states
+        ]
     if tree is not None:
         if tree.get("belief_tree"):
             handles.append(Line2D([], [], color="#999999", linewidth=0.8, label="belief tree"))
@@ -170,8 +217,14 @@ def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, m
     return handles
 
 
-def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
-                 view: str = "auto") -> Figure:
+def draw_problem(
+    problem: Problem,
+    plan: StoredPlan | None = None,
+    *,
+    tree: dict | None = None,
+    monte_carlo_paths=None,
+    view: str = "auto",
+) -> Figure:
     """The figure of `problem` (and `plan`, as `io.plan.load_plan` gives it): one panel in 2D,
     top and side views next to each other in 3D (or the one `view`). `monte_carlo_paths` (runs, steps, d)."""
     views = _views(problem, view)
@@ -193,8 +246,12 @@ def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict
         ax.set_aspect("equal" if name == "top" else "auto")
         if len(views) > 1:
             ax.set_title(name)
-    fig.legend(handles=_legend(roles, plan, tree, monte_carlo_paths, level), loc="outside right upper",
-               fontsize=8, frameon=False)
+    fig.legend(
+        handles=_legend(roles, plan, tree, monte_carlo_paths, level),
+        loc="outside right upper",
+        fontsize=8,
+        frameon=False,
+    )
     title = f"{problem.name}: {formula}" if formula else problem.name
     if plan is not None:
         title += f"  ({len(plan.nominal_controls)} steps, {'satisfying' if plan.success else 'not satisfying'})"
@@ -202,8 +259,15 @@ def draw_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict
     return fig
 
 
-def plot_problem(problem: Problem, plan: StoredPlan | None = None, *, tree: dict | None = None, monte_carlo_paths=None,
-                 view: str = "auto", path: str | Path) -> Path:
+def plot_problem(
+    problem: Problem,
+    plan: StoredPlan | None = None,
+    *,
+    tree: dict | None = None,
+    monte_carlo_paths=None,
+    view: str = "auto",
+    path: str | Path,
+) -> Path:
     """Write the figure of `draw_problem` to `path` (PNG, SVG or PDF by suffix) atomically."""
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
