@@ -45,7 +45,7 @@ class _WorkflowOrder(TyperGroup):
 
     ORDER = ("validate", "info", "dfa", "plan", "steer", "check", "plot", "bench", "schema")
 
-    def list_commands(self, ctx: typer.Context) -> list[str]:
+    def list_commands(self, _ctx: typer.Context) -> list[str]:
         known = [name for name in self.ORDER if name in self.commands]
         return known + [name for name in self.commands if name not in known]
 
@@ -71,7 +71,7 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _main(
-    version: bool = typer.Option(
+    _show_version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
     debug: bool = typer.Option(False, "--debug", help="Show the full traceback on errors."),

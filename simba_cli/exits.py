@@ -92,7 +92,7 @@ def _on_sigterm():
     if threading.current_thread() is not threading.main_thread():
         return _NOT_INSTALLED
 
-    def terminate(signum, frame):
+    def terminate(_signum, _frame):
         Session.terminated = True
         raise Terminated("SIGTERM")
 

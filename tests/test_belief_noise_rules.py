@@ -50,7 +50,7 @@ def inside_upper_bound(region, mu, S) -> float:
     return min(total, 1.0)
 
 
-def oracle_choice(problem, model, x, S) -> tuple[int, float]:
+def oracle_choice(problem, _model, x, S) -> tuple[int, float]:
     """The gated rule written out: candidates in list order, then the default; unsafe = chance of a worse R."""
     entries = problem.noise.entries
     R = [entry for _, entry in entries] + [problem.noise.default]

@@ -223,7 +223,7 @@ def test_validity_predicate_truncates_at_first_invalid_step(underwater):
     # a predicate that fails once and then holds again still cuts at the first failure
     mask = np.ones(30, dtype=bool)
     mask[4] = False
-    assert len(propagate(model, b0, up, steps=30, valid=lambda p: mask)) == 4
+    assert len(propagate(model, b0, up, steps=30, valid=lambda _p: mask)) == 4
 
 
 def test_noise_map_first_listed_region_wins(underwater):

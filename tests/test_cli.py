@@ -25,7 +25,7 @@ def test_version(capsys):
     assert __version__ in capsys.readouterr().out
 
 
-def test_plan_writes_a_verified_plan(tmp_path, capsys):
+def test_plan_writes_a_verified_plan(tmp_path):
     code, out = _plan(tmp_path, "plan.json", "--seed", "3")
     assert code == 0
     doc = json.loads(out.read_text())
@@ -78,7 +78,7 @@ def test_no_plan_exits_1_and_writes_nothing(tmp_path, capsys):
     assert "no plan" in captured.out
 
 
-def test_write_partial_marks_the_branch(tmp_path, capsys):
+def test_write_partial_marks_the_branch(tmp_path):
     out = tmp_path / "partial.json"
     code = main(
         [
@@ -154,7 +154,7 @@ def test_main_returns_exit_codes_and_help_exits_0(capsys):
 def test_interrupt_exits_130(monkeypatch, capsys):
     import simba_cli.cli as cli
 
-    def interrupted(*args, **kwargs):
+    def interrupted(*_args, **_kwargs):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(cli, "run_plan", interrupted)

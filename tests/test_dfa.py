@@ -27,7 +27,7 @@ PAPER = {
 PAPER_SIZES = {"phi1": 3, "phi2": 4, "phi3": 6, "phi4": 6, "phi5": 10, "phi6": 4}
 
 
-def classical_alphabet(atoms: tuple[Atom, ...], props: tuple[str, ...]) -> list[frozenset[Atom]]:
+def classical_alphabet(_atoms: tuple[Atom, ...], props: tuple[str, ...]) -> list[frozenset[Atom]]:
     """Each proposition true or false: true -> its atom `a`, false -> its atom `!a` (if the DFA has them)."""
     out = []
     for values in itertools.product((True, False), repeat=len(props)):
@@ -64,7 +64,7 @@ def check_against_reference(f: Formula, props: tuple[str, ...], max_len: int, be
         symbols = list(range(1 << len(props)))
         to_dfa = np.array([dfa.bits([Atom(p, bool(s >> k & 1)) for k, p in enumerate(props)]) for s in symbols])
 
-        def bit_of(name, positive):
+        def bit_of(name, _positive):
             return 1 << props.index(name)
 
         target, classical = f, True

@@ -17,7 +17,7 @@ from simba_cli.problem.compiled import Atom
 a, b, c, d = ap("a"), ap("b"), ap("c"), ap("d")
 
 
-def F(op, *args):
+def F(op, *args):  # noqa: N802 (the paper's name for a formula node)
     return Formula(op, tuple(args))
 
 
@@ -185,7 +185,7 @@ def test_nnf_is_classically_equivalent(f):
     props = ("a", "b", "c")
     for n in range(1, 5):
         traces = all_traces(list(range(8)), n)
-        bit = lambda name, positive: 1 << props.index(name)
+        bit = lambda name, _positive: 1 << props.index(name)
         assert np.array_equal(satisfies(f, traces, bit, True), satisfies(g, traces, bit, True))
 
 

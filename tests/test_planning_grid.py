@@ -116,7 +116,7 @@ def test_hops_are_product_distances_to_acceptance(run):
     g = nx.DiGraph(list(zip(ab.graph.u.tolist(), ab.graph.v.tolist(), strict=True)))
     accepting = set(ab.graph.accepting_nodes.tolist())
     assert accepting == {n for n in range(ab.graph.n_nodes) if n % ab.graph.nq in run.dfa.accepting}
-    lengths = nx.multi_source_dijkstra_path_length(g.reverse(), accepting & set(g), weight=lambda u, v, d: 1)
+    lengths = nx.multi_source_dijkstra_path_length(g.reverse(), accepting & set(g), weight=lambda _u, _v, _d: 1)
     for node in range(ab.graph.n_nodes):
         if node in accepting:
             assert ab.graph.hops[node] == ACCEPTING_EPSILON

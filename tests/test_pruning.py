@@ -260,7 +260,7 @@ def test_the_covariance_floor_is_below_every_propagated_belief(request, name, ru
     assert np.linalg.eigvalsh(np.array(floors)[:, pos[:, None], pos])[:, 0].min() > 0.01 * least
 
 
-def test_noise_floor_is_below_every_R():
+def test_noise_floor_is_below_every_noise_matrix():
     from simba_cli.system import noise_floor
 
     diagonal = [np.diag([1.0, 4.0]), np.diag([2.0, 0.5])]

@@ -171,7 +171,7 @@ def _sigterm_as_interrupt():
         yield
         return
 
-    def interrupt(signum, frame):
+    def interrupt(_signum, _frame):
         raise Terminated("SIGTERM")
 
     previous = signal.signal(signal.SIGTERM, interrupt)

@@ -314,7 +314,7 @@ def monte_carlo(
         size = min(CHUNK, runs - first)
         q = np.full(size, dfa.initial, dtype=np.int64)
 
-        def visit(k: int, x: np.ndarray, x_hat: np.ndarray, first=first, size=size) -> None:
+        def visit(k: int, x: np.ndarray, _x_hat: np.ndarray, first=first, size=size) -> None:
             nonlocal q
             inside = point_inside(problem, x[:, pos], model.propositions)
             counts[k] += inside.sum(axis=0)

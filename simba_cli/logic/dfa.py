@@ -129,7 +129,7 @@ class Dfa:
         """DistFromAcc(q) of eq. (9): unweighted BFS distance to an accepting state; math.inf if none."""
         lengths = (
             nx.multi_source_dijkstra_path_length(
-                self.graph().reverse(copy=False), set(self.accepting), weight=lambda u, v, d: 1
+                self.graph().reverse(copy=False), set(self.accepting), weight=lambda _u, _v, _d: 1
             )
             if self.accepting
             else {}

@@ -165,7 +165,7 @@ class GridLead:
         """The next DFA state along the lead, per DFA state (-1 where it does not continue)."""
         return plan_successor(self.plan, self.graph.nq)
 
-    def update(self, search: BeliefSearch) -> bool:
+    def update(self, search: BeliefSearch) -> bool:  # noqa: ARG002 (the Lead protocol's signature)
         """Recompute the lead; False: nothing follows this lead that must be rebuilt when it changes."""
         self._update()
         return False
@@ -189,7 +189,12 @@ class GridLead:
         self.lead = lead[::-1]
 
     def select(
-        self, search: BeliefSearch, sampler: GuidedSampler, guide: Guide | None, k: int, rng: np.random.Generator
+        self,
+        search: BeliefSearch,
+        sampler: GuidedSampler,
+        guide: Guide | None,  # noqa: ARG002 (the Lead protocol's signature: no guide follows this lead)
+        k: int,
+        rng: np.random.Generator,
     ) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs: a lead product state that holds vertices, drawn by weight; a
         sample in the lead's next cell with probability pr (else uniform); its nearest member vertex within

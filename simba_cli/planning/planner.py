@@ -148,11 +148,11 @@ class PlanResult:
         return self.verification.means
 
     @property
-    def Sigma(self) -> np.ndarray:
+    def Sigma(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
         return self.verification.Sigma
 
     @property
-    def Lambda(self) -> np.ndarray:
+    def Lambda(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
         return self.verification.Lambda
 
     @property
@@ -307,27 +307,9 @@ def plan(
             return _Budget(deadline, expansions)
         return _Budget(min(deadline, time.perf_counter() + seconds), None)
 
-    stop, reason = None, ""
     judged = _Judged()
     impossible = space.dfa.dist_to_accepting[space.dfa.initial] == math.inf
-    if impossible:
-        stop, reason = (
-            StopReason.NO_TASK_PLAN,
-            (
-                unsatisfiable(problem, formula_text)
-                or "the formula has no accepting run: every accepting run needs a region change no robot can make"
-            ),
-        )
-    elif space.q0 is None:
-        first = verify_plan(problem, space.dfa, np.zeros((0, problem.system.m)), space.start)
-        stop, reason = (
-            StopReason.INFEASIBLE_START,
-            ("the initial belief's label already violates the formula (" + first.reason.removeprefix("step 0: ") + ")"),
-        )
-    elif space.distance_of(space.q0) == math.inf:
-        stop, reason = StopReason.NO_TASK_PLAN, "the pruned DFA has no accepting run from the initial belief's state"
-    elif search.solution is not None:
-        stop = StopReason.SOLVED
+    stop, reason = _stop_before_search(space, search, formula_text, impossible)
     while stop is None:
         if max_iterations is not None and iteration >= max_iterations:
             stop, reason = StopReason.MAX_ITERATIONS, f"no plan within {max_iterations} iterations"
@@ -335,23 +317,22 @@ def plan(
         if deadline is not None and time.perf_counter() >= deadline:
             stop, reason = StopReason.TIME_LIMIT, f"no plan within the time limit of {time_limit:g} s"
             break
-        changed = lead.update(search)
         if guide is not None:
-            if changed or guide.tree is None:
-                guide.rebuild(sampler)
-            if not guide.found:
-                guide.grow(layer_budget(options.guide_time, options.guide_expansions), lead, sampler, rng, status)
+            changed = lead.update(search)
+            _guide_layer(
+                guide,
+                changed,
+                sampler,
+                rng,
+                status,
+                partial(layer_budget, options.guide_time, options.guide_expansions),
+                lead,
+            )
+        else:
+            lead.update(search)
         closest = search.closest
-        if _search_layer(
-            space,
-            search,
-            lead,
-            guide,
-            sampler,
-            rng,
-            layer_budget(options.search_time, options.search_expansions),
-            status,
-        ):
+        budget = layer_budget(options.search_time, options.search_expansions)
+        if _search_layer(space, search, lead, guide, sampler, rng, budget, status):
             if _judged(space, search, formula_text, seed, judged):
                 stop = StopReason.SOLVED
         elif search.closest < closest:
@@ -363,6 +344,46 @@ def plan(
     return _result(
         space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged, impossible
     )
+
+
+def _stop_before_search(
+    space: SearchSpace, search: BeliefSearch, formula_text: str, impossible: bool
+) -> tuple[StopReason | None, str]:
+    """Why the run ends before any search (no accepting run, a start that already violates the formula, no
+    accepting run from the start's DFA state, or a start that already accepts), else (None, "")."""
+    problem = space.problem
+    if impossible:
+        return StopReason.NO_TASK_PLAN, (
+            unsatisfiable(problem, formula_text)
+            or "the formula has no accepting run: every accepting run needs a region change no robot can make"
+        )
+    if space.q0 is None:
+        first = verify_plan(problem, space.dfa, np.zeros((0, problem.system.m)), space.start)
+        return StopReason.INFEASIBLE_START, (
+            "the initial belief's label already violates the formula (" + first.reason.removeprefix("step 0: ") + ")"
+        )
+    if space.distance_of(space.q0) == math.inf:
+        return StopReason.NO_TASK_PLAN, "the pruned DFA has no accepting run from the initial belief's state"
+    if search.solution is not None:
+        return StopReason.SOLVED, ""
+    return None, ""
+
+
+def _guide_layer(
+    guide: Guide,
+    changed: bool,
+    sampler: GuidedSampler,
+    rng: np.random.Generator,
+    status,
+    budget: Callable[[], _Budget],
+    lead: Lead,
+) -> None:
+    """The guide layer's turn: rebuild its tree when the lead changed (or it has none), then grow it until it
+    finds a path or its budget (started after the rebuild) is spent."""
+    if changed or guide.tree is None:
+        guide.rebuild(sampler)
+    if not guide.found:
+        guide.grow(budget(), lead, sampler, rng, status)
 
 
 @dataclass

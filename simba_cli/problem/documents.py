@@ -59,7 +59,7 @@ def read_text(path: str | Path, *, what: str = "problem file", limit: int = MAX_
 # ---------------------------------------------------------------------------------------------- JSON
 
 
-class _DuplicateKey(Exception):
+class _DuplicateKeyError(Exception):
     pass
 
 
@@ -67,7 +67,7 @@ def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict:
     out: dict = {}
     for key, value in pairs:
         if key in out:
-            raise _DuplicateKey(key)
+            raise _DuplicateKeyError(key)
         out[key] = value
     return out
 
@@ -89,7 +89,7 @@ def parse_json(text: str, file: str) -> Any:
         raise SpecError(
             f"not valid JSON: {err.msg} at line {err.lineno}, column {err.colno}{hint}", file=file
         ) from None
-    except _DuplicateKey:
+    except _DuplicateKeyError:
         raise SpecError(_json_duplicate(text), file=file) from None
     except RecursionError:
         raise SpecError(_too_deep(_json_deep_line(text)), file=file) from None

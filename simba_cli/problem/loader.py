@@ -31,7 +31,7 @@ from simba_cli.problem.compiled import (
     System,
 )
 from simba_cli.problem.model import MAX_DIMENSION, PlannerOptions, ProblemFile, planner_budget_problems
-from simba_cli.problem.shapes import ShapeProblem, compile_shape
+from simba_cli.problem.shapes import ShapeError, compile_shape
 from simba_cli.system import discretize, lqr_gain, spectral_radius
 
 _NAME = re.compile(r"[a-z_][a-z0-9_]*\Z")
@@ -373,7 +373,7 @@ class _Builder:
                 self.fail(f"regions.{name}", "region names are lower-case identifiers ([a-z_][a-z0-9_]*)")
             try:
                 pieces, kind = compile_shape(shape, workspace, inside=name not in noise_only)
-            except ShapeProblem as err:
+            except ShapeError as err:
                 self.fail(f"regions.{name}" + (f".{err.where}" if err.where else ""), str(err))
             out[name] = Region(name=name, pieces=pieces, kind=kind)
         return out

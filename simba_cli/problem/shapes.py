@@ -18,7 +18,7 @@ from simba_cli.problem.model import ShapeSpec
 _TOL = 1e-9
 
 
-class ShapeProblem(ValueError):
+class ShapeError(ValueError):
     """A shape is malformed; the loader adds the file and field."""
 
     def __init__(self, message: str, where: str = ""):
@@ -34,8 +34,8 @@ def compile_shape(shape: ShapeSpec, workspace: np.ndarray, *, inside: bool = Tru
         for i, piece in enumerate(shape.union):
             try:
                 pieces.append(_compile_convex(piece, workspace, inside))
-            except ShapeProblem as err:
-                raise ShapeProblem(str(err), f"union[{i}]" + (f".{err.where}" if err.where else "")) from None
+            except ShapeError as err:
+                raise ShapeError(str(err), f"union[{i}]" + (f".{err.where}" if err.where else "")) from None
         return tuple(pieces), "union"
     return (_compile_convex(shape, workspace, inside),), "box" if shape.box is not None else "polytope"
 
@@ -56,10 +56,10 @@ def _compile_convex(shape: ShapeSpec, workspace: np.ndarray, inside: bool) -> Po
 def _as_box(bounds: list[tuple[float, float]], d: int) -> np.ndarray:
     box = np.asarray(bounds, dtype=float)
     if box.shape != (d, 2):
-        raise ShapeProblem(f"expected {d} [low, high] pairs (the workspace has {d} dimensions), got {len(box)}", "box")
+        raise ShapeError(f"expected {d} [low, high] pairs (the workspace has {d} dimensions), got {len(box)}", "box")
     for i, (lo, hi) in enumerate(box):
         if not lo < hi:
-            raise ShapeProblem(f"dimension {i}: low {lo:g} must be below high {hi:g} (empty or degenerate box)", "box")
+            raise ShapeError(f"dimension {i}: low {lo:g} must be below high {hi:g} (empty or degenerate box)", "box")
     return box
 
 
@@ -77,25 +77,25 @@ def _finite(values: np.ndarray, where: str) -> None:
     bad = np.argwhere(~np.isfinite(values))
     if len(bad):
         index = "".join(f"[{int(i)}]" for i in bad[0])
-        raise ShapeProblem(f"entries must be finite numbers, but entry {index} is {values[tuple(bad[0])]}", where)
+        raise ShapeError(f"entries must be finite numbers, but entry {index} is {values[tuple(bad[0])]}", where)
 
 
 def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> Polytope:
     A = np.asarray(A_rows, dtype=float)
     b = np.asarray(b_vals, dtype=float)
     if A.ndim != 2 or A.shape[1] != d:
-        raise ShapeProblem(
+        raise ShapeError(
             f"expected k x {d} (one row per half-space, {d} columns), got "
             f"{A.shape[0]}x{A.shape[1] if A.ndim == 2 else 0}",
             "halfspaces.A",
         )
     if b.shape != (A.shape[0],):
-        raise ShapeProblem(f"expected {A.shape[0]} offsets (one per row of A), got {b.size}", "halfspaces.b")
+        raise ShapeError(f"expected {A.shape[0]} offsets (one per row of A), got {b.size}", "halfspaces.b")
     _finite(A, "halfspaces.A")
     _finite(b, "halfspaces.b")
     norms = np.linalg.norm(A, axis=1)
     if np.any(norms < _TOL):
-        raise ShapeProblem(f"row {int(np.argmin(norms))} of A is zero", "halfspaces.A")
+        raise ShapeError(f"row {int(np.argmin(norms))} of A is zero", "halfspaces.A")
     A, b = A / norms[:, None], b / norms
     # Chebyshev centre: the largest ball inside; a radius of ~0 means empty or flat, unbounded means open.
     res = linprog(
@@ -106,13 +106,13 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
         method="highs",
     )
     if res.status == 3:
-        raise ShapeProblem("the half-spaces do not bound a finite region", "halfspaces")
+        raise ShapeError("the half-spaces do not bound a finite region", "halfspaces")
     if res.status != 0 or res.x[-1] <= 1e-7:
-        raise ShapeProblem("the half-spaces describe an empty or degenerate (flat) region", "halfspaces")
+        raise ShapeError("the half-spaces describe an empty or degenerate (flat) region", "halfspaces")
     open_side = _unbounded_direction(A, b)
     if open_side is not None:
         axis, sign = open_side
-        raise ShapeProblem(
+        raise ShapeError(
             f"the half-spaces do not bound a finite region: coordinate {axis} grows without bound "
             f"{'upwards' if sign > 0 else 'downwards'} (add a half-space that closes it)",
             "halfspaces",
@@ -120,7 +120,7 @@ def _from_halfspaces(A_rows: list[list[float]], b_vals: list[float], d: int) -> 
     try:
         hs = HalfspaceIntersection(np.c_[A, -b], res.x[:d])
     except QhullError as err:
-        raise ShapeProblem(f"cannot intersect the half-spaces ({err.__class__.__name__})", "halfspaces") from None
+        raise ShapeError(f"cannot intersect the half-spaces ({err.__class__.__name__})", "halfspaces") from None
     vertices = np.unique(np.round(hs.intersections, 12), axis=0)
     return Polytope(A=A, b=b, vertices=vertices)
 
@@ -147,19 +147,19 @@ def _from_vertices(points: list[list[float]], d: int) -> Polytope:
     if widths != [d]:
         odd = next(i for i, p in enumerate(points) if len(p) != d) if points else 0
         got = f"point {odd} has {len(points[odd])}" if points else "no points"
-        raise ShapeProblem(f"expected points with {d} coordinates (the workspace's dimension), but {got}", "vertices")
+        raise ShapeError(f"expected points with {d} coordinates (the workspace's dimension), but {got}", "vertices")
     pts = np.asarray(points, dtype=float)
     _finite(pts, "vertices")
     if len(pts) < d + 1:
-        raise ShapeProblem(f"needs at least {d + 1} points, got {len(pts)}", "vertices")
+        raise ShapeError(f"needs at least {d + 1} points, got {len(pts)}", "vertices")
     try:
         hull = ConvexHull(pts)
     except QhullError:
-        raise ShapeProblem(
+        raise ShapeError(
             "the points are degenerate (collinear or coplanar): the piece has no interior", "vertices"
         ) from None
     if hull.volume <= _TOL:
-        raise ShapeProblem("the points enclose no area or volume", "vertices")
+        raise ShapeError("the points enclose no area or volume", "vertices")
     if d == 2:
         _check_convex_polygon(pts, hull)
     A, b = _dedupe_planes(hull.equations[:, :-1], -hull.equations[:, -1])
@@ -170,7 +170,7 @@ def _check_convex_polygon(pts: np.ndarray, hull: ConvexHull) -> None:
     """In 2D the list must be a convex polygon: every point a hull corner, in hull order (either way round)."""
     inner = sorted(set(range(len(pts))) - set(hull.vertices))
     if inner:
-        raise ShapeProblem(
+        raise ShapeError(
             f"the polygon is not convex: vertex {inner[0]} {pts[inner[0]].tolist()} lies inside "
             "or on an edge of the others' hull (split it into convex pieces with union)",
             "vertices",
@@ -180,7 +180,7 @@ def _check_convex_polygon(pts: np.ndarray, hull: ConvexHull) -> None:
     ccw = order[start:] + order[:start]
     cw = [ccw[0]] + ccw[1:][::-1]
     if list(range(len(pts))) not in (ccw, cw):
-        raise ShapeProblem("the vertices are not in order around the polygon (the edges cross)", "vertices")
+        raise ShapeError("the vertices are not in order around the polygon (the edges cross)", "vertices")
 
 
 def _dedupe_planes(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -195,7 +195,7 @@ def _check_inside(piece: Polytope, workspace: np.ndarray) -> None:
     lo, hi = workspace[:, 0], workspace[:, 1]
     out = np.any((piece.vertices < lo - 1e-9) | (piece.vertices > hi + 1e-9), axis=1)
     if np.any(out):
-        raise ShapeProblem(
+        raise ShapeError(
             f"the piece extends outside the workspace (a corner at "
             f"{np.round(piece.vertices[np.argmax(out)], 6).tolist()}); only a region that no "
             "proposition uses, only the measurement-noise map, may"
