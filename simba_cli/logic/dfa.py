@@ -186,7 +186,7 @@ def consistent_symbols(atoms: tuple[Atom, ...]) -> tuple[int, ...]:
 
 # ---------------------------------------------------------------------------------------------- progression
 
-_TRUE_CLAUSE = (False, frozenset())
+_TRUE_CLAUSE: tuple[bool, frozenset[int]] = (False, frozenset())
 _TRUE_DNF = frozenset((_TRUE_CLAUSE,))
 
 
@@ -220,9 +220,9 @@ class _Progression:
         if op in ("true", "false"):
             return self.node((op, (), 0))
         if op == "ap":
-            return self.node(("ap", (), 1 << self.index[Atom(f.name, True)]))
+            return self.node(("ap", (), 1 << self.index[Atom(f.ap_name, True)]))
         if op == "not":
-            return self.node(("ap", (), 1 << self.index[Atom(f.args[0].name, False)]))
+            return self.node(("ap", (), 1 << self.index[Atom(f.args[0].ap_name, False)]))
         children = [self.compile(arg) for arg in f.args]
         if op in ("and", "or"):
             unit, zero = ("true", "false") if op == "and" else ("false", "true")
@@ -335,7 +335,7 @@ class _Progression:
 
     def step(self, state: frozenset, bits: int) -> frozenset:
         """Successor of a state (a set of clauses) on a symbol."""
-        out = []
+        out: list[tuple] = []
         for clause in state:
             _, obligations = clause
             mask = 0
@@ -436,15 +436,15 @@ def hopcroft(delta: np.ndarray, accepting: np.ndarray) -> np.ndarray:
     from rejecting states; `delta` is (states x symbols). Symbols with equal columns are merged first."""
     delta = np.unique(delta, axis=1)
     n, k = delta.shape
-    inverse = [[[] for _ in range(n)] for _ in range(k)]
+    inverse: list[list[list[int]]] = [[[] for _ in range(n)] for _ in range(k)]
     for q in range(n):
         for c in range(k):
             inverse[c][delta[q, c]].append(q)
     blocks = [set(np.flatnonzero(accepting).tolist()), set(np.flatnonzero(~accepting).tolist())]
     blocks = [b for b in blocks if b]
     block_of = np.empty(n, dtype=np.int64)
-    for i, b in enumerate(blocks):
-        block_of[list(b)] = i
+    for i, block in enumerate(blocks):
+        block_of[list(block)] = i
     work = {min(range(len(blocks)), key=lambda i: len(blocks[i]))} if len(blocks) == 2 else set()
     while work:
         splitter = set(blocks[work.pop()])

@@ -34,9 +34,9 @@ def _values(f: Formula, trace: Sequence[frozenset[Atom]], memo: dict) -> np.ndar
     elif op == "false":
         out = np.zeros(n, dtype=bool)
     elif op == "ap":
-        out = np.array([Atom(f.name, True) in s for s in trace])
+        out = np.array([Atom(f.ap_name, True) in s for s in trace])
     elif op == "not":  # in NNF only in front of a proposition
-        out = np.array([Atom(f.args[0].name, False) in s for s in trace])
+        out = np.array([Atom(f.args[0].ap_name, False) in s for s in trace])
     elif op == "and":
         out = _values(f.args[0], trace, memo) & _values(f.args[1], trace, memo)
     elif op == "or":

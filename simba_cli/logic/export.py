@@ -118,13 +118,14 @@ def guard_symbols(dfa: Dfa, guard: str) -> frozenset[int]:
         if op in ("true", "false"):
             return op == "true"
         if op == "ap":
-            if f.name.endswith("~"):
-                return bool(bits >> index[Atom(f.name[:-1], False)] & 1)
-            if Atom(f.name, True) in index:
-                return bool(bits >> index[Atom(f.name, True)] & 1)
-            if Atom(f.name, False) in index:
-                return not bits >> index[Atom(f.name, False)] & 1
-            raise FormulaError(f"'{f.name}' is not an atom of this DFA", formula=guard)
+            name = f.ap_name
+            if name.endswith("~"):
+                return bool(bits >> index[Atom(name[:-1], False)] & 1)
+            if Atom(name, True) in index:
+                return bool(bits >> index[Atom(name, True)] & 1)
+            if Atom(name, False) in index:
+                return not bits >> index[Atom(name, False)] & 1
+            raise FormulaError(f"'{name}' is not an atom of this DFA", formula=guard)
         vals = [holds(arg, bits) for arg in f.args]
         boolean = {
             "not": lambda: not vals[0],

@@ -30,6 +30,12 @@ class Formula:
     def __str__(self) -> str:
         return to_text(self)
 
+    @property
+    def ap_name(self) -> str:
+        """The proposition of an `ap` node, typed as set: callers reach it only after checking `op == "ap"`."""
+        assert self.name is not None, "only an `ap` node has a name, and every `ap` node has one"
+        return self.name
+
 
 TRUE = Formula("true")
 FALSE = Formula("false")
@@ -63,7 +69,7 @@ def to_text(f: Formula) -> str:
     if f.op == "false":
         return "false"
     if f.op == "ap":
-        return f.name
+        return f.ap_name
     if f.op in _PREFIX:
         child = to_text(f.args[0])
         if _level(f.args[0]) < _PREFIX_LEVEL:
@@ -321,8 +327,8 @@ def _nnf(f: Formula, negate: bool) -> Formula:
     if op == "false":
         return TRUE if negate else FALSE
     if op == "ap":
-        if f.name.endswith("~"):  # `a~` is another spelling of the literal `!a`
-            base = ap(f.name[:-1])
+        if f.ap_name.endswith("~"):  # `a~` is another spelling of the literal `!a`
+            base = ap(f.ap_name[:-1])
             return base if negate else neg(base)
         return neg(f) if negate else f
     if op == "not":
@@ -358,9 +364,9 @@ def atoms_of(f: Formula) -> tuple[Atom, ...]:
 
     def walk(g: Formula) -> None:
         if g.op == "ap":
-            found.add(Atom(g.name, True))
+            found.add(Atom(g.ap_name, True))
         elif g.op == "not" and g.args[0].op == "ap":
-            found.add(Atom(g.args[0].name, False))
+            found.add(Atom(g.args[0].ap_name, False))
         else:
             for arg in g.args:
                 walk(arg)
@@ -376,7 +382,7 @@ def propositions_of(f: Formula) -> tuple[str, ...]:
     while stack:
         g = stack.pop()
         if g.op == "ap":
-            names.add(g.name.rstrip("~"))
+            names.add(g.ap_name.rstrip("~"))
         stack.extend(g.args)
     return tuple(sorted(names))
 
@@ -387,7 +393,7 @@ def _conjuncts(f: Formula) -> list[Formula]:
 
 def _positive_atoms(f: Formula) -> set[str]:
     if f.op == "ap":
-        return {f.name}
+        return {f.ap_name}
     if f.op == "not":
         return set()
     return set().union(*(_positive_atoms(arg) for arg in f.args)) if f.args else set()
@@ -397,8 +403,8 @@ def formula_roles(formula_text: str) -> tuple[set[str], set[str]]:
     """(targets, obstacles) of a formula, as proposition names: targets appear un-negated in its NNF;
     obstacles are avoided unconditionally, i.e. `!a` is a conjunct of a top-level conjunct `G (...)`."""
     nnf = to_nnf(parse(formula_text))
-    obstacles = set()
+    obstacles: set[str] = set()
     for part in _conjuncts(nnf):
         if part.op == "G":
-            obstacles |= {g.args[0].name for g in _conjuncts(part.args[0]) if g.op == "not" and g.args[0].op == "ap"}
+            obstacles |= {g.args[0].ap_name for g in _conjuncts(part.args[0]) if g.op == "not" and g.args[0].op == "ap"}
     return _positive_atoms(nnf), obstacles
