@@ -24,6 +24,7 @@ from the predicted covariance; it is where the gate is applied and the risk of e
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -70,7 +71,7 @@ def gated_candidates(model: BeliefModel, margins: np.ndarray) -> np.ndarray:
     noise = model.noise
     if not noise.entries or noise.unsafe[-1].any():
         return np.full(margins.shape[:-1], noise.unsafe[-1].any())
-    return noise.regions.hits(margins).any(axis=-1)
+    return np.asarray(noise.regions.hits(margins).any(axis=-1))
 
 
 def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -131,7 +132,9 @@ def noise_schedule(model: BeliefModel, positions: np.ndarray) -> NoiseSchedule:
     margins = noise_margins(model, positions)
     weigh = gated_candidates(model, margins)
     index = np.full(weigh.shape, model.noise.entries, dtype=np.intp)
-    return NoiseSchedule(index, weigh, margins, weigh.any(axis=tuple(range(weigh.ndim - 1))).tolist())
+    # any() over all but the last axis leaves an array (steps,), whose tolist() is the list of bools
+    weighed = cast(list[bool], weigh.any(axis=tuple(range(weigh.ndim - 1))).tolist())
+    return NoiseSchedule(index, weigh, margins, weighed)
 
 
 def scheduled_noise(
@@ -145,6 +148,7 @@ def scheduled_noise(
     choice, risk = schedule.index, np.zeros(len(schedule.index))
     rows = np.flatnonzero(schedule.weigh)
     if len(rows):
+        assert schedule.margins is not None, "only the gated rule weighs steps, and it has the margins"
         dyn = model.dynamics
         prior = dyn.A @ Sigma[:-1][rows] @ dyn.A.T + dyn.Q + dyn.F @ Lambda[:-1][rows] @ dyn.F.T
         choice[rows], risk[rows] = gated_choice(model, schedule.margins[rows], noise_variances(model, prior))

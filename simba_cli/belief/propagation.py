@@ -148,7 +148,7 @@ def covariance_recursion(
     R: np.ndarray | None = None,
     *,
     positions: np.ndarray | None = None,
-    risk: np.ndarray | None = None,
+    risk: np.ndarray | float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sigma, Lambda and the risk after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk (k,)
     (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps, d)
@@ -161,12 +161,13 @@ def covariance_recursion(
     charges of `gated_choice`."""
     if (R is None) == (positions is None):
         raise PlanningError("covariance_recursion takes either R or positions")
-    k, steps = (R if R is not None else positions).shape[:2]
     if R is None:
+        assert positions is not None, "exactly one of R and positions is given (checked above)"
         schedule = noise_schedule(model, positions)
         R = model.noise.R[schedule.index]
     else:
         schedule = None
+    k = R.shape[0]
     Sigma, Lambda, charged = _recursion(model, Sigma, Lambda, R, schedule)
     start = np.zeros(k) if risk is None else np.broadcast_to(np.asarray(risk, dtype=float), (k,))
     return Sigma, Lambda, start[:, None] + np.cumsum(charged, axis=1)
@@ -218,6 +219,8 @@ def _recursion(
         np.matmul(state[t], predict_map, out=predicted)
         np.matmul(Lambda, spread_map, out=spread)
         if weighed[t]:
+            # only the gated rule's schedule weighs a step, and it always has the margins
+            assert schedule is not None and schedule.margins is not None
             rows = np.flatnonzero(schedule.weigh[:, t])
             variances = (predicted[rows, :u] + spread[rows]) @ noise.quadratic
             choice, charged[rows, t] = gated_choice(model, schedule.margins[rows, t], variances)
