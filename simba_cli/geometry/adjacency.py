@@ -134,7 +134,7 @@ def _set_distance(problem: Problem, a, b) -> float:
 
 def _props_of(problem: Problem, regions: tuple[str, ...]) -> list[str]:
     """One proposition per region name (the mean set depends only on the regions)."""
-    by_region = {}
+    by_region: dict[str, str] = {}
     for name, prop in problem.propositions.items():
         by_region.setdefault(prop.region, name)
     return [by_region[r] for r in regions]

@@ -145,9 +145,9 @@ def realizable_symbols(problem: Problem, atoms: Iterable[Atom]) -> frozenset[fro
     atoms = tuple(a for a in atoms if a not in never)
     slack = {a: 1.0 - problem.propositions[a.name].probability for a in atoms}
     kept: set[frozenset[Atom]] = {frozenset()}
-    level = [frozenset()]
+    level: list[frozenset[Atom]] = [frozenset()]
     while level:
-        nxt = set()
+        nxt: set[frozenset[Atom]] = set()
         for symbol in level:
             for atom in atoms:
                 if atom in symbol or Atom(atom.name, not atom.inside) in symbol:
