@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -243,6 +244,7 @@ def check_shape(doc: Any, file: str, max_values: int | None = None) -> None:
     stack: list[tuple[Any, int, tuple]] = [(doc, 1, ())]  # value, depth, (parent's where, key)
     while stack:
         value, depth, where = stack.pop()
+        items: Iterable[tuple[Any, Any]]
         if isinstance(value, dict):
             items = value.items()
         elif isinstance(value, list):

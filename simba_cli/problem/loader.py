@@ -13,7 +13,7 @@ import math
 import re
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn, cast
 
 import numpy as np
 from pydantic import BaseModel, ValidationError
@@ -155,12 +155,13 @@ def _allowed_keys(loc: tuple, root: type[BaseModel]) -> list[str]:
     """The field names of the model at `loc` in `root`, for suggesting the closest key to an unknown one.
 
     Dict keys (regions.NAME) and list indices (union[i]) stay at the container's item model."""
-    model: type[BaseModel] | None = root
+    model = root
     for part in loc:
         if isinstance(part, str) and part in model.model_fields:
-            model = _field_model(model.model_fields[part].annotation)
-            if model is None:
+            inner = _field_model(model.model_fields[part].annotation)
+            if inner is None:
                 return []
+            model = inner
     return sorted(model.model_fields)
 
 
@@ -192,7 +193,7 @@ class _Builder:
         self.spec = spec
         self.file = file
 
-    def fail(self, field: str, message: str):
+    def fail(self, field: str, message: str) -> NoReturn:
         raise SpecError(message, file=self.file, field=field)
 
     def matrix(self, field: str, value: list[list[float]], shape: tuple[int, int], names: str) -> np.ndarray:
@@ -351,6 +352,7 @@ class _Builder:
         ctrl = self.spec.controller
         if ctrl.K is not None:
             return self.matrix("controller.K", ctrl.K, (m, n), "m x n"), "K"
+        assert ctrl.lqr is not None, "the controller has exactly one of K or lqr (validated)"
         Qw = self.covariance("controller.lqr.Q", ctrl.lqr.Q, n, "n x n", definite=False)
         Rw = self.covariance("controller.lqr.R", ctrl.lqr.R, m, "m x m", definite=True)
         try:
@@ -468,7 +470,7 @@ def definiteness_problem(arr: np.ndarray, definite: bool) -> str | None:
     if definite and np.any(zero):
         i = int(np.flatnonzero(zero)[0])
         return f"its diagonal entry [{i}][{i}] is 0 (every variance must be positive)"
-    for i in np.flatnonzero(zero):
+    for i in np.flatnonzero(zero).tolist():
         j = int(np.argmax(np.abs(arr[i])))
         if abs(arr[i, j]) > 1e-12 * scale:
             return (
@@ -502,7 +504,7 @@ def _shadowed_noise_regions(noise: NoiseMap, regions: dict[str, Region]) -> list
             for piece in regions[name].pieces
         ]
         if None not in covering:
-            listed = ", ".join(dict.fromkeys(covering))
+            listed = ", ".join(dict.fromkeys(cast(list[str], covering)))  # None is not in it
             notes.append(
                 f"measurement_noise.regions[{i}] ({name}) lies inside {listed}, listed before it: the "
                 f"first listed region that contains a point gives its R, so {name}'s R never applies"

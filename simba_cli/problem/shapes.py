@@ -47,6 +47,7 @@ def _compile_convex(shape: ShapeSpec, workspace: np.ndarray, inside: bool) -> Po
     elif shape.halfspaces is not None:
         piece = _from_halfspaces(shape.halfspaces.A, shape.halfspaces.b, d)
     else:
+        assert shape.vertices is not None, "a convex shape has exactly one of box, halfspaces, vertices (validated)"
         piece = _from_vertices(shape.vertices, d)
     if inside:
         _check_inside(piece, workspace)
