@@ -325,7 +325,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         where = f"steps[{k}]"
         if step.k != k:
             raise SpecError(f"expected k = {k}, got {step.k}", file=file, field=f"{where}.k")
-        arrays = {
+        arrays: dict[str, tuple[list[float] | list[list[float]] | None, tuple[int, ...]]] = {
             "nominal_state": (step.nominal_state, (n,)),
             "Sigma": (step.Sigma, (n, n)),
             "Lambda": (step.Lambda, (n, n)),

@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import ErrorDetails
 
 from simba_cli.errors import SpecError
 from simba_cli.planning import PLANNERS
@@ -202,11 +203,11 @@ class PlanFile(_Strict):
     problem: str = Field(description="Name of the problem.")
     problem_sha256: str = Field(description="SHA-256 of the problem file's bytes.")
     formula: Annotated[str, BeforeValidator(_ltlf)] = Field(description="The LTLf formula planned for.")
-    planner: Literal[PLAN_SOURCES] = Field(
+    planner: Literal[PLAN_SOURCES] = Field(  # type: ignore[valid-type]  # pydantic reads the tuple as the literals
         description="The planner that found the plan, or steer for `simba steer`'s plan through waypoints."
     )
     seed: int = Field(description="Seed of the planner's random generator.")
-    noise_rule: Literal[NOISE_RULES] = Field(
+    noise_rule: Literal[NOISE_RULES] = Field(  # type: ignore[valid-type]  # pydantic reads the tuple as the literals
         description="How the belief model picks R: gated (default) or paper (eq. (5))."
     )
     gate: float | None = Field(allow_inf_nan=False, description="The gated rule's per-step level (unused by paper).")
@@ -272,7 +273,7 @@ _EXPECTED = {
 """What a field of a pydantic type error's kind expects, as the message says it."""
 
 
-def _problem(error: dict) -> tuple[str, str]:
+def _problem(error: ErrorDetails) -> tuple[str, str]:
     """(field path, one-line reason) of one pydantic error."""
     loc, kind, ctx = tuple(error["loc"]), error["type"], error.get("ctx", {})
     if kind == "missing":
