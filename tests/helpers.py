@@ -1,5 +1,6 @@
-"""Helpers shared by the test modules: paths, waypoint-following controls, hand-made plan files, small
-geometry builders, a hand-built belief model and the hypothesis strategies several modules draw from.
+"""Helpers shared by the test modules: paths, the corridor's document and the check of a refused input,
+waypoint-following controls, hand-made plan files, small geometry builders, a hand-built belief model and the
+hypothesis strategies several modules draw from.
 
 Test modules import from here (and take the problems from the fixtures of conftest.py); no test module
 imports another one."""
@@ -11,17 +12,21 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+import yaml
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 from scipy.stats import beta
 
 from simba_cli.belief import belief_model, bounds, holds, initial_belief, propagate, risk_before, symbols
+from simba_cli.cli import main
 from simba_cli.logic.formula import Formula
 from simba_cli.problem.compiled import NoiseMap, Polytope, Proposition, Region
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
 DATA = Path(__file__).resolve().parent / "data"
+CORRIDOR = PROBLEMS / "corridor.yaml"
+CORRIDOR_TEXT = CORRIDOR.read_text()
 
 # Waypoints of a double integrator (state [p, v], |u| <= 1, dt = 0.5) through the shipped problems.
 CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]  # beacon, the gap, the goal
@@ -35,6 +40,42 @@ def interruptible() -> None:
     background (`&` in a script, nohup) makes its children ignore SIGINT, and Python then installs no
     KeyboardInterrupt handler; the child gets the default disposition back."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def corridor_doc(**changes) -> dict:
+    """The corridor's document with `changes` applied; a key `a__b` sets doc["a"]["b"]."""
+    doc = yaml.safe_load(CORRIDOR_TEXT)
+    for path, value in changes.items():
+        *parents, last = path.split("__")
+        node = doc
+        for key in parents:
+            node = node[key]
+        node[last] = value
+    return doc
+
+
+def write_doc(tmp_path: Path, doc_or_text, name: str = "problem.yaml") -> Path:
+    """A problem file in tmp_path holding the text, or the YAML of the document."""
+    path = tmp_path / name
+    path.write_text(doc_or_text if isinstance(doc_or_text, str) else yaml.safe_dump(doc_or_text))
+    return path
+
+
+def refused(capsys, path: Path, field: str, reason: str) -> str:
+    """`simba validate path` exits 2 with one message naming the file, the field and the reason."""
+    assert main(["validate", str(path)]) == 2
+    captured = capsys.readouterr()
+    message = " ".join(captured.err.split())
+    assert "Traceback" not in captured.err
+    assert str(path) in message, message
+    assert f"{field}:" in message if field else True, message
+    assert reason in message, message
+    return message
+
+
+def plan_args(*extra: str) -> list[str]:
+    """The arguments of a short, quiet `simba plan` of the corridor."""
+    return ["plan", str(CORRIDOR), "--max-iterations", "5", "-q", *extra]
 
 
 def steer_through(model, x0, waypoints, speed: float = 1.5, tol: float = 0.5, dt: float = 0.5) -> np.ndarray:
