@@ -44,6 +44,8 @@ test-all: $(TESTING)
 
 lint: $(TESTING)
 	$(BIN)/ruff check simba_cli tests benchmarks
+	$(BIN)/ruff format --check simba_cli tests benchmarks
+	$(BIN)/mypy
 
 schema: $(RUNTIME)
 	$(BIN)/simba schema -o schemas/problem.schema.json
