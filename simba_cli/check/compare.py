@@ -158,6 +158,7 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
             f"{'accepts' if result.accepting else 'does not accept'}",
         )
     recomputed_steps = len(result.means)
+    k: int | None  # the step each note is about, None where a comparison finds no difference
     if len(stored) != recomputed_steps:
         k = min(len(stored), recomputed_steps) - 1 if min(len(stored), recomputed_steps) else 0
         note(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TypedDict
 
 import numpy as np
 
@@ -52,6 +53,21 @@ class Verification:
         return self.accepting
 
 
+class _Trace(TypedDict):
+    """The fields of a `Verification` that every outcome of `verify_plan` shares, whichever step failed."""
+
+    controls: np.ndarray
+    means: np.ndarray
+    Sigma: np.ndarray
+    Lambda: np.ndarray
+    risk: np.ndarray
+    symbols: list[frozenset[Atom]]
+    p_in: np.ndarray
+    p_out: np.ndarray
+    propositions: tuple[str, ...]
+    noise_rule: str
+
+
 def verify_plan(
     problem: Problem, dfa_or_formula, controls: np.ndarray, initial_belief: Belief | None = None
 ) -> Verification:
@@ -77,11 +93,12 @@ def verify_plan(
         risk = np.concatenate([[b0.risk], path.risk])
     else:
         means, Sigma, Lambda, risk = b0.mean[None], b0.Sigma[None], b0.Lambda[None], np.array([b0.risk])
-    before = risk_before(b0.risk, risk) if model.noise.rule == "gated" else None
+    # risk_before takes a scalar start risk too (it broadcasts it); its annotation says only np.ndarray
+    before = risk_before(b0.risk, risk) if model.noise.rule == "gated" else None  # type: ignore[arg-type]
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)
-    result = dict(
+    result: _Trace = dict(
         controls=U,
         means=means,
         Sigma=Sigma,
