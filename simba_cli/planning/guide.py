@@ -114,6 +114,7 @@ class Guide:
     def __init__(self, space: SearchSpace, sba: bool):
         self.space = space
         self.sba = sba
+        assert space.options.steer_lookahead is not None, "resolve_options derives steer_lookahead"
         self.step = guide_step(space.problem, space.options.steer_lookahead)
         self.tree: HybridTree | None = None
         self.numsel: dict[int, int] = {}
@@ -124,6 +125,7 @@ class Guide:
     def rebuild(self, sampler: GuidedSampler) -> None:
         """A new guide tree from the start (the task plan changed); the sampler's radius starts over."""
         space = self.space
+        assert space.q0 is not None, "the loop runs only from a start whose label the formula allows"
         tree = HybridTree(space.model.n, len(space.position), space.position)
         mean = np.zeros(space.model.n)
         mean[space.position] = space.start.mean[space.position]
@@ -134,6 +136,8 @@ class Guide:
     def grow(self, budget, lead: TaskLead, sampler: GuidedSampler, rng: np.random.Generator, status) -> None:
         """Extend the guide tree along the task plan until a vertex accepts or the budget is spent."""
         space, tree, opts = self.space, self.tree, self.space.options
+        assert tree is not None, "the loop rebuilds the guide tree before it grows it"
+        assert opts.guide_max_steps is not None, "resolve_options derives guide_max_steps"
         allowed = lead.allowed()
         while not self.found:
             k = budget.take(opts.batch_size)

@@ -79,6 +79,7 @@ class TaskLead:
     def update(self, search: BeliefSearch) -> bool:
         """Recompute T from the belief tree's coverage and selections (eq. (9)); True if it changed."""
         space = self.space
+        assert space.q0 is not None, "the loop runs only from a start whose label the formula allows"
         weights = state_weights(space.graph.nodes, search.tree.coverage(), search.numsel, space.distance)
         plan = task_plan(space.graph, int(space.q0), set(space.dfa.accepting), weights) or []
         changed = plan != self.plan

@@ -140,33 +140,39 @@ class PlanResult:
         return self.success or (partial and self.has_steps)
 
     @property
+    def _steps(self) -> Verification:
+        """The verification the per-step fields read; a caller reads them only where the result `has_steps`."""
+        assert self.verification is not None, "a result without steps has no per-step fields (see has_steps)"
+        return self.verification
+
+    @property
     def nominal_controls(self) -> np.ndarray:
-        return self.verification.controls
+        return self._steps.controls
 
     @property
     def nominal_states(self) -> np.ndarray:
-        return self.verification.means
+        return self._steps.means
 
     @property
     def Sigma(self) -> np.ndarray:
-        return self.verification.Sigma
+        return self._steps.Sigma
 
     @property
     def Lambda(self) -> np.ndarray:
-        return self.verification.Lambda
+        return self._steps.Lambda
 
     @property
     def dfa_states(self) -> list[int]:
-        return self.verification.dfa_states
+        return self._steps.dfa_states
 
     @property
     def symbols(self) -> list:
-        return self.verification.symbols
+        return self._steps.symbols
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(p_in, p_out) per step and proposition (in `verification.propositions` order)."""
-        return self.verification.p_in, self.verification.p_out
+        return self._steps.p_in, self._steps.p_out
 
     def export_trees(self) -> dict:
         """The search trees as plain data (for `--tree`): belief tree, guide tree and guide path."""
@@ -208,6 +214,7 @@ def _search_layer(
     `batch_size` expansions is chosen by the lead (and guide), steered and propagated together; its rows share
     one random duration (the marginal per expansion is unchanged), so no propagation is spent on padding."""
     opts = space.options
+    assert opts.max_steps is not None, "resolve_options derives max_steps"
     while True:
         k = budget.take(opts.batch_size)
         if k == 0:
@@ -232,8 +239,9 @@ def _check_bounds(seed, max_iterations, time_limit) -> None:
         raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
     if max_iterations is not None and (not _whole(max_iterations) or max_iterations < 1):
         raise PlanningError(f"max_iterations must be an integer >= 1 (or None), got {max_iterations!r}")
+    # typeshed's numbers.Real declares no comparison with an int, hence the ignore (every real number compares)
     if time_limit is not None and (
-        isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real) or not 0 < time_limit < math.inf
+        isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real) or not 0 < time_limit < math.inf  # type: ignore[operator]
     ):
         raise PlanningError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
 
@@ -305,6 +313,7 @@ def plan(
     def layer_budget(seconds: float, expansions: int) -> _Budget:
         if max_iterations is not None:
             return _Budget(deadline, expansions)
+        assert deadline is not None, "without max_iterations the run has a time limit"
         return _Budget(min(deadline, time.perf_counter() + seconds), None)
 
     stop, reason = None, ""
@@ -340,6 +349,7 @@ def plan(
             if changed or guide.tree is None:
                 guide.rebuild(sampler)
             if not guide.found:
+                assert isinstance(lead, TaskLead), "a guide layer follows a task lead (STRATEGIES)"
                 guide.grow(layer_budget(options.guide_time, options.guide_expansions), lead, sampler, rng, status)
         closest = search.closest
         if _search_layer(
@@ -378,11 +388,13 @@ class _Judged:
 def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: int, judged: _Judged) -> bool:
     """Whether the search's solution stands: verified and, where the problem needs it, not refused by the
     execution judge. A refused solution is rejected (the search goes on, and its branch is not accepted again)."""
+    assert search.solution is not None, "called when the search layer found a solution"
     check = verify_plan(space.problem, space.dfa, search.tree.branch_controls(search.solution), space.start)
     execution, refusal = judge_execution(space.problem, formula_text, check, seed)
     if refusal is None:
         judged.accepted = (check, execution)
         return True
+    assert execution is not None, "a refusal comes with the execution report that made it"
     judged.refused, judged.count = (check, execution, refusal), judged.count + 1
     search.reject()
     return False

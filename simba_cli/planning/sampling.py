@@ -26,6 +26,7 @@ def sample_in_region(rng: np.random.Generator, region: Region, workspace: np.nda
         point = uniform_in_box(rng, box, 1)[0]
         if piece.contains(point[None])[0]:
             return point
+    assert point is not None, "REGION_TRIES >= 1, so a point was drawn"
     return point
 
 

@@ -56,6 +56,7 @@ class BeliefSearch:
         return the new vertex ids."""
         space, tree = self.space, self.tree
         system = space.problem.system
+        assert space.options.steer_lookahead is not None, "resolve_options derives steer_lookahead"
         controls, lengths = steer(
             system.A,
             system.B,
@@ -85,6 +86,7 @@ class BeliefSearch:
 
     def reject(self) -> None:
         """Drop the solution (the execution judge refused it): neither it nor a vertex below it is accepted again."""
+        assert self.solution is not None, "only a found solution is judged and refused"
         self.rejected.add(int(self.solution))
         self.solution = None
 

@@ -49,6 +49,7 @@ def resolve_options(problem: Problem, options: PlannerOptions) -> PlannerOptions
         "guide_max_steps": steps(8.0) if options.guide_max_steps is None else options.guide_max_steps,
     }
     resolved = options.model_copy(update=derived)
+    assert resolved.max_steps is not None, "derived above"
     if resolved.min_steps > resolved.max_steps:
         raise SpecError(
             f"min_steps ({resolved.min_steps}) exceeds the derived max_steps ({resolved.max_steps})",
@@ -101,15 +102,15 @@ def safe_lookahead(problem: Problem, longest: float, steps: int = 120) -> float:
     if np.isinf(np.delete(np.asarray(system.state_bounds, dtype=float), system.position, axis=0)).all():
         return longest
     eye = np.eye(d)
-    directions = [sign * eye[i] for i in range(d) for sign in (1.0, -1.0)]
-    directions += [
+    rows = [sign * eye[i] for i in range(d) for sign in (1.0, -1.0)]
+    rows += [
         (a * eye[i] + b * eye[j]) / np.sqrt(2.0)
         for i in range(d)
         for j in range(i + 1, d)
         for a in (1.0, -1.0)
         for b in (1.0, -1.0)
     ]
-    directions = np.array(directions)
+    directions = np.array(rows)
 
     def stays(lookahead: float) -> bool:
         return bool(np.all(_straight_runs(problem, directions, lookahead, steps)[2] == steps))

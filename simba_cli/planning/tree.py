@@ -85,6 +85,7 @@ class _StateBucket:
         best_dist = np.full(r, np.inf)
         any_best, any_dist = np.zeros(r, dtype=np.intp), np.full(r, np.inf)
         if m:
+            assert self.index is not None, "the indexed vertices have a k-d tree"
             k = min(NEIGHBOURS, m)
             dist, idx = self.index.query(points, k=k)
             dist, idx = dist.reshape(r, k), idx.reshape(r, k)

@@ -44,6 +44,7 @@ def waypoint_controls(
             field="--via",
         )
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
+    assert ahead is not None, "resolve_options derives steer_lookahead"
     step = position_step(problem, ahead)
     if not step.min() > 0.0:
         raise PlanningError(
