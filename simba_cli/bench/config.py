@@ -129,6 +129,7 @@ def prepare(config: BenchConfig) -> BenchPlan:
     for problem in problems:
         chosen = [f for f in problem.formulas if config.formulas is None or f in config.formulas]
         if not chosen:
+            assert config.formulas is not None, "a problem has a formula, so only a --formulas list chooses none"
             raise SpecError(
                 f"none of the formulas {', '.join(config.formulas)} is in this problem",
                 file=problem.path,

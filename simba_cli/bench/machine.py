@@ -7,7 +7,9 @@ from __future__ import annotations
 import ctypes
 import os
 import platform
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import scipy
@@ -51,6 +53,7 @@ def blas_kernel(library: str | None) -> str | None:
 def numerics_info() -> dict:
     """numpy's and scipy's versions, numpy's BLAS build and run-time kernel, its SIMD baseline and dispatched
     extensions, and the kernel-selecting environment variables that are set."""
+    config: Mapping[str, Any]
     try:
         config = np.show_config(mode="dicts")
     except TypeError:  # numpy < 1.25 only prints its configuration

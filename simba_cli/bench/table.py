@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from itertools import groupby
 
+from rich.console import JustifyMethod
 from rich.table import Table
 
 from simba_cli.bench.machine import numerics_line
@@ -116,7 +117,7 @@ def render_table(summary) -> Table:
         caption=caption(summary),
         caption_justify="left",
     )
-    for name, justify in (
+    columns: tuple[tuple[str, JustifyMethod], ...] = (
         ("problem", "left"),
         ("formula", "left"),
         ("planner", "left"),
@@ -125,7 +126,8 @@ def render_table(summary) -> Table:
         ("mean ± SEM", "right"),
         ("median", "right"),
         ("mean of successes", "right"),
-    ):
+    )
+    for name, justify in columns:
         table.add_column(name, justify=justify)
     if checked:
         table.add_column("traces (MC)", justify="right")
@@ -197,25 +199,25 @@ def summary_markdown(summary) -> str:
                 )
             )
     lines += ["", "## Paper layout (success, mean ± SEM in s)", ""]
-    for problem, rows in groupby(summary.rows, key=lambda r: r.problem):
-        rows = list(rows)
+    for problem, grouped in groupby(summary.rows, key=lambda r: r.problem):
+        rows = list(grouped)
         formulas = list(dict.fromkeys(r.formula for r in rows))
         planners = list(dict.fromkeys(r.planner for r in rows))
         cell = {(r.formula, r.planner): r for r in rows}
-        best = {
+        winners = {
             (group[i].formula, group[i].planner, c) for group in _formula_groups(rows) for i, c in best_cells(group)
         }
         lines += [f"**{problem}**", "", _md_row(["planner", *formulas]), _md_row(["---"] * (len(formulas) + 1))]
         for planner in planners:
             out = [planner]
             for formula in formulas:
-                row = cell.get((formula, planner))
-                if row is None:
+                entry = cell.get((formula, planner))
+                if entry is None:
                     out.append("")
                     continue
-                success = _bold(_success(row), (formula, planner, "success") in best)
-                mean = _bold(_mean(row), (formula, planner, "mean") in best)
-                out.append(f"{success}, {mean}" if row.successes else success)
+                success = _bold(_success(entry), (formula, planner, "success") in winners)
+                mean = _bold(_mean(entry), (formula, planner, "mean") in winners)
+                out.append(f"{success}, {mean}" if entry.successes else success)
             lines.append(_md_row(out))
         lines.append("")
     return "\n".join(lines)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from typing import TypedDict
 
 import numpy as np
 
@@ -14,6 +15,14 @@ from simba_cli.planning.planner import StopReason, plan, strategy_of
 # Ends of a failed run that are ordinary results; any other (no task plan, a failed independent check) is
 # recorded in the `error` column.
 LIMIT_STOPS = ("time_limit", "max_iterations")
+
+
+class _MonteCarloColumns(TypedDict, total=False):
+    """The mc_* columns of a `TrialRecord`, filled only when a found plan was executed (`--monte-carlo`)."""
+
+    mc_runs: int
+    mc_satisfaction: float
+    mc_violations: int
 
 
 def run_trial(spec: TrialSpec) -> TrialRecord:
@@ -29,7 +38,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
     )
     steps = len(result.nominal_controls) if result.success else None
     error = "" if result.success or result.stop in LIMIT_STOPS else f"{StopReason(result.stop).value}: {result.reason}"
-    mc = {}
+    mc: _MonteCarloColumns = {}
     if result.success and spec.monte_carlo:
         report = monte_carlo(spec.problem, result, spec.monte_carlo, np.random.default_rng(spec.seed))
         mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction, "mc_violations": len(report.violations)}

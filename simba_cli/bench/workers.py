@@ -15,7 +15,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from multiprocessing.connection import wait
+from multiprocessing.connection import Connection, wait
 
 from simba_cli.bench.config import TrialSpec
 from simba_cli.bench.trial import error_record, guarded
@@ -45,7 +45,7 @@ def _worker(trial_fn, spec: TrialSpec, conn) -> None:
 class _Running:
     process: multiprocessing.Process
     spec: TrialSpec
-    conn: object
+    conn: Connection
     started: float
 
     def hang_deadline(self) -> float | None:
@@ -71,7 +71,7 @@ def run_local(
     """Run every spec in its own process, `jobs` at a time; call `on_record` as each one finishes."""
     ctx = _context()
     pending: deque[TrialSpec] = deque(specs)
-    running: dict[object, _Running] = {}
+    running: dict[Connection, _Running] = {}
     try:
         while pending or running:
             while pending and len(running) < jobs:
