@@ -8,8 +8,10 @@ from __future__ import annotations
 import io
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -27,7 +29,7 @@ from simba_cli.problem.compiled import Problem
 FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 VIEWS = ("auto", "top", "side")
 AXIS_NAMES = ("x", "y", "z")
-ROLE_STYLE = {
+ROLE_STYLE: dict[str, dict[str, Any]] = {
     "obstacle": {"facecolor": "#4d4d4d", "edgecolor": "#1a1a1a", "alpha": 0.75, "label": "obstacle (always avoided)"},
     "target": {"facecolor": "#2ca02c", "edgecolor": "#1b6e1b", "alpha": 0.35, "label": "target"},
     "measurement": {"facecolor": "#9ecae1", "edgecolor": "#3182bd", "alpha": 0.35, "label": "good measurements"},
@@ -126,6 +128,7 @@ def _draw_view(
                 size = ConvexHull(corners).volume
                 if size > area:
                     largest, area = corners, size
+            assert largest is not None, "a region has at least one piece"
             # Inside the largest piece (convex): part of the way from its centroid to its topmost corner.
             centre = largest.mean(axis=0)
             top = largest[np.argmax(largest[:, 1])]
@@ -156,9 +159,10 @@ def _draw_view(
             pts = _tree_positions(problem, np.asarray(data["mean"], dtype=float))[:, [i, j]]
             parent = np.asarray(data["parent"], dtype=int)
             child = np.flatnonzero(parent >= 0)
+            # matplotlib's stubs ask for a sequence of segments; it takes a (segments, points, 2) array too (ignored)
             ax.add_collection(
                 LineCollection(
-                    np.stack([pts[parent[child]], pts[child]], axis=1),
+                    np.stack([pts[parent[child]], pts[child]], axis=1),  # type: ignore[arg-type]
                     colors=color,
                     linewidths=0.4,
                     alpha=0.6,
@@ -171,14 +175,14 @@ def _draw_view(
             ax.plot(guide[:, 0], guide[:, 1], linestyle=":", color="#e08000", linewidth=1.5, zorder=3)
     if monte_carlo_paths is not None and len(monte_carlo_paths):
         paths = np.asarray(monte_carlo_paths, dtype=float)[..., [i, j]]
-        ax.add_collection(LineCollection(paths, colors="#6a3d9a", linewidths=0.5, alpha=0.15, zorder=3))
+        ax.add_collection(LineCollection(paths, colors="#6a3d9a", linewidths=0.5, alpha=0.15, zorder=3))  # type: ignore[arg-type]
     if plan is not None:
         means, covs, states = plan.means, plan.Sigma + plan.Lambda, plan.dfa_states
         xy = means[:, pos][:, [i, j]]
         cxy = covs[:, pos[:, None], pos][:, [i, j]][:, :, [i, j]]
         colors = [STATE_COLORS[(q if q is not None else -1) % len(STATE_COLORS)] for q in states]
         ax.add_collection(
-            LineCollection(np.stack([xy[:-1], xy[1:]], axis=1), colors=colors[1:], linewidths=2.2, zorder=4)
+            LineCollection(np.stack([xy[:-1], xy[1:]], axis=1), colors=colors[1:], linewidths=2.2, zorder=4)  # type: ignore[arg-type]
         )
         stride = max(1, len(xy) // 12)
         for k in sorted(set(range(0, len(xy), stride)) | {len(xy) - 1}):
@@ -193,7 +197,7 @@ def _draw_view(
 
 
 def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, monte_carlo_paths, level: float) -> list:
-    handles = [Patch(**ROLE_STYLE[r]) for r in ROLE_ORDER[::-1] if r in roles.values()]
+    handles: list[Artist] = [Patch(**ROLE_STYLE[r]) for r in ROLE_ORDER[::-1] if r in roles.values()]
     handles.append(
         Line2D([], [], marker="o", color="black", linestyle="--", label=f"start belief ({level:.0%} ellipse)")
     )
