@@ -8,7 +8,7 @@ import json
 import sys
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Literal, Optional, TypeVar
 
 import numpy as np
 import typer
@@ -34,7 +34,7 @@ from simba_cli.problem.model import MAX_SECONDS, PlannerOptions
 from simba_cli.problem.schema import problem_json_schema_text
 from simba_cli.render import LiveStatus, show_check, show_info
 
-PlannerName = Literal[PLANNERS]
+PlannerName = Literal[PLANNERS]  # type: ignore[valid-type]  # typer reads the choices of a Literal built at run time
 MAX_MC_RUNS, MAX_PLOT_RUNS = 10_000_000, 10_000
 
 out = console(stderr=False)
@@ -45,7 +45,8 @@ class _WorkflowOrder(TyperGroup):
 
     ORDER = ("validate", "info", "dfa", "plan", "steer", "check", "plot", "bench", "schema")
 
-    def list_commands(self, ctx: typer.Context) -> list[str]:
+    # TyperGroup names the Context of typer's private vendored click; typer passes its own subclass, typer.Context
+    def list_commands(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
         known = [name for name in self.ORDER if name in self.commands]
         return known + [name for name in self.commands if name not in known]
 
@@ -317,7 +318,10 @@ def plot(
     out.print(f"wrote {written}", highlight=False)
 
 
-def _names(value: str | None, every: tuple[str, ...] | None, what: str) -> tuple[str, ...] | None:
+_Every = TypeVar("_Every", bound=tuple[str, ...] | None)
+
+
+def _names(value: str | None, every: _Every, what: str) -> tuple[str, ...] | _Every:
     """A comma-separated list, or `all` (None: every one)."""
     if value is None or value.strip() == "all":
         return every
@@ -520,6 +524,7 @@ def plan_cmd(
         if to_stdout:
             sys.stdout.write(document)
         else:
+            assert output is not None, "written only where there is an output"
             atomic_write_text(output, document)
     if tree is not None:
         atomic_write_text(tree, json.dumps(tree_document(result, problem)) + "\n")
@@ -616,10 +621,12 @@ def steer_cmd(
         raise typer.Exit(EXIT_FAILED)
     written = output is not None and result.written(partial=True)
     if written:
+        assert output is not None, "written only where there is an output"
         atomic_write_text(output, plan_text(result, problem, "json"))
     steps = len(result.nominal_controls)
     through = f"through {len(via)} waypoint{'s' if len(via) != 1 else ''}"
     if result.success:
+        assert result.verification is not None, "a plan that holds has its verification"
         out.print(
             f"[green]plan holds[/green]: {steps} steps {through}, the DFA accepts in state "
             f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",

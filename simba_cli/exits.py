@@ -99,7 +99,7 @@ def _on_sigterm():
     return signal.signal(signal.SIGTERM, terminate)
 
 
-def _interrupt_of(exc: BaseException) -> BaseException | None:
+def _interrupt_of(exc: BaseException | None) -> BaseException | None:
     """The KeyboardInterrupt behind typer's Exit(130), if that is what it is."""
     seen = 0
     while exc is not None and seen < 8:

@@ -3,6 +3,8 @@ the check report and the planner's live status. What is shown is computed by the
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 from rich.console import Console
 from rich.live import Live
@@ -103,7 +105,7 @@ def show_info(out: Console, summary: dict) -> None:
     )
 
 
-def _fmt_vec(values: list[float]) -> str:
+def _fmt_vec(values: Iterable[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
 
 
