@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import json
 import sys
-from contextlib import contextmanager, nullcontext
+from contextlib import nullcontext
 from pathlib import Path
-from typing import Literal, Optional, TypeVar
+from typing import Literal, Optional
 
 import numpy as np
 import typer
@@ -16,21 +16,30 @@ from rich.markup import escape
 from typer.core import TyperGroup
 
 from simba_cli import __version__
+from simba_cli.arguments import (
+    check_time_limit,
+    distinct,
+    json_path,
+    naming_the_problem,
+    planner_settings,
+    read_json,
+    selection,
+    task,
+    waypoint,
+    writable,
+)
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
 from simba_cli.check import check_plan, monte_carlo
-from simba_cli.errors import FormulaError, PlanningError, SpecError
+from simba_cli.errors import FormulaError, SpecError
 from simba_cli.exits import EXIT_BAD_INPUT, EXIT_FAILED, Session, console, err, run_app
-from simba_cli.io.files import atomic_write_text, check_writable, check_writable_dir
+from simba_cli.io.files import atomic_write_text, check_writable_dir
 from simba_cli.io.plan import MAX_PLAN_STEPS, check_trees, load_plan, plan_text, run_summary, tree_document
 from simba_cli.logic import build_dfa, dfa_to_dot, dfa_to_json, dfa_to_text, problem_dfa, problem_notes, read_problem
 from simba_cli.planning import PLANNERS
 from simba_cli.planning import plan as run_plan
 from simba_cli.planning.info import problem_info
 from simba_cli.planning.waypoints import steer_plan
-from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
-from simba_cli.problem.loader import planner_options
-from simba_cli.problem.model import MAX_SECONDS, PlannerOptions
 from simba_cli.problem.schema import problem_json_schema_text
 from simba_cli.render import LiveStatus, show_check, show_info
 
@@ -78,52 +87,6 @@ def _main(
     debug: bool = typer.Option(False, "--debug", help="Show the full traceback on errors."),
 ) -> None:
     Session.debug = debug
-
-
-def _writable(path: Optional[Path], option: str) -> None:
-    """Bad input (before any work starts) unless a file can be written at `path`; None and '-' pass."""
-    if path is not None and str(path) != "-":
-        check_writable(path, option)
-
-
-def _distinct(inputs: dict[str, Optional[Path]], outputs: dict[str, Optional[Path]]) -> None:
-    """Bad input when an output file is also an input file, or two outputs are one file (the second write would
-    replace the first)."""
-
-    def files(given: dict[str, Optional[Path]]) -> list[tuple[str, Path]]:
-        return [
-            (option, path.resolve())
-            for option, path in given.items()
-            if path is not None and str(path) != "-" and (path.is_file() or not path.exists())
-        ]
-
-    seen = {path: option for option, path in files(inputs)}
-    for option, path in files(outputs):
-        if path in seen:
-            raise SpecError(
-                f"is also given as {seen[path]}; give each output its own file", file=str(path), field=option
-            )
-        seen[path] = option
-
-
-@contextmanager
-def _naming_the_problem(problem, field: str):
-    """A PlanningError (the planner cannot run on this problem as asked) becomes bad input naming the file."""
-    try:
-        yield
-    except PlanningError as exc:
-        raise SpecError(str(exc), file=problem.path, field=field) from None
-
-
-def _task(problem, name: Optional[str], ltlf: Optional[str]) -> tuple[str, str]:
-    """The LTLf text to plan for (--ltlf, or the formula `name`, default `Problem.formula_name`'s) and where it
-    comes from, for error messages: --ltlf or formulas.NAME."""
-    if name is not None and ltlf is not None:
-        raise SpecError("give --formula or --ltlf, not both", field="--formula")
-    if ltlf is not None:
-        return ltlf, "--ltlf"
-    name = problem.formula_name(name)
-    return problem.formulas[name], f"formulas.{name}"
 
 
 @app.command()
@@ -174,8 +137,8 @@ def schema(
 
     Example: simba schema -o schemas/problem.schema.json
     """
-    _writable(output, "--output")
-    _json_path(output, "the schema", "--output", stdout=True)
+    writable(output, "--output")
+    json_path(output, "the schema", "--output", stdout=True)
     text = problem_json_schema_text()
     if str(output) == "-":
         sys.stdout.write(text)
@@ -220,13 +183,6 @@ def dfa(
 
 FilterNoise = Literal["true", "plan", "estimate", "nominal"]
 NoiseRule = Literal["gated", "paper"]
-
-
-def _read_json(path: Path, what: str) -> dict:
-    doc, _ = read_document(path, what=what, limit=MAX_DATA_BYTES, json_only=True)
-    if not isinstance(doc, dict):
-        raise SpecError(f"the {what} must hold a JSON object, got {type(doc).__name__}", file=str(path))
-    return doc
 
 
 @app.command()
@@ -301,11 +257,11 @@ def plot(
     # Imported here: matplotlib costs 0.3 s of start-up that no other command needs.
     from simba_cli.viz import plot_problem
 
-    _writable(output, "--output")
-    _distinct({"the problem file": problem_file, "the plan file": plan_file, "--tree": tree}, {"--output": output})
+    writable(output, "--output")
+    distinct({"the problem file": problem_file, "the plan file": plan_file, "--tree": tree}, {"--output": output})
     problem = read_problem(problem_file)
     plan = load_plan(plan_file, problem) if plan_file is not None else None
-    trees = check_trees(_read_json(tree, "tree file"), problem, str(tree)) if tree is not None else None
+    trees = check_trees(read_json(tree, "tree file"), problem, str(tree)) if tree is not None else None
     paths = None
     if runs:
         if plan is None:
@@ -313,22 +269,9 @@ def plot(
         paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs).paths
     target = output if output is not None else Path("out") / f"{problem.name}.png"
     if output is None:
-        _writable(target, "--output")
+        writable(target, "--output")
     written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
     out.print(f"wrote {written}", highlight=False)
-
-
-_Every = TypeVar("_Every", bound=tuple[str, ...] | None)
-
-
-def _names(value: str | None, every: _Every, what: str) -> tuple[str, ...] | _Every:
-    """A comma-separated list, or `all` (None: every one)."""
-    if value is None or value.strip() == "all":
-        return every
-    names = tuple(x.strip() for x in value.split(",") if x.strip())
-    if not names:
-        raise SpecError(f"--{what} needs at least one name, or all", field=f"--{what}")
-    return names
 
 
 @app.command()
@@ -381,11 +324,11 @@ def bench(
     Example: simba bench problems/underwater.yaml --formulas phi1,phi2 --trials 10 --time-limit 60
     """
     check_writable_dir(out_dir, "--out")
-    _check_time_limit(time_limit, "--time-limit")
+    check_time_limit(time_limit, "--time-limit")
     config = BenchConfig(
         problems=tuple(problems),
-        formulas=_names(formulas, None, "formulas"),
-        planners=_names(planners, PLANNERS, "planners"),
+        formulas=selection(formulas, None, "formulas"),
+        planners=selection(planners, PLANNERS, "planners"),
         trials=trials,
         time_limit=time_limit,
         max_iterations=max_iterations,
@@ -406,33 +349,6 @@ def bench(
             summary = run_bench(config, progress)
     out.print(render_table(summary))
     out.print(f"wrote {summary.out / 'trials.csv'}, summary.json, summary.md", highlight=False)
-
-
-def _json_path(output: Path | None, what: str, option: str, *, stdout: bool = False) -> None:
-    """A JSON output must be named .json (or, where `stdout`, be -): a .csv or .yaml name would hold JSON."""
-    if output is None or (stdout and str(output) == "-") or output.suffix.lower() == ".json":
-        return
-    raise SpecError(
-        f"{what} is JSON: give a .json path{' or - for stdout' if stdout else ''}, not {output}", field=option
-    )
-
-
-def _check_time_limit(seconds: float | None, option: str) -> None:
-    """A time limit must be a number of seconds above 0 and at most MAX_SECONDS (one message for every bad value,
-    nan included, which a range check of the option would call too large)."""
-    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
-        raise SpecError(f"must be above 0 s and at most {MAX_SECONDS:g} s (got {seconds:g})", field=option)
-
-
-def _planner_options(problem, settings: list[str]) -> PlannerOptions:
-    """The problem's planner defaults with `--set key=value` overrides (`problem.loader.planner_options`)."""
-    update = {}
-    for item in settings:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
-        update[key.strip()] = value.strip()
-    return planner_options(problem, update, "--set")
 
 
 @app.command("plan")
@@ -483,17 +399,17 @@ def plan_cmd(
 
     Example: simba plan problems/underwater.yaml --formula phi2 -o out/plan.json
     """
-    _writable(output, "--output")
-    _writable(tree, "--tree")
-    _distinct({"the problem file": problem_file}, {"--output": output, "--tree": tree})
-    _check_time_limit(time_limit, "--time-limit")
+    writable(output, "--output")
+    writable(tree, "--tree")
+    distinct({"the problem file": problem_file}, {"--output": output, "--tree": tree})
+    check_time_limit(time_limit, "--time-limit")
     problem = read_problem(problem_file).with_noise_rule(noise_rule)
-    text, field = _task(problem, formula, ltlf)
+    text, field = task(problem, formula, ltlf)
     if as_json and output is not None and str(output) == "-":
         raise SpecError("--json prints the summary on stdout: write the plan to a file with -o", field="--json")
-    options = _planner_options(problem, settings)
+    options = planner_settings(problem, settings)
     live = LiveStatus(err) if not quiet and not as_json and err.is_terminal else None
-    with _naming_the_problem(problem, f"--planner {planner}"), live if live is not None else nullcontext():
+    with naming_the_problem(problem, f"--planner {planner}"), live if live is not None else nullcontext():
         result = run_plan(
             problem,
             text,
@@ -559,15 +475,6 @@ def plan_cmd(
         raise typer.Exit(EXIT_FAILED)
 
 
-def _waypoint(text: str) -> list[float]:
-    try:
-        return [float(x) for x in text.split(",")]
-    except ValueError:
-        raise SpecError(
-            f"a waypoint is comma-separated coordinates such as 12.5,40, got {text!r}", field="--via"
-        ) from None
-
-
 @app.command("steer")
 def steer_cmd(
     problem_file: Path = typer.Argument(..., help="The problem file.", show_default=False),
@@ -609,13 +516,13 @@ def steer_cmd(
 
     Example: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json
     """
-    _writable(output, "--output")
-    _json_path(output, "the plan", "--output")
-    _distinct({"the problem file": problem_file}, {"--output": output})
+    writable(output, "--output")
+    json_path(output, "the plan", "--output")
+    distinct({"the problem file": problem_file}, {"--output": output})
     problem = read_problem(problem_file).with_noise_rule(noise_rule)
-    text, field = _task(problem, formula, ltlf)
-    with _naming_the_problem(problem, "--via"):
-        result = steer_plan(problem, text, [_waypoint(w) for w in via], tolerance=tolerance, hold=hold, field=field)
+    text, field = task(problem, formula, ltlf)
+    with naming_the_problem(problem, "--via"):
+        result = steer_plan(problem, text, [waypoint(w) for w in via], tolerance=tolerance, hold=hold, field=field)
     if result.unsatisfiable:
         out.print(f"[bold red]plan fails[/bold red]: {escape(result.reason)}", highlight=False)
         raise typer.Exit(EXIT_FAILED)

@@ -13,7 +13,7 @@ ORDER = [
     {"io"},
     {"viz"},
     {"bench"},
-    {"cli", "exits", "render"},
+    {"cli", "exits", "render", "arguments"},
 ]
 LEVEL = {name: level for level, names in enumerate(ORDER) for name in names}
 
