@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
-from pydantic_core import ErrorDetails
 
 from simba_cli.errors import SpecError
 from simba_cli.planning import PLANNERS
 from simba_cli.problem.compiled import NOISE_RULES
-from simba_cli.problem.loader import quoted, unknown_key
+from simba_cli.problem.loader import allowed_keys, field_path, quoted, unknown_key
 from simba_cli.problem.model import MAX_PLAN_STEPS
 
 FORMAT_VERSION = 2
@@ -273,15 +273,15 @@ _EXPECTED = {
 """What a field of a pydantic type error's kind expects, as the message says it."""
 
 
-def _problem(error: ErrorDetails) -> tuple[str, str]:
+def _problem(error: Mapping[str, Any]) -> tuple[str, str]:
     """(field path, one-line reason) of one pydantic error."""
     loc, kind, ctx = tuple(error["loc"]), error["type"], error.get("ctx", {})
     if kind == "missing":
-        return _path(loc[:-1]), f"missing field {loc[-1]!r}"
+        return field_path(loc[:-1]), f"missing field {loc[-1]!r}"
     if kind == "extra_forbidden":
-        return _path(loc), unknown_key(loc[-1], _keys(loc[:-1]))
+        return field_path(loc), unknown_key(loc[-1], allowed_keys(loc[:-1], PlanFile))
     if kind == "value_error":
-        return _path(loc), error["msg"].removeprefix("Value error, ")
+        return field_path(loc), error["msg"].removeprefix("Value error, ")
     expected = (
         _EXPECTED.get(kind)
         or ctx.get("expected")
@@ -289,28 +289,8 @@ def _problem(error: ErrorDetails) -> tuple[str, str]:
         or ("le" in ctx and f"at most {ctx['le']:g}")
     )
     if not expected:
-        return _path(loc), f"{error['msg']} (got {quoted(error['input'])})"
-    return _path(loc), f"expected {expected}, got {quoted(error['input'])}"
-
-
-def _path(loc: tuple) -> str:
-    return "".join(f"[{part}]" if isinstance(part, int) else f".{part}" for part in loc).removeprefix(".")
-
-
-def _keys(loc: tuple) -> list[str]:
-    """The field names of the model at `loc` (list indices and proposition names stay at their item's model)."""
-    model: type[BaseModel] = PlanFile
-    for part in loc:
-        if isinstance(part, str) and part in model.model_fields:
-            model = _inner_model(model.model_fields[part].annotation) or model
-    return list(model.model_fields)
-
-
-def _inner_model(annotation: Any) -> type[BaseModel] | None:
-    """The model inside a field's annotation such as `X | None`, `list[X]` or `dict[str, X]`, if any."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    return next((model for arg in getattr(annotation, "__args__", ()) if (model := _inner_model(arg))), None)
+        return field_path(loc), f"{error['msg']} (got {quoted(error['input'])})"
+    return field_path(loc), f"expected {expected}, got {quoted(error['input'])}"
 
 
 def plan_schema() -> dict:

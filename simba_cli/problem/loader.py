@@ -114,7 +114,7 @@ def _check_magnitudes(doc: Any, file: str) -> None:
                 raise SpecError(
                     f"{shown} is out of range: finite numbers are at most {MAX_MAGNITUDE:g} in magnitude",
                     file=file,
-                    field=_field_path(loc),
+                    field=field_path(loc),
                 )
 
 
@@ -128,7 +128,7 @@ def _pydantic_problems(err: ValidationError, model: type[BaseModel] = ProblemFil
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             key = loc[-1]
-            msg = unknown_key(key, _allowed_keys(loc[:-1], model))
+            msg = unknown_key(key, allowed_keys(loc[:-1], model))
             loc = loc[:-1] + (key,)
         elif e["type"] == "missing":
             msg = "required field is missing"
@@ -140,7 +140,7 @@ def _pydantic_problems(err: ValidationError, model: type[BaseModel] = ProblemFil
         elif e["type"] not in ("value_error", "assertion_error") and isinstance(e.get("input"), str | int | float):
             # pydantic's own checks (ranges, types: "Input should be a valid boolean") do not echo the value
             msg = f"{msg} (got {quoted(e['input'])})"
-        problems.append((e["type"] != "extra_forbidden", _field_path(loc), msg))
+        problems.append((e["type"] != "extra_forbidden", field_path(loc), msg))
     # An unknown key usually explains a "missing" one next to it (a typo), so it comes first.
     return [(field, msg) for _, field, msg in sorted(problems, key=lambda p: p[0])]
 
@@ -151,7 +151,7 @@ def quoted(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _allowed_keys(loc: tuple, root: type[BaseModel]) -> list[str]:
+def allowed_keys(loc: tuple, root: type[BaseModel]) -> list[str]:
     """The field names of the model at `loc` in `root`, for suggesting the closest key to an unknown one.
 
     Dict keys (regions.NAME) and list indices (union[i]) stay at the container's item model."""
@@ -176,7 +176,8 @@ def _field_model(annotation: Any) -> type[BaseModel] | None:
     return None
 
 
-def _field_path(loc: tuple) -> str:
+def field_path(loc: tuple) -> str:
+    """A pydantic error location as a field path: `system.B`, `regions.goal.union[1]`."""
     out = ""
     for part in loc:
         if isinstance(part, int):
