@@ -40,7 +40,7 @@ RULES = ("paper", "gated")
 def run_one(problem, formula: str, seed: int, runs: int, time_limit: float) -> dict:
     """Plan once and, with a plan, execute it `runs` times (seeded by the plan's seed)."""
     result = plan(problem, problem.formula(formula), seed=seed, time_limit=time_limit)
-    row = {"success": result.success, "time": result.time_s}
+    row = {"success": result.success, "time": result.stats.time_s}
     if not result.success:
         return row
     mc = monte_carlo(problem, result, runs, np.random.default_rng(seed))

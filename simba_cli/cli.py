@@ -450,9 +450,9 @@ def plan_cmd(
         steps = len(result.nominal_states) if result.has_steps else 0
         head = "plan found" if result.success else f"no plan: {result.reason}"
         say.print(
-            f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.time_s:.2f} s, "
-            f"{result.iterations} iterations, "
-            f"belief tree {result.belief_tree_size}, guide tree {result.guide_tree_size}"
+            f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.stats.time_s:.2f} s, "
+            f"{result.stats.iterations} iterations, "
+            f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
             + (f", {steps - 1} steps" if result.success else "")
             + ")",
             highlight=False,

@@ -159,7 +159,7 @@ def show_check(out: Console, report, mc) -> None:
     )
     out.print(
         f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
-        f"[{mc.satisfied_low:.4f}, {mc.satisfied_high:.4f}] (the guarantee is per step, not joint)",
+        f"[{mc.satisfied_interval[0]:.4f}, {mc.satisfied_interval[1]:.4f}] (the guarantee is per step, not joint)",
         highlight=False,
     )
     for c in mc.violations:

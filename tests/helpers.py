@@ -33,6 +33,17 @@ CORRIDOR_WAYPOINTS = [(5, 5), (8, 10), (12, 10), (17, 10)]  # beacon, the gap, t
 DIRECT = [(87.5, 40), (87.5, 80), (10, 90)]  # underwater: straight up the gap
 SURFACE = [(60, -30), (60, -60), (87.5, 40), (87.5, 80), (10, 90)]  # underwater: via the surface c
 DRONE_WAYPOINTS = [(50, 50, 14), (10, 10, 14), (10, 10, 1.5), (75, 90, 1.5)]
+TINY_RUN = [
+    "--formula",
+    "phi5",
+    "--max-iterations",
+    "1",
+    "--set",
+    "search_expansions=20",
+    "--set",
+    "guide_expansions=5",
+]
+"""`simba plan problems/underwater.yaml` options of a run too short to find a plan (one iteration of 20 expansions)."""
 
 
 def interruptible() -> None:

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from helpers import PROBLEMS
+from helpers import PROBLEMS, TINY_RUN
 
 from simba_cli import __version__
 from simba_cli.cli import main
@@ -61,14 +61,7 @@ def test_no_plan_exits_1_and_writes_nothing(tmp_path, capsys):
         [
             "plan",
             UNDERWATER,
-            "--formula",
-            "phi5",
-            "--max-iterations",
-            "1",
-            "--set",
-            "search_expansions=20",
-            "--set",
-            "guide_expansions=5",
+            *TINY_RUN,
             "-o",
             str(out),
         ]
@@ -84,14 +77,7 @@ def test_write_partial_marks_the_branch(tmp_path):
         [
             "plan",
             UNDERWATER,
-            "--formula",
-            "phi5",
-            "--max-iterations",
-            "1",
-            "--set",
-            "search_expansions=20",
-            "--set",
-            "guide_expansions=5",
+            *TINY_RUN,
             "-o",
             str(out),
             "--write-partial",

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from helpers import DATA, PROBLEMS, ROOT
+from helpers import DATA, PROBLEMS, ROOT, TINY_RUN
 
 from simba_cli.cli import main
 from simba_cli.errors import SpecError
@@ -47,18 +47,7 @@ def short_overshoot(tmp_path_factory) -> Path:
 def written(tmp_path_factory, short_overshoot) -> dict[str, tuple[Path, Path]]:
     """kind -> (problem file, plan file) for one plan of each kind, written by the command that writes it."""
     folder = tmp_path_factory.mktemp("plans")
-    partial = [
-        "--formula",
-        "phi5",
-        "--max-iterations",
-        "1",
-        "--set",
-        "search_expansions=20",
-        "--set",
-        "guide_expansions=5",
-        "--write-partial",
-        "-q",
-    ]
+    partial = [*TINY_RUN, "--write-partial", "-q"]
     runs = {
         "plan": (CORRIDOR, ["plan", "--max-iterations", "20", "--seed", "3", "-q"], 0),
         "steered": (CORRIDOR, ["steer", *CORRIDOR_VIA], 0),

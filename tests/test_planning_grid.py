@@ -195,7 +195,7 @@ def test_both_leads_are_leads_and_strategies_hold_factories(run):
 def test_abs_based_planner_solves_the_corridor(corridor):
     result = plan(corridor, corridor.formula("reach"), planner="abs-based", seed=0, max_iterations=20)
     assert result.success, result.reason
-    assert result.guide_found and result.guide_tree_size == 0 and "guide_tree" not in result.trees
+    assert result.stats.guide_found and result.stats.guide_tree_size == 0 and "guide_tree" not in result.trees
     assert verify_plan(corridor, corridor.formula("reach"), result.nominal_controls).accepting
     again = plan(corridor, corridor.formula("reach"), planner="abs-based", seed=0, max_iterations=20)
     np.testing.assert_array_equal(again.nominal_controls, result.nominal_controls)
@@ -208,4 +208,4 @@ def test_abs_based_ends_cleanly_without_a_product_path(corridor):
     assert not result.success and result.stop == "max_iterations"
     for formula in ("false", "F (goal & beacon)"):
         result = plan(corridor, formula, planner="abs-based", seed=0, max_iterations=2)
-        assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+        assert not result.success and result.stop == "no_task_plan" and result.stats.iterations == 0

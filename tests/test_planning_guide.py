@@ -97,7 +97,7 @@ def test_a_system_that_cannot_move_is_refused(corridor):
 def test_the_guide_path_moves_by_at_most_one_step(corridor):
     """The SiMBA guide path is made of kinematic moves of guide_step (shorter only at a rollout's end)."""
     result = plan(corridor, corridor.formula("reach"), seed=0, max_iterations=10)
-    assert result.success and result.guide_found
+    assert result.success and result.stats.guide_found
     path = np.asarray(result.trees["guide_path"])
     moves = np.linalg.norm(np.diff(path, axis=0), axis=1)
     step = step_of(corridor, corridor.system)

@@ -1,6 +1,8 @@
 """End-to-end planner tests on the shipped problems, with iteration budgets (no timing); the time-limit
 tests check why a run stopped, never how long it took."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import yaml
@@ -39,16 +41,18 @@ def test_same_seed_and_iteration_budget_give_an_identical_plan(corridor):
     formula = corridor.formula("reach")
     runs = [plan(corridor, formula, seed=3, max_iterations=4) for _ in range(2)]
     a, b = runs
-    assert (a.success, a.iterations, a.belief_tree_size, a.guide_tree_size) == (
+    assert (a.success, a.stats.iterations, a.stats.belief_tree_size, a.stats.guide_tree_size) == (
         b.success,
-        b.iterations,
-        b.belief_tree_size,
-        b.guide_tree_size,
+        b.stats.iterations,
+        b.stats.belief_tree_size,
+        b.stats.guide_tree_size,
     )
     assert np.array_equal(a.nominal_controls, b.nominal_controls)
     assert np.array_equal(a.verification.Sigma, b.verification.Sigma)
     c = plan(corridor, formula, seed=4, max_iterations=4)
-    assert not (c.belief_tree_size == a.belief_tree_size and np.array_equal(c.nominal_controls, a.nominal_controls))
+    assert not (
+        c.stats.belief_tree_size == a.stats.belief_tree_size and np.array_equal(c.nominal_controls, a.nominal_controls)
+    )
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
@@ -58,7 +62,7 @@ def test_each_planner_solves_the_corridor(corridor, planner):
     assert result.success, result.reason
     assert verify_plan(corridor, corridor.formula("reach"), replayed(corridor, result)).accepting
     if planner == "simba-free":
-        assert result.guide_tree_size == 0
+        assert result.stats.guide_tree_size == 0
 
 
 def test_verify_plan_rejects_broken_plans(corridor):
@@ -133,7 +137,7 @@ def test_time_limit_is_honoured_on_a_hard_formula(underwater):
     result = plan(underwater, "G !o & G !c & F a", seed=0, time_limit=1.0)
     assert not result.success and result.stop == "time_limit"
     assert result.reason == "no plan within the time limit of 1 s"
-    assert result.iterations >= 1 and result.task_plan
+    assert result.stats.iterations >= 1 and result.stats.task_plan
 
 
 def test_an_explicit_time_limit_stops_an_iteration_budget(underwater):
@@ -141,18 +145,18 @@ def test_an_explicit_time_limit_stops_an_iteration_budget(underwater):
     and the result says it stopped by time (the formula above has no plan; the budget is never reached)."""
     budget = 10**9
     result = plan(underwater, "G !o & G !c & F a", seed=0, max_iterations=budget, time_limit=0.5)
-    assert not result.success and result.stop == "time_limit" and result.iterations < budget
+    assert not result.success and result.stop == "time_limit" and result.stats.iterations < budget
     assert result.reason == "no plan within the time limit of 0.5 s"
 
 
 def test_progress_receives_status_and_trees_export(corridor):
     seen = []
     result = plan(corridor, corridor.formula("reach"), seed=0, max_iterations=10, progress=seen.append)
-    assert seen and seen[-1].layer == "iteration" and seen[-1].belief_tree_size == result.belief_tree_size
+    assert seen and seen[-1].layer == "iteration" and seen[-1].belief_tree_size == result.stats.belief_tree_size
     trees = result.export_trees()
-    assert trees["belief_tree"]["size"] == result.belief_tree_size
-    assert len(trees["belief_tree"]["parent"]) == result.belief_tree_size
-    assert "guide_path" in trees and result.guide_found
+    assert trees["belief_tree"]["size"] == result.stats.belief_tree_size
+    assert len(trees["belief_tree"]["parent"]) == result.stats.belief_tree_size
+    assert "guide_path" in trees and result.stats.guide_found
 
 
 def test_failure_report_names_the_literal_that_blocks_an_infeasible_problem(underwater):
@@ -196,17 +200,7 @@ def test_a_shortfall_says_how_spread_the_closest_belief_was_and_its_risk():
         "narrowest meets the necessary 0.86; the region must also hold the spread along the other "
         "directions), after subtracting the risk 0.00118 charged by then"
     )
-    enough = LiteralShortfall(
-        "pylon",
-        0.7822,
-        0.99,
-        (130.2, 60.0),
-        inradius=2.0,
-        spread_limit=0.86,
-        tightest=0.434,
-        spread_there=(0.31, 1.24),
-        spread_enough=0.62,
-    )
+    enough = replace(near, risk_there=0.0, spread_enough=0.62)
     assert (
         "(the narrowest meets the necessary 0.86; 0.62 in every direction would suffice at its centre)" in enough.text
     )
@@ -245,7 +239,7 @@ def test_a_region_too_small_for_any_belief_is_refused_before_planning(tmp_path):
     assert r == pytest.approx(0.01, rel=1e-6) and limit == pytest.approx(0.01 / ndtri(0.95), rel=1e-6)
     assert tightest_spread(problem) > 0.1
     result = plan(problem, "G !o & F mark", seed=0, max_iterations=3)
-    assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+    assert not result.success and result.stop == "no_task_plan" and result.stats.iterations == 0
     assert "mark needs a position std of at most 0.00608" in result.reason
     assert "no belief gets below 0.111" in result.reason
 
@@ -292,14 +286,14 @@ def test_the_default_planner_plans_a_problem_without_speed_bounds():
     problem = load_problem(DATA / "minimal.yaml")
     assert np.isinf(problem.system.position_reach).all()
     result = plan(problem, problem.formula("reach"), seed=0, max_iterations=20)
-    assert result.success and result.verification.accepting and result.guide_tree_size > 1
+    assert result.success and result.verification.accepting and result.stats.guide_tree_size > 1
     assert 5 <= result.options.max_steps < 34  # not L / (3 r) with the old r = L / 100
 
 
 def test_an_unsatisfiable_formula_is_a_clear_outcome(corridor):
     for formula in ("false", "F goal & G !goal"):
         result = plan(corridor, formula, seed=0, max_iterations=3)
-        assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+        assert not result.success and result.stop == "no_task_plan" and result.stats.iterations == 0
         assert "unsatisfiable" in result.reason and result.report is None
         assert result.unsatisfiable and not result.has_steps and not result.written(partial=True)
     assert not plan(corridor, corridor.formula("reach"), seed=0, max_iterations=1).unsatisfiable

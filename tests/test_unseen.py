@@ -77,7 +77,7 @@ def test_a_mark_smaller_than_any_belief_is_refused_before_planning():
     why = unsatisfiable(problem, problem.formula("calibrate"))
     assert why is not None and "mark needs a position std of at most 0.0043" in why
     result = plan(problem, problem.formula("calibrate"), seed=0, max_iterations=3)
-    assert not result.success and result.stop == "no_task_plan" and result.iterations == 0
+    assert not result.success and result.stop == "no_task_plan" and result.stats.iterations == 0
 
 
 def test_the_drone_hall_is_feasible_through_the_fix_layer():

@@ -270,13 +270,19 @@ def _start_arrays(
     return starts[0], starts[1], starts[2], starts[3]
 
 
-def risk_before(start: np.ndarray, risk: np.ndarray) -> np.ndarray:
+def risk_before(start: np.ndarray | float, risk: np.ndarray) -> np.ndarray:
     """The risk each step's label must subtract: the risk accumulated before the step's own measurement
     (which affects only later states), i.e. the start risk (...) for the first step and risk[..., t-1] after:
     risk (..., steps) -> (..., steps)."""
     risk = np.asarray(risk, dtype=float)
     start = np.broadcast_to(np.asarray(start, dtype=float), risk.shape[:-1])
     return np.concatenate([start[..., None], risk[..., :-1]], axis=-1)
+
+
+def label_risk(model: BeliefModel, start: np.ndarray | float, risk: np.ndarray) -> np.ndarray | None:
+    """What the labels of a belief trajectory subtract (`risk_before`), or None under the paper's rule, which
+    charges no risk: the one place the rule decides whether labels are reduced."""
+    return risk_before(start, risk) if model.noise.rule == "gated" else None
 
 
 def _valid_lengths(mask: np.ndarray) -> np.ndarray:
@@ -304,7 +310,7 @@ def propagate_batch(
     mean0, Sigma0, Lambda0, risk0 = _start_arrays(model, belief, k)
     means = nominal_rollout(model, mean0, controls)
     Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position], risk=risk0)
-    before = risk_before(risk0, risk) if model.noise.rule == "gated" else None
+    before = label_risk(model, risk0, risk)
     p_in, p_out = bounds(model, means, Sigma + Lambda, before if before is not None and before.any() else None)
     inside, outside = holds(model, p_in, p_out)
     fields = (controls, means, Sigma, Lambda, risk, p_in, p_out, inside, outside)

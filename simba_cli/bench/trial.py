@@ -44,40 +44,42 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         mc = {"mc_runs": report.runs, "mc_satisfaction": report.satisfaction, "mc_violations": len(report.violations)}
     guided = strategy_of(spec.planner).guided
     return TrialRecord(
-        spec.problem.name,
-        spec.formula,
-        spec.planner,
-        spec.trial,
-        spec.seed,
-        result.success,
-        result.time_s,
-        result.iterations,
-        result.belief_tree_size,
-        result.guide_tree_size,
-        steps,
-        error,
-        spec.problem.noise.rule,
+        **_identity(spec),
+        success=result.success,
+        time_s=result.stats.time_s,
+        iterations=result.stats.iterations,
+        belief_vertices=result.stats.belief_tree_size,
+        guide_vertices=result.stats.guide_tree_size,
+        plan_steps=steps,
+        error=error,
         **mc,
-        guide_found=result.guide_found if guided else None,
+        guide_found=result.stats.guide_found if guided else None,
     )
+
+
+def _identity(spec: TrialSpec) -> dict:
+    """The columns that name a trial: its problem, formula, planner, index, seed and the problem's noise rule."""
+    return {
+        "problem": spec.problem.name,
+        "formula": spec.formula,
+        "planner": spec.planner,
+        "trial": spec.trial,
+        "seed": spec.seed,
+        "noise_rule": spec.problem.noise.rule,
+    }
 
 
 def error_record(spec: TrialSpec, error: str, time_s: float | None) -> TrialRecord:
     """The record of a trial that raised, crashed or was killed: a failure with the reason."""
     return TrialRecord(
-        spec.problem.name,
-        spec.formula,
-        spec.planner,
-        spec.trial,
-        spec.seed,
-        False,
-        time_s,
-        None,
-        None,
-        None,
-        None,
-        error,
-        spec.problem.noise.rule,
+        **_identity(spec),
+        success=False,
+        time_s=time_s,
+        iterations=None,
+        belief_vertices=None,
+        guide_vertices=None,
+        plan_steps=None,
+        error=error,
     )
 
 

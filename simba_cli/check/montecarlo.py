@@ -72,7 +72,8 @@ class LiteralCheck:
 class MonteCarloReport:
     """Outcome of `monte_carlo`: per step and claimed literal a LiteralCheck; per step the empirical
     P(inside) per proposition, the tracking error x - x_check (mean and covariance) next to the planned
-    covariance Sigma + Lambda; the fraction of runs whose own trace satisfies the formula."""
+    covariance Sigma + Lambda; the runs whose own trace satisfies the formula (`satisfied` of `runs`, with its
+    Clopper-Pearson `satisfied_interval`)."""
 
     problem: str
     formula: str
@@ -81,8 +82,7 @@ class MonteCarloReport:
     confidence: float
     literals: tuple[LiteralCheck, ...]
     satisfied: int
-    satisfied_low: float
-    satisfied_high: float
+    satisfied_interval: tuple[float, float]
     propositions: tuple[str, ...]
     p_inside: np.ndarray
     error_mean: np.ndarray
@@ -140,7 +140,7 @@ class MonteCarloReport:
             "time_s": self.time_s,
             "satisfied": self.satisfied,
             "satisfaction": self.satisfaction,
-            "satisfaction_interval": [self.satisfied_low, self.satisfied_high],
+            "satisfaction_interval": list(self.satisfied_interval),
             "violations": [c.to_dict() for c in self.violations],
             "other_shortfalls": [c.to_dict() for c in self.other_shortfalls],
             "worst": [c.to_dict() for c in self.worst()],
@@ -363,8 +363,7 @@ def monte_carlo(
         confidence=confidence,
         literals=literals,
         satisfied=satisfied,
-        satisfied_low=float(sat_low[0]),
-        satisfied_high=float(sat_high[0]),
+        satisfied_interval=(float(sat_low[0]), float(sat_high[0])),
         propositions=model.propositions,
         p_inside=counts / runs,
         error_mean=error_mean,

@@ -15,7 +15,7 @@ from typing import TypedDict
 
 import numpy as np
 
-from simba_cli.belief import Belief, belief_model, bounds, holds, propagate, risk_before, symbols
+from simba_cli.belief import Belief, belief_model, bounds, holds, label_risk, propagate, symbols
 from simba_cli.belief import initial_belief as problem_initial_belief
 from simba_cli.logic import problem_dfa
 from simba_cli.logic.evaluate import satisfies
@@ -93,8 +93,7 @@ def verify_plan(
         risk = np.concatenate([[b0.risk], path.risk])
     else:
         means, Sigma, Lambda, risk = b0.mean[None], b0.Sigma[None], b0.Lambda[None], np.array([b0.risk])
-    # risk_before takes a scalar start risk too (it broadcasts it); its annotation says only np.ndarray
-    before = risk_before(b0.risk, risk) if model.noise.rule == "gated" else None  # type: ignore[arg-type]
+    before = label_risk(model, b0.risk, risk)
     p_in, p_out = bounds(model, means, Sigma + Lambda, before)
     labels = symbols(model, *holds(model, p_in, p_out))
     alphabet = frozenset(dfa.atoms)

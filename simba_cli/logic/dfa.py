@@ -67,7 +67,7 @@ class Dfa:
         """The map from per-proposition (inside, outside) truth arrays, in `propositions` order, to bitmasks."""
         return Letters(self.atoms, propositions)
 
-    def successors(self, q: np.ndarray, bits: np.ndarray) -> np.ndarray:
+    def successors(self, q: int | np.ndarray, bits: np.ndarray) -> np.ndarray:
         """Vectorized `step_bits`: the successor of each state q (...) on each bitmask bits (...)."""
         return self.table[q, bits]
 

@@ -95,7 +95,7 @@ def product_graph(space: SearchSpace) -> ProductGraph:
             for q in range(nq):
                 if q == sink:
                     continue
-                q_to = dfa.successors(q, bits[c_to])  # type: ignore[arg-type]  # a scalar state indexes the table too
+                q_to = dfa.successors(q, bits[c_to])
                 good = (q_to >= 0) & (q_to != sink)
                 us.append(c_from[good] * nq + q)
                 vs.append(c_to[good] * nq + q_to[good])

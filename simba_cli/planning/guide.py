@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simba_cli.belief import bounds, covariance_recursion, holds, risk_before
+from simba_cli.belief import bounds, covariance_recursion, holds, label_risk
 from simba_cli.belief.model import BeliefModel
 from simba_cli.errors import PlanningError
 from simba_cli.planning.expand import add_rollouts, dfa_runs
@@ -60,7 +60,7 @@ def kinematic_rollouts(
     if sba:
         start = risk
         S, L, risk = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
-        charged = risk_before(start, risk) if model.noise.rule == "gated" else None
+        charged = label_risk(model, start, risk)
     else:
         S = np.zeros((k, s, model.n, model.n))
         L = S

@@ -21,7 +21,7 @@ import math
 import numbers
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from functools import partial
 
@@ -103,6 +103,29 @@ class PlanStatus:
     time_limit: float | None = None
 
 
+@dataclass(frozen=True)
+class RunStats:
+    """How a run went, whatever its outcome: its seconds, iterations, tree sizes, whether a guide (or the grid's
+    lead) found a path, and the last task plan. A plan through waypoints (`simba steer`) has only its seconds."""
+
+    time_s: float = 0.0
+    iterations: int = 0
+    belief_tree_size: int = 0
+    guide_tree_size: int = 0
+    guide_found: bool = False
+    task_plan: tuple[int, ...] = ()
+
+    def to_json(self) -> dict:
+        return {
+            "time_s": float(self.time_s),
+            "iterations": int(self.iterations),
+            "belief_tree_size": int(self.belief_tree_size),
+            "guide_tree_size": int(self.guide_tree_size),
+            "guide_found": bool(self.guide_found),
+            "task_plan": [int(q) for q in self.task_plan],
+        }
+
+
 @dataclass(eq=False)
 class PlanResult:
     """The outcome of `plan`. On success the per-step fields hold the verified plan; on failure they hold
@@ -117,12 +140,7 @@ class PlanResult:
     seed: int
     noise_rule: str
     options: PlannerOptions
-    time_s: float
-    iterations: int
-    belief_tree_size: int
-    guide_tree_size: int
-    guide_found: bool
-    task_plan: list[int]
+    stats: RunStats
     partial: bool = False
     unsatisfiable: bool = False
     verification: Verification | None = None
@@ -454,12 +472,13 @@ def _result(
         seed=seed,
         noise_rule=space.problem.noise.rule,
         options=space.options,
-        time_s=0.0,
-        iterations=iteration,
-        belief_tree_size=tree.size,
-        guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
-        guide_found=found,
-        task_plan=list(lead.plan),
+        stats=RunStats(
+            iterations=iteration,
+            belief_tree_size=tree.size,
+            guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
+            guide_found=found,
+            task_plan=tuple(lead.plan),
+        ),
         unsatisfiable=impossible,
         trees=trees,
     )
@@ -488,5 +507,5 @@ def _result(
             best = result.report.best_vertex
         result.verification = verify_plan(space.problem, space.dfa, tree.branch_controls(best), space.start)
         result.partial = True
-    result.time_s = time.perf_counter() - start
+    result.stats = replace(result.stats, time_s=time.perf_counter() - start)
     return result

@@ -15,7 +15,7 @@ from simba_cli.check.execution import judge_execution
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa, unsatisfiable
-from simba_cli.planning.planner import PlanResult, StopReason
+from simba_cli.planning.planner import PlanResult, RunStats, StopReason
 from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
 from simba_cli.problem.compiled import Problem
@@ -130,43 +130,40 @@ def steer_plan(
     dfa, _ = problem_dfa(problem, formula_text, field=field)
     impossible = unsatisfiable(problem, formula_text, field=field)
     if impossible:
-        return PlanResult(
+        return _steered(
+            problem,
+            formula_text,
+            start,
             success=False,
             reason=impossible,
-            stop=StopReason.NO_TASK_PLAN,
-            planner="steer",
-            formula=formula_text,
-            seed=0,
-            noise_rule=problem.noise.rule,
-            options=problem.planner,
-            time_s=time.perf_counter() - start,
-            iterations=0,
-            belief_tree_size=0,
-            guide_tree_size=0,
-            guide_found=False,
-            task_plan=[],
             unsatisfiable=True,
+            stop=StopReason.NO_TASK_PLAN,
         )
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
     execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
     success = check.accepting and refusal is None
-    return PlanResult(
+    return _steered(
+        problem,
+        formula_text,
+        start,
         success=success,
         reason=refusal or check.reason,
         stop=StopReason.STEERED,
-        planner="steer",
-        formula=formula_text,
-        seed=0,
-        noise_rule=problem.noise.rule,
-        options=problem.planner,
-        time_s=time.perf_counter() - start,
-        iterations=0,
-        belief_tree_size=0,
-        guide_tree_size=0,
-        guide_found=False,
-        task_plan=[],
         partial=not success,
         verification=check,
         execution=execution,
+    )
+
+
+def _steered(problem: Problem, formula_text: str, start: float, **outcome) -> PlanResult:
+    """The PlanResult of a plan through waypoints (planner "steer", seed 0, no search) with its `outcome`."""
+    return PlanResult(
+        formula=formula_text,
+        planner="steer",
+        seed=0,
+        noise_rule=problem.noise.rule,
+        options=problem.planner,
+        stats=RunStats(time_s=time.perf_counter() - start),
+        **outcome,
     )
