@@ -6,6 +6,7 @@ witnesses that a problem has a solution.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -128,7 +129,8 @@ def steer_plan(
     origin in a FormulaError."""
     start = time.perf_counter()
     dfa, _ = problem_dfa(problem, formula_text, field=field)
-    impossible = unsatisfiable(problem, formula_text, field=field)
+    # as in `plan`: only a DFA with no accepting run from its start is explained (which builds the automata again)
+    impossible = dfa.dist_to_accepting[dfa.initial] == math.inf and unsatisfiable(problem, formula_text, field=field)
     if impossible:
         return _steered(
             problem,
