@@ -18,6 +18,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -400,7 +401,7 @@ def test_interrupted_bench_keeps_finished_trials_and_resumes_to_the_same_table(t
     straight = run_bench(_config(tmp_path / "straight", trials=4), trial_fn=fake_trial)
     assert (tmp_path / "straight" / "trials.csv").read_text() == csv_path.read_text()
     data = json.loads((out / "summary.json").read_text())
-    assert data["complete"] and data["rows"] == [r.to_json() for r in straight.rows]
+    assert data["complete"] and data["rows"] == [asdict(r) for r in straight.rows]
 
 
 def test_dask_local_cluster_gives_the_same_trials(tmp_path):

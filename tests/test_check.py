@@ -38,7 +38,7 @@ def test_untouched_plan_passes(corridor, corridor_plan):
 def test_stored_plan_holds_the_file_s_arrays(corridor, corridor_plan):
     stored = stored_plan(corridor, corridor_plan)
     steps = corridor_plan["steps"]
-    assert len(stored) == len(steps) and stored.formula == corridor.formula("reach")
+    assert len(stored.means) == len(steps) and stored.formula == corridor.formula("reach")
     assert stored.nominal_controls.shape == (len(steps) - 1, corridor.system.m)
     np.testing.assert_array_equal(stored.nominal_controls, [seg["u_check"] for seg in corridor_plan["controls"]])
     np.testing.assert_array_equal(stored.step_controls, stored.nominal_controls)
@@ -222,7 +222,7 @@ def test_tracking_error_covariance_on_the_corridor(corridor):
         plan = stored_plan(problem, handmade_plan(problem, controls, problem.formula("reach")))
         true = monte_carlo(problem, plan, 8000, np.random.default_rng(8), filter_noise="true")
         nominal = monte_carlo(problem, plan, 8000, np.random.default_rng(8), filter_noise="nominal")
-        steps = len(plan)
+        steps = len(plan.means)
         for k in (1, 4, 8, 12, steps // 2, steps - 1):
             assert_covariance_close(true.error_covariance[k], true.planned_covariance[k], rel=0.1)
         empirical, planned = nominal.position_std(position)

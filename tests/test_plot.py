@@ -73,7 +73,7 @@ def test_2d_without_and_with_a_plan(tmp_path, corridor, corridor_stored, suffix)
 def test_2d_with_monte_carlo_paths(tmp_path, corridor, corridor_stored, suffix):
     plain = plot_problem(corridor, corridor_stored, path=tmp_path / f"plan{suffix}")
     runs = monte_carlo(corridor, corridor_stored, 200, np.random.default_rng(0), keep_paths=30)
-    assert runs.paths.shape == (30, len(corridor_stored), 2)
+    assert runs.paths.shape == (30, len(corridor_stored.means), 2)
     full = plot_problem(corridor, corridor_stored, monte_carlo_paths=runs.paths, path=tmp_path / f"mc{suffix}")
     if suffix == ".png":
         assert_picture(full, 900, 600)

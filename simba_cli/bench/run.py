@@ -17,7 +17,7 @@ import signal
 import threading
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from datetime import datetime
 from pathlib import Path
 
@@ -29,7 +29,15 @@ from simba_cli.bench.table import summary_markdown
 from simba_cli.bench.trial import run_trial
 from simba_cli.bench.workers import dask_client, run_dask, run_local
 from simba_cli.errors import SpecError, Terminated
-from simba_cli.io.bench import TrialLog, TrialRecord, current_format, ompl_log_text, read_trials, write_trials
+from simba_cli.io.bench import (
+    TrialLog,
+    TrialRecord,
+    current_format,
+    ompl_log_text,
+    read_trials,
+    record_key,
+    write_trials,
+)
 from simba_cli.io.files import atomic_write_text
 
 
@@ -66,7 +74,7 @@ class BenchSummary:
             "complete": self.complete,
             **self.settings,
             "machine": self.machine,
-            "rows": [r.to_json() for r in self.rows],
+            "rows": [asdict(r) for r in self.rows],
         }
 
 
@@ -142,8 +150,9 @@ def _check_resume(
                 )
     seeds = {spec.key: spec.seed for spec in plan.trials}
     for r in records:
-        if r.key in seeds and seeds[r.key] != r.seed:
-            refuse(f"trial {r.key} has seed {r.seed}, but --seed {config.seed} gives {seeds[r.key]}")
+        key = record_key(r)
+        if key in seeds and seeds[key] != r.seed:
+            refuse(f"trial {key} has seed {r.seed}, but --seed {config.seed} gives {seeds[key]}")
 
 
 def _limit_words(seconds: float | None) -> str:
@@ -206,7 +215,7 @@ def run_bench(
         _check_resume(config, plan, stored, records, out)
     else:
         stored = None
-    done = {r.key for r in records}
+    done = {record_key(r) for r in records}
     todo = [spec for spec in plan.trials if spec.key not in done]
     settings = _settings(config, plan, stored)
     time_limits = {p["name"]: p["time_limit_s"] for p in settings["problems"]}

@@ -6,7 +6,7 @@ failed run counting as the full time limit, so `counted_times` does the same (wh
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,9 +33,6 @@ class SummaryRow:
     mc_trials: int = 0
     mean_satisfaction: float | None = None
     violating_trials: int = 0
-
-    def to_json(self) -> dict:
-        return asdict(self)
 
 
 def counted_times(records: list[TrialRecord], time_limit: float | None) -> np.ndarray:

@@ -150,25 +150,26 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
     refused = stored.execution_refused and result.accepting and not stored.success
     if stored.success != result.accepting and not refused:
         note(
-            len(stored) - 1,
+            len(stored.means) - 1,
             "success",
             stored.success,
             result.accepting,
             f"the file says success {str(stored.success).lower()}, but the re-check "
             f"{'accepts' if result.accepting else 'does not accept'}",
         )
-    recomputed_steps = len(result.means)
+    stored_steps, recomputed_steps = len(stored.means), len(result.means)
     k: int | None  # the step each note is about, None where a comparison finds no difference
-    if len(stored) != recomputed_steps:
-        k = min(len(stored), recomputed_steps) - 1 if min(len(stored), recomputed_steps) else 0
+    if stored_steps != recomputed_steps:
+        k = min(stored_steps, recomputed_steps) - 1 if min(stored_steps, recomputed_steps) else 0
         note(
-            k + 1 if len(stored) > recomputed_steps else k,
+            k + 1 if stored_steps > recomputed_steps else k,
             "steps",
-            len(stored),
+            stored_steps,
             recomputed_steps,
-            f"the file has {len(stored)} steps but its {len(stored.nominal_controls)} controls give {recomputed_steps}",
+            f"the file has {stored_steps} steps but its {len(stored.nominal_controls)} controls "
+            f"give {recomputed_steps}",
         )
-    shared = min(len(stored), recomputed_steps)
+    shared = min(stored_steps, recomputed_steps)
     worst = 0.0
     for name, mine, theirs in (
         ("nominal_state", stored.means, result.means),

@@ -67,10 +67,10 @@ class TrialRecord:
     mc_violations: int | None = None
     guide_found: bool | None = None
 
-    @property
-    def key(self) -> tuple[str, str, str, int]:
-        """What identifies a trial across runs and resumes."""
-        return (self.problem, self.formula, self.planner, self.trial)
+
+def record_key(record: TrialRecord) -> tuple[str, str, str, int]:
+    """What identifies a trial across runs and resumes (a `TrialSpec.key`)."""
+    return (record.problem, record.formula, record.planner, record.trial)
 
 
 def _cell(value) -> str:

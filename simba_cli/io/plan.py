@@ -236,9 +236,6 @@ class StoredPlan:
     propositions: tuple[str, ...]
     execution_refused: bool = False
 
-    def __len__(self) -> int:
-        return len(self.means)
-
 
 def tree_document(result, problem: Problem) -> dict:
     """The `--tree` file of a run: its search trees (`PlanResult.export_trees`) and the problem file's hash."""
