@@ -116,7 +116,7 @@ def test_gated_recursion_matches_a_per_step_oracle(underwater):
     b0 = Belief(np.array([60.0, -20.0, 0.0, 0.0]), b0.Sigma, b0.Lambda)
     controls = np.tile([0.0, -0.4], (60, 1))
     means = nominal_rollout(model, b0.mean, controls)
-    Sigma, Lambda, risk = covariance_recursion(
+    Sigma, Lambda, risk, _ = covariance_recursion(
         model, b0.Sigma[None], b0.Lambda[None], positions=means[None, :, model.position]
     )
     S, L, total = b0.Sigma, b0.Lambda, 0.0
@@ -275,7 +275,7 @@ def test_scheduled_noise_is_what_the_recursion_used(grazing):
     index, charged = scheduled_noise(model, v.means, v.Sigma, v.Lambda)
     fixed = verify_plan(grazing, grazing.formula(), v.controls)
     np.testing.assert_array_equal(fixed.Sigma, v.Sigma)
-    Sigma, Lambda, _ = covariance_recursion(model, v.Sigma[:1], v.Lambda[:1], model.noise.R[index][None])
+    Sigma, Lambda, *_ = covariance_recursion(model, v.Sigma[:1], v.Lambda[:1], model.noise.R[index][None])
     np.testing.assert_allclose(Sigma[0], v.Sigma[1:], rtol=1e-10, atol=1e-14)
     np.testing.assert_allclose(Lambda[0], v.Lambda[1:], rtol=1e-10, atol=1e-14)
     assert (index < len(grazing.noise.entries)).any() and (index == len(grazing.noise.entries)).any()

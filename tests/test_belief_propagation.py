@@ -56,7 +56,7 @@ def test_sigma_matches_filterpy_kalman_filter(seed):
     dyn = model.dynamics
     R_steps = np.stack([random_spd(rng, p, s) for s in rng.uniform(0.01, 10.0, size=30)])
     Sigma0, Lambda0 = random_spd(rng, n, 2.0), random_spd(rng, n, 0.5)
-    Sigma, Lambda, _ = covariance_recursion(model, Sigma0[None], Lambda0[None], R_steps[None])
+    Sigma, Lambda, *_ = covariance_recursion(model, Sigma0[None], Lambda0[None], R_steps[None])
 
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
     kf.F, kf.H, kf.Q, kf.P = dyn.A, dyn.C, dyn.Q, Sigma0.copy()
@@ -83,7 +83,7 @@ def test_singular_noise_and_exact_start_match_filterpy():
     dyn = base.dynamics
     model = linear_model(dyn.A, dyn.B, dyn.C, 0.3 * direction @ direction.T, dyn.K, random_spd(rng, p, 0.2))
     R = model.noise.R[[0] * 25]
-    Sigma, Lambda, _ = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
+    Sigma, Lambda, *_ = covariance_recursion(model, np.zeros((1, n, n)), np.zeros((1, n, n)), R[None])
     kf = filterpy.KalmanFilter(dim_x=n, dim_z=p)
     kf.F, kf.H, kf.Q, kf.P = model.dynamics.A, model.dynamics.C, model.dynamics.Q, np.zeros((n, n))
     for t in range(len(R)):
@@ -101,7 +101,7 @@ def test_scalar_recursion_closed_form():
     f = a - b * k
     model = linear_model(*(np.array([[v]]) for v in (a, b, c, q, k, r)))
     steps = 400
-    Sigma, Lambda, _ = covariance_recursion(
+    Sigma, Lambda, *_ = covariance_recursion(
         model, np.array([[[5.0]]]), np.array([[[1.0]]]), np.full((1, steps, 1, 1), r)
     )
     s, lam = 5.0, 1.0
@@ -127,7 +127,7 @@ def test_steady_state_matches_discrete_riccati(seed):
     rng = np.random.default_rng(100 + seed)
     model = random_system(rng, 4, 2, 3)
     dyn, R = model.dynamics, model.noise.R[0]
-    Sigma, Lambda, _ = covariance_recursion(
+    Sigma, Lambda, *_ = covariance_recursion(
         model, np.eye(4)[None], np.zeros((1, 4, 4)), np.broadcast_to(R, (1, 600, 3, 3))
     )
     prior = scipy.linalg.solve_discrete_are(dyn.A.T, dyn.C.T, dyn.Q, R)
@@ -144,7 +144,7 @@ def test_covariances_stay_symmetric_psd_over_10000_steps(underwater):
     rng = np.random.default_rng(7)
     R = model.noise.R[rng.integers(0, len(model.noise.R), size=10_000)]
     b0 = initial_belief(underwater)
-    Sigma, Lambda, _ = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], R[None])
+    Sigma, Lambda, *_ = covariance_recursion(model, b0.Sigma[None], b0.Lambda[None], R[None])
     for M in (Sigma[0], Lambda[0], Sigma[0] + Lambda[0]):
         assert np.all(np.isfinite(M))
         assert np.array_equal(M, M.swapaxes(-1, -2))

@@ -343,5 +343,5 @@ def test_a_header_that_contradicts_the_re_check_is_named(corridor, corridor_plan
     assert "the file says success false, but the re-check accepts" in report.differences[0].message
     report = checked(corridor, dict(corridor_plan, gate=corridor_plan["gate"] * 2))
     assert [d.field for d in report.differences] == ["gate"]
-    with pytest.raises(SpecError, match="reads plan format versions 1 to 2, got 99"):
+    with pytest.raises(SpecError, match="reads plan format versions 1 to 3, got 99"):
         checked(corridor, dict(corridor_plan, format_version=99))

@@ -41,7 +41,8 @@ def test_json_plan_has_the_public_fields_and_replays(solved, tmp_path):
     # the file alone is enough to re-check the plan
     controls = expand_controls(doc["controls"], problem.system.m)
     np.testing.assert_array_equal(controls, result.nominal_controls)
-    assert verify_plan(problem, doc["formula"], controls).accepting
+    gates = [st["gate"] for st in doc["steps"][1:]]
+    assert verify_plan(problem, doc["formula"], controls, gates=gates).accepting
     stored = load_plan(path, problem)
     np.testing.assert_array_equal(stored.nominal_controls, result.nominal_controls)
     np.testing.assert_array_equal(stored.means, result.nominal_states)

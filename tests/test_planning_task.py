@@ -162,7 +162,7 @@ def test_tree_buffers_grow_and_branches_concatenate_controls():
         parent = tree.add(np.full(2, i + 1.0), np.eye(2), np.zeros((2, 2)), 0, parent, np.full((2, 1), float(i)))
     assert tree.size == 51 and tree.count(0) == 51
     assert tree.branch(parent) == list(range(51))
-    assert tree.branch_controls(parent)[:, 0].tolist() == [float(i // 2) for i in range(100)]
+    assert tree.branch_edges(parent)[:, 0].tolist() == [float(i // 2) for i in range(100)]
     assert tree.steps[parent] == 100
 
 

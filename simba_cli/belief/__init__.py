@@ -16,6 +16,7 @@ from simba_cli.belief.chance import (
 from simba_cli.belief.model import BeliefModel, belief_model
 from simba_cli.belief.noise import gated_choice, noise_at, noise_index
 from simba_cli.belief.propagation import (
+    Allowance,
     Belief,
     BeliefBatch,
     BeliefPath,
@@ -30,6 +31,7 @@ from simba_cli.belief.propagation import (
 )
 
 __all__ = [
+    "Allowance",
     "Belief",
     "BeliefBatch",
     "BeliefModel",

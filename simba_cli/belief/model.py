@@ -129,8 +129,9 @@ class NoiseModel:
     (`noise.py`, docs/noise-rules.md).
 
     `regions` are the map's listed regions in order; `R` (entries + 2, p, p) stacks their R's, the default R
-    and a Loewner upper bound of all of them (the gated rule's last resort); `rule` is "gated" or "paper" and
-    `gate` the gated rule's level; `fold_exact` whether adding a candidate's R - R_default to an innovation
+    and a Loewner upper bound of all of them (the gated rule's last resort); `rule` is "gated" or "paper",
+    `gate` the gated rule's level where no allocation sets it, `budget` the planned allocation's (None where the
+    problem fixes the gate, `problem.compiled.NoiseMap`); `fold_exact` whether adding a candidate's R - R_default to an innovation
     covariance that holds R_default keeps its precision (`fold_is_exact`). `quadratic` (n(n+1)/2, M_noise) maps
     a state covariance's upper triangle to the variances of the regions' half-spaces; `unsafe` (entries + 1,
     entries) marks, per candidate R (each entry, then the default), the listed regions whose R is not below it
@@ -140,6 +141,7 @@ class NoiseModel:
     R: np.ndarray
     rule: str
     gate: float
+    budget: float | None
     fold_exact: bool
     quadratic: np.ndarray
     unsafe: np.ndarray
@@ -362,6 +364,7 @@ def _noise_model(problem: Problem, n: int, position: np.ndarray) -> NoiseModel:
         R=R,
         rule=problem.noise.rule,
         gate=problem.noise.gate,
+        budget=problem.noise.budget,
         fold_exact=fold_is_exact(R),
         quadratic=_upper_quadratic(state_A, n),
         unsafe=_unsafe_entries(R[:-1]),

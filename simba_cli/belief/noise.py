@@ -74,10 +74,13 @@ def gated_candidates(model: BeliefModel, margins: np.ndarray) -> np.ndarray:
     return np.asarray(noise.regions.hits(margins).any(axis=-1))
 
 
-def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def gated_choice(
+    model: BeliefModel, margins: np.ndarray, variances: np.ndarray, gate: np.ndarray | float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The gated rule's R at one step for r beliefs: margins and variances (r, M_noise) of the noise regions'
     half-spaces (b_j - a_j^T x_check, a_j^T S a_j under the predicted state covariance S at the measurement)
-    -> the chosen `model.noise.R` index (r,) and its charged risk (r,).
+    and each belief's gate (r,) or one for all (default the problem's, `model.noise.gate`) -> the chosen
+    `model.noise.R` index (r,) and its charged risk (r,).
 
     With v_j = P(a_j^T x > b_j) exact per half-space, P(x not in region c) <= 1 - max_pieces (1 - sum_j v_j) and
     P(x in region i) <= min(1, sum_pieces (1 - max_j v_j)) (Boole), so the chance that the true state gets a
@@ -86,8 +89,9 @@ def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray)
     wins and unsafe_c is its risk; with none, the Loewner upper bound (the last R) at risk 0.
 
     This is the one place where the gate is applied and a step's risk fixed: the recursion only adds the
-    charges up (`propagation.covariance_recursion`), so another allocation of risk over the steps changes
-    this function alone."""
+    charges up (`propagation.covariance_recursion`), and the gate of each step is the allocation's
+    (`step_gates`). Whatever the gate, the charge is the chosen candidate's own bound, so the guarantee holds
+    for every allocation."""
     noise = model.noise
     regions, entries = noise.regions, noise.entries
     v = _tail(margins, np.array(variances, dtype=float))
@@ -98,7 +102,8 @@ def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray)
         piece_up = 1.0 - regions.piece_max(v)
         inside_up = np.minimum(np.add.reduceat(piece_up, regions.region_starts, axis=-1), 1.0)
         unsafe += inside_up @ noise.unsafe.T.astype(float)
-    usable = unsafe <= noise.gate
+    limit = noise.gate if gate is None else np.asarray(gate, dtype=float)
+    usable = unsafe <= (limit[..., None] if np.ndim(limit) else limit)
     choice = usable.argmax(axis=-1)
     rows = np.arange(len(choice))
     risk = unsafe[rows, choice]
@@ -106,6 +111,21 @@ def gated_choice(model: BeliefModel, margins: np.ndarray, variances: np.ndarray)
         found = usable[rows, choice]
         choice, risk = np.where(found, choice, entries + 1), np.where(found, risk, 0.0)
     return choice, risk
+
+
+ALLOCATION_SHARES = (1 / 20, 1 / 5, 1 / 2, 3 / 4)
+"""The shares of the budget still left that the planned allocation lets one step spend: each extension of the
+search draws one (docs/noise-rules.md, "The planned allocation"). The first at risk 0 is the default gate."""
+
+
+def step_gates(model: BeliefModel, shares: np.ndarray, spent: np.ndarray) -> np.ndarray:
+    """The planned allocation's gate for beliefs that have spent risk `spent` (...) and may spend `shares` (...)
+    of what is left of the budget: share * (budget - spent), never below 0. The risk then never exceeds the
+    budget, whatever the shares (a geometric series)."""
+    budget = model.noise.budget
+    if budget is None:
+        raise ValueError("the problem fixes its gate (measurement_noise.gate): it has no budget to allocate")
+    return np.asarray(shares, dtype=float) * np.maximum(budget - np.asarray(spent, dtype=float), 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,12 +158,17 @@ def noise_schedule(model: BeliefModel, positions: np.ndarray) -> NoiseSchedule:
 
 
 def scheduled_noise(
-    model: BeliefModel, means: np.ndarray, Sigma: np.ndarray, Lambda: np.ndarray
+    model: BeliefModel,
+    means: np.ndarray,
+    Sigma: np.ndarray,
+    Lambda: np.ndarray,
+    gates: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The `model.noise.R` index the belief model used at steps 1..N of a belief trajectory (means (N+1, n),
     Sigma and Lambda (N+1, n, n), step 0 the start) and the risk it charged there -> (N,) twice: the
     `noise_schedule` of the nominal, with the weighed steps' R chosen by `gated_choice` from the state's
-    distribution at the measurement, N(x_check_k, A Sigma_{k-1} A^T + Q + F Lambda_{k-1} F^T)."""
+    distribution at the measurement, N(x_check_k, A Sigma_{k-1} A^T + Q + F Lambda_{k-1} F^T), at the
+    steps' gates (N,) (default the problem's)."""
     schedule = noise_schedule(model, np.asarray(means, dtype=float)[1:, model.position])
     choice, risk = schedule.index, np.zeros(len(schedule.index))
     rows = np.flatnonzero(schedule.weigh)
@@ -151,5 +176,6 @@ def scheduled_noise(
         assert schedule.margins is not None, "only the gated rule weighs steps, and it has the margins"
         dyn = model.dynamics
         prior = dyn.A @ Sigma[:-1][rows] @ dyn.A.T + dyn.Q + dyn.F @ Lambda[:-1][rows] @ dyn.F.T
-        choice[rows], risk[rows] = gated_choice(model, schedule.margins[rows], noise_variances(model, prior))
+        gate = None if gates is None else np.asarray(gates, dtype=float)[rows]
+        choice[rows], risk[rows] = gated_choice(model, schedule.margins[rows], noise_variances(model, prior), gate)
     return choice, risk

@@ -28,7 +28,7 @@ import numpy as np
 
 from simba_cli.belief.chance import bounds, holds, symbols
 from simba_cli.belief.model import BeliefModel
-from simba_cli.belief.noise import NoiseSchedule, gated_choice, noise_schedule
+from simba_cli.belief.noise import NoiseSchedule, gated_choice, noise_schedule, step_gates
 from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
@@ -68,6 +68,7 @@ class _Steps:
     Sigma: np.ndarray
     Lambda: np.ndarray
     risk: np.ndarray
+    gate: np.ndarray
     p_in: np.ndarray
     p_out: np.ndarray
     inside: np.ndarray
@@ -85,7 +86,8 @@ class _Steps:
 class BeliefPath(_Steps):
     """The beliefs after each step of one control sequence, with the chance-constraint bounds per step.
 
-    means (s, n), Sigma and Lambda (s, n, n), risk (s,) after each step's measurement, p_in and p_out (s, P)
+    means (s, n), Sigma and Lambda (s, n, n), risk (s,) after each step's measurement, gate (s,) the gated
+    rule's gate at it (`Allowance`), p_in and p_out (s, P)
     lower bounds on P(inside) and P(outside) per proposition for the executed closed loop (the model's bound
     less the risk accumulated before the step), inside and outside (s, P) whether the bound reaches the
     threshold. `controls` (s, m) are the nominal controls that produced them."""
@@ -141,6 +143,16 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
     return out
 
 
+@dataclass(frozen=True, eq=False)
+class Allowance:
+    """How the gated rule sets the gate of each step (docs/noise-rules.md): `gates` (k, steps) as a plan records
+    them, or `shares` (k,) of the budget left (the planned allocation, `noise.step_gates`); with neither, the
+    problem's gate at every step."""
+
+    gates: np.ndarray | None = None
+    shares: np.ndarray | None = None
+
+
 def covariance_recursion(
     model: BeliefModel,
     Sigma: np.ndarray,
@@ -149,12 +161,13 @@ def covariance_recursion(
     *,
     positions: np.ndarray | None = None,
     risk: np.ndarray | float | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Sigma, Lambda and the risk after each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk (k,)
-    (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps, d)
-    the nominal positions, from which the problem's noise rule picks R (eq. (5) or the gated rule, `noise.py`)
-    -> (k, steps, n, n) twice and the risk (k, steps). Given R, or under the paper's rule, the risk stays at
-    its start.
+    allowance: Allowance | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Sigma, Lambda, the risk and the gate of each step (eq. (6)-(8)): Sigma, Lambda (k, n, n), the start risk
+    (k,) (default 0) and either R (k, steps, p, p) the measurement noise of each step, or `positions` (k, steps,
+    d) the nominal positions, from which the problem's noise rule picks R (eq. (5) or the gated rule, `noise.py`)
+    with the gates of `allowance` -> (k, steps, n, n) twice, the risk after each step and the gate in force
+    at each step's measurement (k, steps). Given R, or under the paper's rule, the risk stays at its start.
 
     The rule's choice is `noise_schedule` for all steps at once, and `gated_choice` inside the recursion
     (`_recursion`) at the steps whose R depends on the predicted covariance; the risk is the sum of the
@@ -168,17 +181,23 @@ def covariance_recursion(
     else:
         schedule = None
     k = R.shape[0]
-    Sigma, Lambda, charged = _recursion(model, Sigma, Lambda, R, schedule)
     start = np.zeros(k) if risk is None else np.broadcast_to(np.asarray(risk, dtype=float), (k,))
-    return Sigma, Lambda, start[:, None] + np.cumsum(charged, axis=1)
+    return _recursion(model, Sigma, Lambda, R, schedule, start, allowance or Allowance())
 
 
 def _recursion(
-    model: BeliefModel, Sigma: np.ndarray, Lambda: np.ndarray, R: np.ndarray, schedule: NoiseSchedule | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    model: BeliefModel,
+    Sigma: np.ndarray,
+    Lambda: np.ndarray,
+    R: np.ndarray,
+    schedule: NoiseSchedule | None,
+    start: np.ndarray,
+    allowance: Allowance,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Sigma and Lambda after each step with the measurement noise R (k, steps, p, p), except at the steps
-    `schedule` weighs, where `gated_choice` picks R from the predicted covariance -> (k, steps, n, n) twice
-    and the risk charged at each step (k, steps) (0 where nothing is weighed).
+    `schedule` weighs, where `gated_choice` picks R from the predicted covariance at the step's gate
+    (`allowance`) -> (k, steps, n, n) twice, the risk after each step (start (k,) plus the charges so far,
+    summed in step order) and the gate of each step (k, steps).
 
     Both covariances are carried as upper triangles, so they are symmetric by construction. One product
     per step gives Sigma^- and the array [[S, C Sigma^-], [Sigma^- C^T, X]] with the innovation covariance
@@ -206,7 +225,10 @@ def _recursion(
     state[0, :, :u] = np.reshape(Sigma, (k, n * n))[:, upper]
     state[..., u] = 1.0
     state[:steps, :, u + 1 :] = np.reshape(R, (k, steps, p * p)).swapaxes(0, 1)
-    charged = np.zeros((k, steps))
+    spent = np.array(start, dtype=float)
+    risk_out = np.empty((k, steps))
+    gates = _fixed_gates(model, allowance, k, steps)
+    shares = allowance.shares
     weighed = [False] * steps if schedule is None else schedule.weighed
     if any(weighed):
         shift = noise.R - noise.R[noise.entries]
@@ -218,12 +240,15 @@ def _recursion(
     for t in range(steps):
         np.matmul(state[t], predict_map, out=predicted)
         np.matmul(Lambda, spread_map, out=spread)
+        if shares is not None:
+            gates[:, t] = step_gates(model, shares, spent)
         if weighed[t]:
             # only the gated rule's schedule weighs a step, and it always has the margins
             assert schedule is not None and schedule.margins is not None
             rows = np.flatnonzero(schedule.weigh[:, t])
             variances = (predicted[rows, :u] + spread[rows]) @ noise.quadratic
-            choice, charged[rows, t] = gated_choice(model, schedule.margins[rows, t], variances)
+            choice, charge = gated_choice(model, schedule.margins[rows, t], variances, gates[rows, t])
+            spent[rows] += charge
             if noise.fold_exact:
                 array[rows, :p, :p] += shift[choice]
             else:
@@ -233,18 +258,31 @@ def _recursion(
         correction = (W_T @ W_T.swapaxes(-1, -2)).reshape(k, n * n)[:, upper]
         np.subtract(predicted[:, :u], correction, out=state[t + 1, :, :u])
         Lambda = np.add(spread, correction, out=Lambda_out[t])
+        risk_out[:, t] = spent
     shape = (k, steps, n, n)
     return (
         state[1:, :, :u].swapaxes(0, 1)[..., full].reshape(shape),
         Lambda_out.swapaxes(0, 1)[..., full].reshape(shape),
-        charged,
+        risk_out,
+        gates,
     )
+
+
+def _fixed_gates(model: BeliefModel, allowance: Allowance, k: int, steps: int) -> np.ndarray:
+    """The gates (k, steps) of an allowance that gives them, or the problem's gate; a planned allowance's are
+    filled in step by step (`step_gates`)."""
+    if allowance.gates is not None:
+        gates = np.asarray(allowance.gates, dtype=float)
+        if gates.shape[-1] != steps:
+            raise PlanningError(f"an allowance needs one gate per step ({steps}), got shape {gates.shape}")
+        return np.array(np.broadcast_to(gates, (k, steps)))
+    return np.full((k, steps), model.noise.gate)
 
 
 def step(model: BeliefModel, belief: Belief, control: np.ndarray) -> Belief:
     """One belief step under nominal control u_check (m,) (eq. (6)-(8))."""
     mean = nominal_rollout(model, belief.mean, np.asarray(control, dtype=float)[None, :])
-    Sigma, Lambda, risk = covariance_recursion(
+    Sigma, Lambda, risk, _ = covariance_recursion(
         model, belief.Sigma[None], belief.Lambda[None], positions=mean[None, :, model.position], risk=belief.risk
     )
     return Belief(mean[0], Sigma[0, 0], Lambda[0, 0], float(risk[0, 0]))
@@ -296,10 +334,11 @@ def propagate_batch(
     controls: np.ndarray,
     *,
     valid: Callable[[BeliefBatch], np.ndarray] | None = None,
+    allowance: Allowance | None = None,
 ) -> BeliefBatch:
     """Propagate k control sequences (k, steps, m) from one start belief (or k stacked starts given as a
     Belief with a leading k axis or a (means, Sigma, Lambda[, risk]) tuple), with the bounds and labels per
-    step.
+    step; the gated rule's gates come from `allowance` (default the problem's gate).
 
     `valid(batch) -> (k, steps) bool` is an optional predicate; `lengths` counts each row's leading
     valid steps. Cost per step: one batched recursion over all k; bounds for all steps in one call."""
@@ -309,11 +348,13 @@ def propagate_batch(
     k, steps = controls.shape[:2]
     mean0, Sigma0, Lambda0, risk0 = _start_arrays(model, belief, k)
     means = nominal_rollout(model, mean0, controls)
-    Sigma, Lambda, risk = covariance_recursion(model, Sigma0, Lambda0, positions=means[..., model.position], risk=risk0)
+    Sigma, Lambda, risk, gate = covariance_recursion(
+        model, Sigma0, Lambda0, positions=means[..., model.position], risk=risk0, allowance=allowance
+    )
     before = label_risk(model, risk0, risk)
     p_in, p_out = bounds(model, means, Sigma + Lambda, before if before is not None and before.any() else None)
     inside, outside = holds(model, p_in, p_out)
-    fields = (controls, means, Sigma, Lambda, risk, p_in, p_out, inside, outside)
+    fields = (controls, means, Sigma, Lambda, risk, gate, p_in, p_out, inside, outside)
     batch = BeliefBatch(*fields, np.full(k, steps))
     if valid is None:
         return batch
@@ -327,9 +368,13 @@ def propagate(
     steps: int | None = None,
     *,
     valid: Callable[[BeliefPath], np.ndarray] | None = None,
+    gates: np.ndarray | None = None,
+    share: float | None = None,
 ) -> BeliefPath:
     """Propagate one control sequence (steps, m), or one control (m,) held for `steps` steps, with the
-    bounds and labels per step; rows are the beliefs after each step (the start is not repeated).
+    bounds and labels per step; rows are the beliefs after each step (the start is not repeated). The gated
+    rule's gate of each step: `gates` (steps,) as a plan records them, or a `share` of the budget left (the
+    planned allocation), else the problem's.
 
     `valid(path) -> (steps,) bool` is an optional predicate; the path is cut before its first invalid
     step. Runs as a batch of one: it agrees with the same row of a larger `propagate_batch` to rounding
@@ -341,7 +386,13 @@ def propagate(
         controls = np.broadcast_to(controls, (steps, controls.shape[0]))
     elif steps is not None and steps != len(controls):
         raise PlanningError(f"steps={steps} does not match {len(controls)} controls")
-    row = propagate_batch(model, belief, controls[None])
+    if gates is not None and share is not None:
+        raise PlanningError("propagate takes gates or a share, not both")
+    allowance = Allowance(
+        gates=None if gates is None else np.asarray(gates, dtype=float)[None],
+        shares=None if share is None else np.array([float(share)]),
+    )
+    row = propagate_batch(model, belief, controls[None], allowance=allowance)
     path = BeliefPath(*(getattr(row, f)[0] for f in _FIELDS))
     if valid is None:
         return path

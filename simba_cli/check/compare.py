@@ -125,12 +125,24 @@ def _atoms_text(symbol: frozenset[Atom]) -> list[str]:
     return sorted(str(a) for a in symbol)
 
 
+def control_gates(stored, gate: float) -> np.ndarray:
+    """The gate of each of a stored plan's controls: its steps' gates, the problem's `gate` past its last step
+    (where the file's steps and controls disagree in number, which the check reports)."""
+    N = len(stored.nominal_controls)
+    return np.concatenate([stored.gates[:N], np.full(max(N - len(stored.gates), 0), gate)])
+
+
 def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANCE) -> CheckReport:
     """The static check of a stored plan (the `StoredPlan` of `io.plan.load_plan`): `verify_plan`
     re-propagates the belief from the problem's initial belief and the plan's controls, relabels and runs
     the DFA; this adds the comparison of every stored belief (relative `tolerance`), control, symbol, DFA
     state and bound with the recomputed ones."""
-    result = verify_plan(problem.with_noise_rule(stored.noise_rule), stored.formula, stored.nominal_controls)
+    result = verify_plan(
+        problem.with_noise_rule(stored.noise_rule),
+        stored.formula,
+        stored.nominal_controls,
+        gates=control_gates(stored, problem.noise.gate),
+    )
     differences: list[Difference] = []
 
     def note(k: int | None, name: str, stored_value, recomputed_value, message: str) -> None:
@@ -144,8 +156,8 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
             "gate",
             stored.gate,
             gate,
-            f"the file records the gate {stored.gate:g}, but the problem's is "
-            f"{gate:g} (the re-check uses the problem's)",
+            f"the file records the problem's gate {stored.gate:g}, but the problem's is {gate:g} (the re-check uses "
+            "the gate each step records)",
         )
     refused = stored.execution_refused and result.accepting and not stored.success
     if stored.success != result.accepting and not refused:

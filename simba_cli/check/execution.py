@@ -39,7 +39,7 @@ def judge_execution(
     if not (check.accepting and problem.needs_execution_check):
         return None, None
     execution = monte_carlo(
-        problem, (formula_text, check.controls), EXECUTION_RUNS, np.random.default_rng([seed, 0x5EB])
+        problem, (formula_text, check.controls, check.gates), EXECUTION_RUNS, np.random.default_rng([seed, 0x5EB])
     )
     low = shortfalls(execution)
     if not low:

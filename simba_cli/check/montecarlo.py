@@ -11,6 +11,7 @@ import numpy as np
 from simba_cli.belief import Belief, BeliefModel, belief_model, initial_belief, noise_at, noise_index
 from simba_cli.belief.model import loewner_leq
 from simba_cli.belief.noise import scheduled_noise
+from simba_cli.check.compare import control_gates
 from simba_cli.check.intervals import clopper_pearson
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import SpecError
@@ -166,7 +167,7 @@ def _psd_root(S: np.ndarray) -> np.ndarray:
 
 def planned_noise(model: BeliefModel, verification) -> np.ndarray:
     """The `model.noise.R` index the belief model assumed at steps 1..N (N,): its noise rule's choice."""
-    return scheduled_noise(model, verification.means, verification.Sigma, verification.Lambda)[0]
+    return scheduled_noise(model, verification.means, verification.Sigma, verification.Lambda, verification.gates)[0]
 
 
 def _degradation(model: BeliefModel) -> tuple[np.ndarray, np.ndarray]:
@@ -280,9 +281,9 @@ def monte_carlo(
     point labels satisfies the formula. Runs go in chunks of CHUNK; `keep_paths` true position paths
     are kept for plotting.
 
-    `plan` is a PlanResult, a stored plan (`io.plan.load_plan`) or a (formula, controls) pair: what is
-    executed is its formula and per-step nominal controls; the claims are the labels re-checked under the
-    plan's noise rule (a pair: the problem's). `rng` is a numpy Generator or a seed (int >= 0) for one."""
+    `plan` is a PlanResult, a stored plan (`io.plan.load_plan`) or a (formula, controls[, gates]) tuple: what
+    is executed is its formula and per-step nominal controls; the claims are the labels re-checked under the
+    plan's noise rule at its steps' gates (a tuple: the problem's rule, and its gate without gates). `rng` is a numpy Generator or a seed (int >= 0) for one."""
     rng = _generator(rng)
     if filter_noise not in FILTER_NOISE:
         raise SpecError(
@@ -292,12 +293,13 @@ def monte_carlo(
         raise SpecError(f"the number of runs must be positive, got {runs}", field="runs")
     start = time.perf_counter()
     if isinstance(plan, tuple):
-        formula, controls = plan
+        formula, controls, gates = plan if len(plan) == 3 else (*plan, None)
     else:
         formula, controls, problem = plan.formula, plan.nominal_controls, problem.with_noise_rule(plan.noise_rule)
+        gates = control_gates(plan, problem.noise.gate)
     model = belief_model(problem)
     b0 = initial_belief(problem)
-    verification = verify_plan(problem, formula, controls, b0)
+    verification = verify_plan(problem, formula, controls, b0, gates=gates)
     nominal = verification.means
     steps = len(nominal)
     planned = planned_noise(model, verification) if len(nominal) > 1 else None

@@ -19,6 +19,7 @@ from simba_cli.belief import Belief, belief_model, bounds, holds, label_risk, pr
 from simba_cli.belief import initial_belief as problem_initial_belief
 from simba_cli.logic import problem_dfa
 from simba_cli.logic.evaluate import satisfies
+from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
 CONTROL_TOLERANCE = 1e-9
@@ -30,12 +31,14 @@ class Verification:
 
     Per step k = 0..N (the initial belief is step 0): nominal means, Sigma, Lambda, the risk after the step's
     measurement, DFA state after reading the label, the label itself, and the bounds (p_in, p_out) per
-    proposition for the executed closed loop; `controls` (N x m); `noise_rule` the rule the beliefs follow."""
+    proposition for the executed closed loop; `controls` (N x m) and `gates` (N,) the gated rule's gate at each
+    step's measurement (k = 1..N); `noise_rule` the rule the beliefs follow."""
 
     accepting: bool
     reason: str
     failed_step: int | None
     controls: np.ndarray
+    gates: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
@@ -48,15 +51,12 @@ class Verification:
     noise_rule: str = "gated"
     blocking: tuple[Atom, ...] = ()
 
-    @property
-    def ok(self) -> bool:
-        return self.accepting
-
 
 class _Trace(TypedDict):
     """The fields of a `Verification` that every outcome of `verify_plan` shares, whichever step failed."""
 
     controls: np.ndarray
+    gates: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
     Lambda: np.ndarray
@@ -69,12 +69,18 @@ class _Trace(TypedDict):
 
 
 def verify_plan(
-    problem: Problem, dfa_or_formula, controls: np.ndarray, initial_belief: Belief | None = None
+    problem: Problem,
+    dfa_or_formula,
+    controls: np.ndarray,
+    initial_belief: Belief | None = None,
+    gates: np.ndarray | None = None,
 ) -> Verification:
     """Re-check a plan from scratch: propagate `initial_belief` (default: the problem's b0) under the per-step
-    nominal `controls` (N x m) by the problem's noise rule, check control and state bounds, relabel every
-    belief (less its risk), run the DFA on L(b_0) ... L(b_N) and evaluate the formula on that trace directly;
-    accepting or not, with the first failing step and the reason."""
+    nominal `controls` (N x m) by the problem's noise rule at the plan's per-step `gates` (N,) (default the
+    problem's gate), check control and state bounds, relabel every belief (less its risk), run the DFA on
+    L(b_0) ... L(b_N) and evaluate the formula on that trace directly; accepting or not, with the first failing
+    step and the reason. The gates only decide which R the model uses; every use is charged its own bound, so
+    any gates give a sound check (docs/noise-rules.md)."""
     if isinstance(dfa_or_formula, str):
         formula = dfa_or_formula
         dfa = problem_dfa(problem, formula)[0]
@@ -85,8 +91,11 @@ def verify_plan(
     system = problem.system
     U = np.asarray(controls, dtype=float).reshape(-1, model.m)
     b0 = problem_initial_belief(problem) if initial_belief is None else initial_belief
+    G = np.full(len(U), model.noise.gate) if gates is None else np.asarray(gates, dtype=float).reshape(-1)
+    if len(G) != len(U):
+        raise PlanningError(f"a plan needs one gate per control: {len(U)} controls, {len(G)} gates")
     if len(U):
-        path = propagate(model, b0, U)
+        path = propagate(model, b0, U, gates=G)
         means = np.concatenate([b0.mean[None], path.means])
         Sigma = np.concatenate([b0.Sigma[None], path.Sigma])
         Lambda = np.concatenate([b0.Lambda[None], path.Lambda])
@@ -99,6 +108,7 @@ def verify_plan(
     alphabet = frozenset(dfa.atoms)
     result: _Trace = dict(
         controls=U,
+        gates=G,
         means=means,
         Sigma=Sigma,
         Lambda=Lambda,

@@ -4,7 +4,7 @@ back) and CSV (one row a step, an export for spreadsheets and data frames), writ
 Field names are stable: problem, problem_sha256, formula, planner, seed, noise_rule, gate, options, success,
 time_s, iterations, belief_tree_size, guide_tree_size, guide_found, execution (the execution judge's
 {runs, refused, shortfalls}, or null), controls [{u_check, steps}], and steps
-[{k, nominal_state, nominal_control, Sigma, Lambda, risk, dfa_state, symbol, bounds}]; the model
+[{k, nominal_state, nominal_control, Sigma, Lambda, risk, gate, dfa_state, symbol, bounds}]; the model
 `io.planfile.PlanFile` documents them (schemas/plan.schema.json is its schema), and every JSON plan written or
 read is validated with it.
 """
@@ -71,6 +71,7 @@ def plan_document(result, problem) -> dict:
                     "Sigma": v.Sigma[k].tolist(),
                     "Lambda": v.Lambda[k].tolist(),
                     "risk": float(v.risk[k]),
+                    "gate": float(v.gates[k - 1]) if k and v.noise_rule == "gated" else None,
                     "dfa_state": int(v.dfa_states[k]) if k < len(v.dfa_states) else None,
                     "symbol": sorted(str(a) for a in v.symbols[k]),
                     "bounds": {
@@ -215,7 +216,8 @@ class StoredPlan:
     Steps k = 0..N: `means`, `Sigma`, `Lambda`, `risk` (N+1 rows), `step_controls` (N rows: each step's
     `nominal_control` but the last), `symbols`, `dfa_states`, and `p_in`, `p_out` (N+1, P) in
     `propositions` order; `nominal_controls` (N, m) is the expansion of the `controls` segments,
-    `noise_rule` the rule the plan's beliefs follow, `gate` the gated rule's level it records, `success`
+    `noise_rule` the rule the plan's beliefs follow, `gate` the problem's gate it records and `gates` (N,) each
+    step's (the problem's where the file has none, as under the paper's rule), `success`
     whether the file says the plan satisfies its formula (false for a partial plan), and `execution_refused`
     whether `simba plan`'s execution judge refused it (its `execution` record)."""
 
@@ -223,6 +225,7 @@ class StoredPlan:
     success: bool
     noise_rule: str
     gate: float | None
+    gates: np.ndarray
     nominal_controls: np.ndarray
     means: np.ndarray
     Sigma: np.ndarray
@@ -343,6 +346,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         noise_rule=spec.noise_rule,
         execution_refused=spec.execution is not None and spec.execution.refused,
         gate=spec.gate,
+        gates=np.array([problem.noise.gate if st.gate is None else st.gate for st in steps[1:]], dtype=float),
         nominal_controls=controls,
         means=np.array([st.nominal_state for st in steps], dtype=float),
         Sigma=np.array([st.Sigma for st in steps], dtype=float),

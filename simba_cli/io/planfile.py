@@ -22,7 +22,7 @@ from simba_cli.problem.compiled import NOISE_RULES
 from simba_cli.problem.loader import allowed_keys, field_path, quoted, unknown_key
 from simba_cli.problem.model import MAX_PLAN_STEPS
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 PLAN_SOURCES = (*PLANNERS, "steer")
 """What a plan file's `planner` names: one of the planners, or steer (`simba steer`'s plan through waypoints)."""
 
@@ -172,6 +172,14 @@ class PlanStep(_Strict):
         "step's measurement (gated noise rule); the next step's bounds subtract it. 0 under the paper's "
         "rule.",
     )
+    gate: float | None = Field(
+        ge=0,
+        le=1,
+        allow_inf_nan=False,
+        description="The gated rule's gate at this step's measurement (k >= 1): the largest chance that the state "
+        "gets a worse R than the model uses, which decides the R (docs/noise-rules.md). The planned allocation "
+        "sets it per step; null at k = 0 and under the paper's rule. A format-2 plan's steps have the file's gate.",
+    )
     dfa_state: int | None = Field(description="DFA state after reading this step's symbol (null past a failure).")
     symbol: Annotated[list[str], BeforeValidator(_atoms)] = Field(
         description="Atoms that hold: `a` (inside with its probability) or `!a` (outside)."
@@ -198,7 +206,8 @@ class PlanFile(_Strict):
         ge=1,
         le=FORMAT_VERSION,
         description=f"Plan format version; simba writes {FORMAT_VERSION}. A plan without it is format 1 (before the "
-        "noise rules), read as the paper's rule with zero risk.",
+        "noise rules), read as the paper's rule with zero risk; format 2 has no per-step gates (each step has "
+        "the file's gate).",
     )
     problem: str = Field(description="Name of the problem.")
     problem_sha256: str = Field(description="SHA-256 of the problem file's bytes.")
@@ -210,7 +219,11 @@ class PlanFile(_Strict):
     noise_rule: Literal[NOISE_RULES] = Field(  # type: ignore[valid-type]  # pydantic reads the tuple as the literals
         description="How the belief model picks R: gated (default) or paper (eq. (5))."
     )
-    gate: float | None = Field(allow_inf_nan=False, description="The gated rule's per-step level (unused by paper).")
+    gate: float | None = Field(
+        allow_inf_nan=False,
+        description="The problem's gate: its measurement_noise.gate, else the default (1 - p_max) / 20 (unused by "
+        "paper). Each step's own gate is in `steps`.",
+    )
     options: dict[str, Any] = Field(description="The planner options used (PlannerOptions).")
     success: bool = Field(description="True iff the plan satisfies the formula (checked).")
     partial: bool = Field(default=False, description="True for a best partial branch that does not satisfy.")
@@ -233,14 +246,23 @@ class PlanFile(_Strict):
 
     @model_validator(mode="before")
     @classmethod
-    def _format_1(cls, data: Any) -> Any:
-        """A format-1 plan (before the noise rules) follows the paper's rule and has no risk."""
-        if not isinstance(data, dict) or data.get("format_version", 1) != 1:
+    def _older_formats(cls, data: Any) -> Any:
+        """A format-1 plan (before the noise rules) follows the paper's rule and has no risk; a format-2 plan (before
+        the planned allocation) used the file's gate at every step."""
+        if not isinstance(data, dict) or data.get("format_version", 1) not in (1, 2):
             return data
         steps = data.get("steps")
+        if data.get("format_version", 1) == 1:
+            if isinstance(steps, list):
+                steps = [{**step, "risk": 0.0, "gate": None} if isinstance(step, dict) else step for step in steps]
+            return {"noise_rule": "paper", "gate": None, **data, "steps": steps}
+        gate = data.get("gate") if data.get("noise_rule") == "gated" else None
         if isinstance(steps, list):
-            steps = [{**step, "risk": 0.0} if isinstance(step, dict) else step for step in steps]
-        return {"noise_rule": "paper", "gate": None, **data, "steps": steps}
+            steps = [
+                {**step, "gate": gate if k else None} if isinstance(step, dict) else step
+                for k, step in enumerate(steps)
+            ]
+        return {**data, "steps": steps}
 
 
 REQUIRED = tuple(name for name, field in PlanFile.model_fields.items() if field.is_required())

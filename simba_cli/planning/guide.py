@@ -59,7 +59,7 @@ def kinematic_rollouts(
     means[..., model.position] = positions
     if sba:
         start = risk
-        S, L, risk = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
+        S, L, risk, _ = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
         charged = label_risk(model, start, risk)
     else:
         S = np.zeros((k, s, model.n, model.n))

@@ -168,6 +168,11 @@ class PlanResult:
         return self._steps.controls
 
     @property
+    def gates(self) -> np.ndarray:
+        """The gated rule's gate at each step's measurement (N,), as the plan was made with."""
+        return self._steps.gates
+
+    @property
     def nominal_states(self) -> np.ndarray:
         return self._steps.means
 
@@ -294,7 +299,7 @@ def plan(
         time_limit = options.time_limit
     deadline = None if time_limit is None else start + time_limit
     rng = np.random.default_rng(seed)
-    search = BeliefSearch(space)
+    search = BeliefSearch(space, rng.spawn(1)[0])
     sampler = GuidedSampler(rng, space.workspace, options)
     lead = strategy.lead(space)
     guide = strategy.guide(space) if strategy.guide is not None else None
@@ -424,11 +429,17 @@ class _Judged:
     count: int = 0
 
 
+def _verified(space: SearchSpace, search: BeliefSearch, vid: int) -> Verification:
+    """`verify_plan` of the branch from the root to vertex `vid`, at the gates its steps were planned with."""
+    controls, gates = search.plan_of(vid)
+    return verify_plan(space.problem, space.dfa, controls, space.start, gates=gates)
+
+
 def _judged(space: SearchSpace, search: BeliefSearch, formula_text: str, seed: int, judged: _Judged) -> bool:
     """Whether the search's solution stands: verified and, where the problem needs it, not refused by the
     execution judge. A refused solution is rejected (the search goes on, and its branch is not accepted again)."""
     assert search.solution is not None, "called when the search layer found a solution"
-    check = verify_plan(space.problem, space.dfa, search.tree.branch_controls(search.solution), space.start)
+    check = _verified(space, search, search.solution)
     execution, refusal = judge_execution(space.problem, formula_text, check, seed)
     if refusal is None:
         judged.accepted = (check, execution)
@@ -491,7 +502,7 @@ def _result(
         )
     elif search.solution is not None:
         check, result.execution = judged.accepted or (
-            verify_plan(space.problem, space.dfa, tree.branch_controls(search.solution), space.start),
+            _verified(space, search, search.solution),
             None,
         )
         result.verification = check
@@ -505,7 +516,7 @@ def _result(
         if stop in (StopReason.TIME_LIMIT, StopReason.MAX_ITERATIONS):
             result.report = failure_report(space, search, lead)
             best = result.report.best_vertex
-        result.verification = verify_plan(space.problem, space.dfa, tree.branch_controls(best), space.start)
+        result.verification = _verified(space, search, best)
         result.partial = True
     result.stats = replace(result.stats, time_s=time.perf_counter() - start)
     return result

@@ -9,7 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simba_cli.belief import propagate_batch
+from simba_cli.belief import Allowance, propagate_batch
+from simba_cli.belief.noise import ALLOCATION_SHARES
 from simba_cli.planning.expand import add_rollouts, dfa_runs
 from simba_cli.planning.space import SearchSpace
 from simba_cli.planning.steer import steer
@@ -29,11 +30,17 @@ class Blocked:
 
 
 class BeliefSearch:
-    """The belief tree of one run, its selection counts numsel(q), its best vertex and its first accepting one."""
+    """The belief tree of one run, its selection counts numsel(q), its best vertex and its first accepting one.
 
-    def __init__(self, space: SearchSpace):
+    Under the planned allocation (a gated problem with a budget, `NoiseModel.budget`) every extension spends
+    one of ALLOCATION_SHARES of the budget left per step, drawn from `allocation`: the search, not a constant,
+    decides where risk is spent. The tree's edges carry each step's nominal control and gate (`plan_of`)."""
+
+    def __init__(self, space: SearchSpace, allocation: np.random.Generator | None = None):
         self.space = space
-        self.tree = HybridTree(space.model.n, space.model.m, space.position)
+        noise = space.model.noise
+        self.allocation = allocation if noise.rule == "gated" and noise.budget is not None else None
+        self.tree = HybridTree(space.model.n, space.model.m + 1, space.position)
         self.numsel: dict[int, int] = {}
         self.best = 0
         self.solution: int | None = None
@@ -69,13 +76,20 @@ class BeliefSearch:
             system.control_bounds,
             system.state_bounds,
         )
+        shares = None
+        if self.allocation is not None:
+            shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=len(parents))
         batch = propagate_batch(
-            space.model, (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents]), controls
+            space.model,
+            (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents]),
+            controls,
+            allowance=Allowance(shares=shares),
         )
         bits = space.letters.bits(batch.inside, batch.outside)
         q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths)
         self._note_cuts(tree.q[parents], q_runs, valid, lengths, bits, batch)
-        added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk, controls)
+        edges = np.concatenate([controls, batch.gate[..., None]], axis=-1)
+        added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk, edges)
         for vid in added:
             q = int(tree.q[vid])
             if space.distance_of(q) < space.distance_of(int(tree.q[self.best])):
@@ -83,6 +97,11 @@ class BeliefSearch:
             if space.dfa.accepting_mask[q] and self.solution is None and not self._below_rejected(vid):
                 self.solution = vid
         return added
+
+    def plan_of(self, vid: int) -> tuple[np.ndarray, np.ndarray]:
+        """The per-step nominal controls (N, m) and gates (N,) from the root to vertex `vid`."""
+        payload = self.tree.branch_edges(vid)
+        return payload[:, :-1], payload[:, -1]
 
     def reject(self) -> None:
         """Drop the solution (the execution judge refused it): neither it nor a vertex below it is accepted again."""

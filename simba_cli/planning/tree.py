@@ -124,8 +124,9 @@ class _StateBucket:
 class HybridTree:
     """A tree of vertices v = (x_check, Sigma, Lambda, risk, q, parent, edge), indexed per DFA state.
 
-    `edges[v]` holds the per-step payload (steps x m) of the edge from the parent to v: the nominal controls in
-    the belief tree, the kinematic positions in the guide tree; the root has none.
+    `edges[v]` holds the per-step payload (steps x m) of the edge from the parent to v: in the belief tree each
+    step's nominal control and gate (m = controls + 1, `BeliefSearch.plan_of`), in the guide tree the kinematic
+    positions; the root has none.
     `position` lists the state indices that map onto the workspace."""
 
     def __init__(self, n: int, m: int, position, capacity: int = 1024):
@@ -210,8 +211,8 @@ class HybridTree:
             vid = int(self.parent[vid])
         return ids[::-1]
 
-    def branch_controls(self, vid: int) -> np.ndarray:
-        """The per-step payloads (steps x m) from the root to `vid`: in the belief tree, the nominal controls."""
+    def branch_edges(self, vid: int) -> np.ndarray:
+        """The per-step payloads (steps x m) of the edges from the root to `vid`."""
         parts = [self.edges[v] for v in self.branch(vid)]
         return np.concatenate(parts, axis=0) if parts else np.zeros((0, self.m))
 

@@ -96,12 +96,18 @@ from a good-measurement region cost at most a gate each, so ten of them fit in t
 class NoiseMap:
     """R(x): the R of the first listed region containing the position of x, else `default`, and the `rule` by
     which the planner's belief model picks R: "paper" (R at the nominal mean, eq. (5)) or "gated" (a region's
-    R only while the belief is in it with probability >= 1 - `gate`, the rest charged to later labels)."""
+    R only while the belief is in it with probability >= 1 - the step's gate, the rest charged to later labels).
+
+    `gate` is the problem's gate: as the file gives it, or by default the tightest threshold's slack / GATE_SHARE.
+    `budget` is the planned allocation's (docs/noise-rules.md): without a gate in the file, the planner sets each
+    step's gate to a share of what is left of the budget, the tightest threshold's slack 1 - p_max; None where
+    the file fixes the gate."""
 
     default: np.ndarray
     entries: tuple[tuple[str, np.ndarray], ...]
     rule: str = "gated"
     gate: float = 0.0025
+    budget: float | None = None
 
     @property
     def better(self) -> tuple[bool, ...]:

@@ -402,14 +402,14 @@ class _Builder:
                 self.fail(f"measurement_noise.regions[{i}].region", _unknown("region", entry.region, regions))
             R = self.covariance(f"measurement_noise.regions[{i}].R", entry.R, p, "p x p", definite=True)
             entries.append((entry.region, R))
-        return NoiseMap(default=default, entries=tuple(entries), rule=mn.rule, gate=self.gate(mn.gate))
+        slack = self.slack()
+        gate, budget = (slack / GATE_SHARE, slack) if mn.gate is None else (float(mn.gate), None)
+        return NoiseMap(default=default, entries=tuple(entries), rule=mn.rule, gate=gate, budget=budget)
 
-    def gate(self, given: float | None) -> float:
-        """The gated rule's per-step mismatch level: as given, else the tightest threshold's slack / GATE_SHARE."""
-        if given is not None:
-            return float(given)
+    def slack(self) -> float:
+        """The tightest threshold's slack 1 - p_max: the default gate's measure and the planned allocation's budget."""
         tightest = max((p.probability for p in self.spec.propositions.values()), default=0.95)
-        return (1.0 - tightest) / GATE_SHARE
+        return 1.0 - tightest
 
     def initial(self, system: System, workspace: np.ndarray) -> InitialBelief:
         ib = self.spec.initial_belief
