@@ -283,7 +283,8 @@ def monte_carlo(
 
     `plan` is a PlanResult, a stored plan (`io.plan.load_plan`) or a (formula, controls[, gates]) tuple: what
     is executed is its formula and per-step nominal controls; the claims are the labels re-checked under the
-    plan's noise rule at its steps' gates (a tuple: the problem's rule, and its gate without gates). `rng` is a numpy Generator or a seed (int >= 0) for one."""
+    plan's noise rule at its steps' gates (a tuple: the problem's rule, and its gate without gates). `rng` is a
+    numpy Generator or a seed (int >= 0) for one."""
     rng = _generator(rng)
     if filter_noise not in FILTER_NOISE:
         raise SpecError(

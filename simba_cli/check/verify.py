@@ -17,9 +17,9 @@ import numpy as np
 
 from simba_cli.belief import Belief, belief_model, bounds, holds, label_risk, propagate, symbols
 from simba_cli.belief import initial_belief as problem_initial_belief
+from simba_cli.errors import PlanningError
 from simba_cli.logic import problem_dfa
 from simba_cli.logic.evaluate import satisfies
-from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
 CONTROL_TOLERANCE = 1e-9
