@@ -133,9 +133,9 @@ class NoiseModel:
     `gate` the gated rule's level where no allocation sets it, `budget` the planned allocation's (None where
     the problem fixes the gate, `problem.compiled.NoiseMap`); `fold_exact` whether adding a candidate's
     R - R_default to an innovation covariance that holds R_default keeps its precision (`fold_is_exact`).
-    `quadratic` (n(n+1)/2, M_noise) maps a state covariance's upper triangle to the variances of the regions' half-spaces; `unsafe` (entries + 1,
-    entries) marks, per candidate R (each entry, then the default), the listed regions whose R is not below it
-    in the Loewner order (a state in them would get a worse measurement than the candidate assumes)."""
+    `quadratic` (n(n+1)/2, M_noise) maps a state covariance's upper triangle to the variances of the regions'
+    half-spaces; `unsafe` (entries + 1, entries) marks, per candidate R (each entry, then the default), the
+    listed regions whose R is not below it in the Loewner order (a state in them would get a worse measurement than the candidate assumes)."""
 
     regions: StackedRegions
     R: np.ndarray
