@@ -135,7 +135,8 @@ class NoiseModel:
     R - R_default to an innovation covariance that holds R_default keeps its precision (`fold_is_exact`).
     `quadratic` (n(n+1)/2, M_noise) maps a state covariance's upper triangle to the variances of the regions'
     half-spaces; `unsafe` (entries + 1, entries) marks, per candidate R (each entry, then the default), the
-    listed regions whose R is not below it in the Loewner order (a state in them would get a worse measurement than the candidate assumes)."""
+    listed regions whose R is not below it in the Loewner order (a state in them would get a worse measurement
+    than the candidate assumes)."""
 
     regions: StackedRegions
     R: np.ndarray
