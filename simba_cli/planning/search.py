@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import Allowance, propagate_batch
-from simba_cli.belief.noise import ALLOCATION_SHARES
+from simba_cli.belief.noise import ALLOCATION_SHARES, ALLOCATION_WEIGHTS
 from simba_cli.planning.expand import add_rollouts, dfa_runs
 from simba_cli.planning.space import SearchSpace
 from simba_cli.planning.steer import steer
@@ -78,7 +78,7 @@ class BeliefSearch:
         )
         shares = None
         if self.allocation is not None:
-            shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=len(parents))
+            shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=len(parents), p=ALLOCATION_WEIGHTS)
         batch = propagate_batch(
             space.model,
             (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents]),
