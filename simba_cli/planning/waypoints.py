@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
+from numbers import Integral
 
 import numpy as np
 
@@ -24,12 +26,21 @@ from simba_cli.problem.model import MAX_PLAN_STEPS
 
 
 def waypoint_controls(
-    problem: Problem, waypoints, *, tolerance: float | None = None, lookahead: float | None = None, hold: int = 0
+    problem: Problem,
+    waypoints,
+    *,
+    tolerance: float | None = None,
+    lookahead: float | None = None,
+    hold: int = 0,
+    dwell: Sequence[int] | None = None,
 ) -> np.ndarray:
     """Per-step nominal controls (N, m) that steer the nominal state from the initial mean to each waypoint
     (workspace coordinates, (W, d)) in turn, a leg ending at the first step within `tolerance` of its
-    waypoint, then `hold` more steps toward the last one. Defaults: tolerance one step of the guide's
-    kinematic reach, lookahead the planner's steer_lookahead (`space.resolve_options`)."""
+    waypoint. After the leg to waypoint w the controls keep steering toward it for `dwell[w]` steps (default
+    none), so that the belief takes that many measurements there, e.g. at a beacon; the next leg starts where
+    the nominal state then is. `hold` adds that many steps to the last waypoint's dwell (the two add up).
+    MAX_PLAN_STEPS counts every step, dwell included. Defaults: tolerance one step of the guide's kinematic
+    reach, lookahead the planner's steer_lookahead (`space.resolve_options`)."""
     system = problem.system
     points = np.asarray(waypoints, dtype=float)
     if points.ndim != 2 or points.shape[1] != problem.dim or not len(points):
@@ -43,6 +54,14 @@ def waypoint_controls(
             f"waypoint {int(outside[0]) + 1} {points[outside[0]].tolist()} lies outside the workspace "
             f"{problem.workspace.tolist()}",
             field="--via",
+        )
+    stays = _dwell_steps(dwell, len(points))
+    if isinstance(hold, bool) or not isinstance(hold, Integral) or hold < 0:
+        raise SpecError(f"must be a whole number of steps, 0 or more, got {hold!r}", field="--hold")
+    stays[-1] += int(hold)
+    if sum(stays) > MAX_PLAN_STEPS:
+        raise PlanningError(
+            f"the waypoints ask for {sum(stays):,} steps of dwell; a plan may have at most {MAX_PLAN_STEPS:,} steps"
         )
     ahead = resolve_options(problem, problem.planner).steer_lookahead if lookahead is None else float(lookahead)
     assert ahead is not None, "resolve_options derives steer_lookahead"
@@ -66,41 +85,60 @@ def waypoint_controls(
                     f"the steering law did not reach waypoint {w + 1} {target.tolist()} within "
                     f"{MAX_PLAN_STEPS:,} steps of plan (it is at {np.round(x[0, pos], 3).tolist()})"
                 )
-            controls, _ = steer(
-                system.A,
-                system.B,
-                system.K,
-                pos,
-                x,
-                target[None],
-                chunk,
-                ahead,
-                system.control_bounds,
-                np.tile([-np.inf, np.inf], (system.n, 1)),
-            )
-            path = _rollout(system, x[0], controls[0])
+            controls = _toward(system, pos, x, target, chunk, ahead)
+            path = _rollout(system, x[0], controls)
             near = np.flatnonzero(np.linalg.norm(path[:, pos] - target, axis=1) <= tol)
             length = int(near[0]) + 1 if len(near) else chunk
-            parts.append(controls[0, :length])
+            parts.append(controls[:length])
             x = path[length - 1][None]
             total += length
-    if total + hold > MAX_PLAN_STEPS:
-        raise PlanningError(f"the plan would have {total + hold:,} steps; a plan may have at most {MAX_PLAN_STEPS:,}")
-    if hold > 0:
-        controls, _ = steer(
-            system.A,
-            system.B,
-            system.K,
-            pos,
-            x,
-            points[-1][None],
-            hold,
-            ahead,
-            system.control_bounds,
-            np.tile([-np.inf, np.inf], (system.n, 1)),
-        )
-        parts.append(controls[0])
+        if stays[w] > 0:
+            if total + stays[w] > MAX_PLAN_STEPS:
+                raise PlanningError(
+                    f"the plan would have {total + stays[w]:,} steps with the dwell at waypoint {w + 1}; a plan "
+                    f"may have at most {MAX_PLAN_STEPS:,}"
+                )
+            controls = _toward(system, pos, x, target, stays[w], ahead)
+            parts.append(controls)
+            x = _rollout(system, x[0], controls)[-1][None]
+            total += stays[w]
+    if total > MAX_PLAN_STEPS:
+        raise PlanningError(f"the plan would have {total:,} steps; a plan may have at most {MAX_PLAN_STEPS:,}")
     return np.concatenate(parts) if parts else np.zeros((0, system.m))
+
+
+def _dwell_steps(dwell: Sequence[int] | None, count: int) -> list[int]:
+    """The dwell of each of `count` waypoints as a list of non-negative ints (none given: zeros); bad input
+    names --via, as the waypoints' own checks do."""
+    if dwell is None:
+        return [0] * count
+    stays = list(dwell)
+    if len(stays) != count:
+        raise SpecError(f"expected a dwell for each of the {count} waypoints, got {len(stays)}", field="--via")
+    for w, steps in enumerate(stays):
+        if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 0:
+            raise SpecError(
+                f"the dwell at waypoint {w + 1} must be a whole number of steps, 0 or more, got {steps!r}",
+                field="--via",
+            )
+    return [int(steps) for steps in stays]
+
+
+def _toward(system, pos: np.ndarray, x: np.ndarray, target: np.ndarray, steps: int, ahead: float) -> np.ndarray:
+    """The steering law's controls (steps, m) from the nominal state x (1, n) toward `target`, no state bounds."""
+    controls, _ = steer(
+        system.A,
+        system.B,
+        system.K,
+        pos,
+        x,
+        target[None],
+        steps,
+        ahead,
+        system.control_bounds,
+        np.tile([-np.inf, np.inf], (system.n, 1)),
+    )
+    return controls[0]
 
 
 def _rollout(system, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
@@ -121,12 +159,13 @@ def steer_plan(
     tolerance: float | None = None,
     lookahead: float | None = None,
     hold: int = 0,
+    dwell: Sequence[int] | None = None,
     field: str | None = None,
 ) -> PlanResult:
-    """A plan through `waypoints` (see `waypoint_controls`), verified like `plan`'s: success iff the
-    re-check accepts; otherwise `verification` says at which step and why it fails. As in `plan`, a formula the
-    problem cannot satisfy is a result with `unsatisfiable` set (and no steps); `field` names the formula's
-    origin in a FormulaError."""
+    """A plan through `waypoints`, dwelling `dwell[w]` steps at waypoint w and `hold` more at the last (see
+    `waypoint_controls`), verified like `plan`'s: success iff the re-check accepts; otherwise `verification`
+    says at which step and why it fails. As in `plan`, a formula the problem cannot satisfy is a result with
+    `unsatisfiable` set (and no steps); `field` names the formula's origin in a FormulaError."""
     start = time.perf_counter()
     dfa, _ = problem_dfa(problem, formula_text, field=field)
     # as in `plan`: only a DFA with no accepting run from its start is explained (which builds the automata again)
@@ -141,7 +180,7 @@ def steer_plan(
             unsatisfiable=True,
             stop=StopReason.NO_TASK_PLAN,
         )
-    controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
+    controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold, dwell=dwell)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
     execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
     success = check.accepting and refusal is None
