@@ -12,7 +12,7 @@ from simba_cli.errors import PlanningError, SpecError
 from simba_cli.io.files import check_writable
 from simba_cli.problem.documents import MAX_DATA_BYTES, read_document
 from simba_cli.problem.loader import planner_options
-from simba_cli.problem.model import MAX_SECONDS, PlannerOptions
+from simba_cli.problem.model import MAX_PLAN_STEPS, MAX_SECONDS, PlannerOptions
 
 _Every = TypeVar("_Every", bound=tuple[str, ...] | None)
 
@@ -107,10 +107,25 @@ def planner_settings(problem, settings: list[str]) -> PlannerOptions:
     return planner_options(problem, update, "--set")
 
 
-def waypoint(text: str) -> list[float]:
+def waypoint(text: str) -> tuple[list[float], int]:
+    """A `--via X,Y[,Z][@STEPS]` value: the waypoint's coordinates and the steps to dwell there (0 without @),
+    a whole number up to MAX_PLAN_STEPS, as --hold is."""
+    where, at, steps = text.partition("@")
     try:
-        return [float(x) for x in text.split(",")]
+        coordinates = [float(x) for x in where.split(",")]
     except ValueError:
         raise SpecError(
-            f"a waypoint is comma-separated coordinates such as 12.5,40, got {text!r}", field="--via"
+            f"a waypoint is comma-separated coordinates such as 12.5,40, optionally with @STEPS to dwell there, "
+            f"got {text!r}",
+            field="--via",
         ) from None
+    if not at:
+        return coordinates, 0
+    digits = steps.strip()
+    if not (digits.isascii() and digits.isdigit()) or int(digits) > MAX_PLAN_STEPS:
+        raise SpecError(
+            f"the steps to dwell at a waypoint follow @ as a whole number from 0 to {MAX_PLAN_STEPS:,}, such as "
+            f"12.5,40@8, got {text!r}",
+            field="--via",
+        )
+    return coordinates, int(digits)

@@ -481,8 +481,9 @@ def steer_cmd(
     via: list[str] = typer.Option(
         ...,
         "--via",
-        metavar="X,Y[,Z]",
-        help="A waypoint in workspace coordinates; repeat it, in order.",
+        metavar="X,Y[,Z][@STEPS]",
+        help="A waypoint in workspace coordinates; repeat it, in order. With @STEPS the plan stays there for "
+        "STEPS more steps after reaching it (e.g. at a beacon, to take its measurements) before the next leg.",
         show_default=False,
     ),
     formula: Optional[str] = typer.Option(None, "--formula", "-f", help="Name of a formula of the problem."),
@@ -495,7 +496,8 @@ def steer_cmd(
         "--hold",
         min=0,
         max=MAX_PLAN_STEPS,
-        help="Extra steps toward the last waypoint at the end (at most 100,000).",
+        help="Extra steps toward the last waypoint at the end (at most 100,000): the same as @STEPS on the "
+        "last waypoint, and added to it where both are given.",
     ),
     tolerance: Optional[float] = typer.Option(
         None,
@@ -514,7 +516,11 @@ def steer_cmd(
     Is the problem feasible at all, and where does it break? Exit 0 when the plan satisfies the formula, 1 with
     the first failing step and the literal it needed, 2 on bad input.
 
-    Example: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json
+    A waypoint written X,Y@STEPS is held for STEPS more steps once reached, e.g. to localize at a beacon before
+    going on; --hold N adds N such steps at the last waypoint.
+
+    Examples: simba steer problems/corridor.yaml --via 5,5 --via 10,10 --via 17,10 -o out/steered.json;
+    simba steer problems/corridor.yaml --via 4,4@10 --via 10,10 --via 17,10 (10 steps at the beacon first)
     """
     writable(output, "--output")
     json_path(output, "the plan", "--output")
@@ -522,7 +528,9 @@ def steer_cmd(
     problem = read_problem(problem_file).with_noise_rule(noise_rule)
     text, field = task(problem, formula, ltlf)
     with naming_the_problem(problem, "--via"):
-        result = steer_plan(problem, text, [waypoint(w) for w in via], tolerance=tolerance, hold=hold, field=field)
+        parsed = [waypoint(w) for w in via]
+        points, dwell = [point for point, _ in parsed], [steps for _, steps in parsed]
+        result = steer_plan(problem, text, points, tolerance=tolerance, hold=hold, dwell=dwell, field=field)
     if result.unsatisfiable:
         out.print(f"[bold red]plan fails[/bold red]: {escape(result.reason)}", highlight=False)
         raise typer.Exit(EXIT_FAILED)
