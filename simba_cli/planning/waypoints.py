@@ -42,7 +42,12 @@ def waypoint_controls(
     MAX_PLAN_STEPS counts every step, dwell included. Defaults: tolerance one step of the guide's kinematic
     reach, lookahead the planner's steer_lookahead (`space.resolve_options`)."""
     system = problem.system
-    points = np.asarray(waypoints, dtype=float)
+    try:
+        points = np.asarray(waypoints, dtype=float)
+    except (TypeError, ValueError):  # waypoints of different lengths, or not numbers
+        raise SpecError(
+            f"expected waypoints with {problem.dim} coordinates each, got {waypoints!r}", field="--via"
+        ) from None
     if points.ndim != 2 or points.shape[1] != problem.dim or not len(points):
         raise SpecError(f"expected waypoints with {problem.dim} coordinates each, got {points.tolist()}", field="--via")
     if not np.isfinite(points).all():
