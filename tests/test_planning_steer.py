@@ -1,6 +1,8 @@
 """The steering law of a belief-tree extension (planning.steer): saturated controls inside the control bounds,
 nominal positions that reach the sample, and the valid length cut at the first state-bound violation, all
-checked by rolling the returned controls out through x' = A x + B u independently."""
+checked by rolling the returned controls out through x' = A x + B u independently. Then the plans steered
+through waypoints (planning.waypoints) that dwell at a waypoint: the steps they add, where the nominal stays,
+and what a dwell at the corridor's beacon does to the belief."""
 
 from __future__ import annotations
 
@@ -8,9 +10,13 @@ import numpy as np
 import pytest
 
 from simba_cli.belief import belief_model
+from simba_cli.errors import PlanningError, SpecError
 from simba_cli.planning.steer import steer
+from simba_cli.planning.waypoints import steer_plan, waypoint_controls
+from simba_cli.problem.model import MAX_PLAN_STEPS
 
 FREE = np.array([[-np.inf, np.inf], [-np.inf, np.inf], [-2.0, 2.0], [-2.0, 2.0]])  # velocity bounds only
+THROUGH = [[5.0, 5.0], [10.0, 10.0], [17.0, 10.0]]  # corridor: the beacon's corner, the gap, the goal
 
 
 @pytest.fixture(scope="module")
@@ -129,3 +135,86 @@ def test_rows_are_independent(model, corridor):
         )
         np.testing.assert_allclose(one[0], batch[r], rtol=1e-12, atol=1e-12)  # BLAS rounding
         assert length[0] == lengths[r]
+
+
+def test_a_dwell_adds_its_steps_right_after_the_leg_to_its_waypoint(model, corridor):
+    """With STEPS of dwell at the first waypoint the controls are the leg to it, then exactly STEPS more, and
+    only then the next legs; during the dwell the nominal position stays within the distance at which the
+    leg reached the waypoint and closes in on it."""
+    leg = waypoint_controls(corridor, THROUGH[:1])
+    reached = len(leg)
+    for steps in (1, 8, 25):
+        alone = waypoint_controls(corridor, THROUGH[:1], dwell=[steps])
+        assert len(alone) == reached + steps
+        np.testing.assert_array_equal(alone[:reached], leg)
+        whole = waypoint_controls(corridor, THROUGH, dwell=[steps, 0, 0])
+        np.testing.assert_array_equal(whole[: reached + steps], alone)
+        assert len(whole) > len(alone)  # the legs to the gap and the goal follow
+        path = rollout(model, corridor.initial.mean[None], alone[None])[0]
+        dist = np.linalg.norm(path[:, :2] - THROUGH[0], axis=1)
+        arrival = dist[reached - 1]
+        assert np.all(dist[reached - 1 :] <= arrival + 1e-9) and dist[-1] < arrival
+
+
+def test_hold_is_dwell_at_the_last_waypoint_and_the_two_add_up(corridor):
+    base = waypoint_controls(corridor, THROUGH)
+    assert len(waypoint_controls(corridor, THROUGH, dwell=[0, 0, 7])) == len(base) + 7
+    held = waypoint_controls(corridor, THROUGH, hold=7)
+    np.testing.assert_array_equal(waypoint_controls(corridor, THROUGH, dwell=[0, 0, 7]), held)
+    np.testing.assert_array_equal(waypoint_controls(corridor, THROUGH, dwell=[0, 0, 3], hold=4), held)
+    np.testing.assert_array_equal(waypoint_controls(corridor, THROUGH, dwell=[0, 0, 0]), base)
+
+
+def test_the_plan_step_limit_counts_the_dwell(corridor):
+    with pytest.raises(PlanningError, match="at most 100,000"):
+        waypoint_controls(corridor, THROUGH, dwell=[MAX_PLAN_STEPS // 2, 0, 0], hold=MAX_PLAN_STEPS // 2 + 1)
+    # the dwell alone fits, but not after the leg that reaches its waypoint
+    with pytest.raises(PlanningError, match="with the dwell at waypoint 1"):
+        waypoint_controls(corridor, THROUGH, dwell=[MAX_PLAN_STEPS, 0, 0])
+
+
+@pytest.mark.parametrize(
+    ("dwell", "hold", "field"),
+    [
+        ([1, 2], 0, "--via"),
+        ([-1, 0, 0], 0, "--via"),
+        ([1.5, 0, 0], 0, "--via"),
+        ([True, 0, 0], 0, "--via"),
+        (None, -1, "--hold"),
+    ],
+)
+def test_a_dwell_is_a_whole_number_of_steps_for_each_waypoint(corridor, dwell, hold, field):
+    with pytest.raises(SpecError) as caught:
+        waypoint_controls(corridor, THROUGH, dwell=dwell, hold=hold)
+    assert caught.value.field == field
+
+
+def test_waypoints_of_different_lengths_are_bad_input(corridor):
+    with pytest.raises(SpecError, match="2 coordinates each") as caught:
+        waypoint_controls(corridor, [[5.0, 5.0], [1.0, 2.0, 3.0]])
+    assert caught.value.field == "--via"
+
+
+def test_dwelling_at_the_beacon_tightens_the_belief_more_than_passing_through(corridor):
+    """The corridor's beacon gives position fixes 80 times better than elsewhere: a plan that dwells at its
+    corner leaves it with a tighter belief (Sigma + Lambda) than one that passes, and its filter covariance
+    Sigma gets below the least that passing ever reaches; during the dwell the belief does not widen."""
+    beacon = corridor.regions["beacon"]
+    plans = {
+        "through": steer_plan(corridor, corridor.formula(), THROUGH),
+        "dwell": steer_plan(corridor, corridor.formula(), THROUGH, dwell=[20, 0, 0]),
+    }
+    spread, sigma, leaving = {}, {}, {}
+    for name, result in plans.items():
+        assert result.success, result.reason
+        check = result.verification
+        spread[name] = np.trace((check.Sigma + check.Lambda)[:, :2, :2], axis1=1, axis2=2)
+        sigma[name] = np.trace(check.Sigma[:, :2, :2], axis1=1, axis2=2)
+        inside = np.flatnonzero(beacon.contains(check.means[:, :2]))
+        leaving[name] = int(inside[-1])  # the last step whose nominal position is in the beacon
+    reached = len(waypoint_controls(corridor, THROUGH[:1]))
+    assert leaving["through"] >= reached and leaving["dwell"] >= reached + 20
+    assert spread["dwell"][leaving["dwell"]] < spread["through"][leaving["through"]]
+    assert sigma["dwell"].min() < sigma["through"].min()
+    during = spread["dwell"][reached : reached + 21]
+    assert np.all(np.diff(during) <= 1e-12) and during[-1] < during[0]
