@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -339,3 +340,42 @@ def test_steer_verifies_waypoints_and_names_what_fails(tmp_path, capsys):
     assert "plan fails" in text and "it needed !wall" in text
     assert main(["steer", corridor, "--via", "10,30"]) == 2
     assert "outside the workspace" in capsys.readouterr().err
+
+
+def _steered_steps(capsys, *args: str) -> int:
+    """The number of steps `simba steer` reports for a plan that holds."""
+    assert main(["steer", CORRIDOR, *args]) == 0
+    text = capsys.readouterr().out
+    assert "plan holds" in text, text
+    return int(re.search(r"(\d+) steps through", text).group(1))
+
+
+def test_steer_dwells_at_a_waypoint_given_with_at(capsys):
+    """@STEPS on the last waypoint adds exactly STEPS steps, as --hold does, and the two add up; @0 is no
+    dwell; a dwell at an earlier waypoint makes the plan longer and it still holds."""
+    base = _steered_steps(capsys, "--via", "5,5", "--via", "10,10", "--via", "17,10")
+    assert _steered_steps(capsys, "--via", "5,5", "--via", "10,10", "--via", "17,10@6") == base + 6
+    assert _steered_steps(capsys, "--via", "5,5", "--via", "10,10", "--via", "17,10@2", "--hold", "4") == base + 6
+    assert _steered_steps(capsys, "--via", "5,5@0", "--via", "10,10", "--via", "17,10") == base
+    assert _steered_steps(capsys, "--via", "5,5@10", "--via", "10,10", "--via", "17,10") > base + 5
+
+
+@pytest.mark.parametrize("given", ["5,5@x", "5,5@-1", "5,5@1.5", "5,5@", "5,5@ ", "5,5@2@3", "5,5@100001"])
+def test_a_bad_dwell_is_bad_input_naming_via(capsys, given):
+    assert main(["steer", CORRIDOR, "--via", given, "--via", "17,10"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "\n\n" not in err.strip()
+    message = " ".join(err.split())
+    assert "--via" in message and repr(given) in message and "whole number" in message, message
+
+
+def test_dwelling_at_the_harbour_radar_takes_the_fix_the_gate_needs(capsys):
+    """The example of docs/problem-format.md: with a 3 m tolerance the leg to the radar strip turns back at its
+    edge, before the belief is surely in it, and the plan fails at the gate; 3 steps of dwell there take the
+    fix and the plan holds."""
+    harbour = str(PROBLEMS / "suite" / "harbour.yaml")
+    rest = ["--via", "15,10", "--via", "25,10", "--via", "36,4", "--hold", "10", "--tolerance", "3", "-f", "dock"]
+    assert main(["steer", harbour, "--via", "11,17", *rest]) == 1
+    assert "it needed !o" in capsys.readouterr().out
+    assert main(["steer", harbour, "--via", "11,17@3", *rest]) == 0
+    assert "plan holds" in capsys.readouterr().out
