@@ -370,7 +370,7 @@ def test_a_bad_dwell_is_bad_input_naming_via(capsys, given):
 
 
 def test_dwelling_at_the_harbour_radar_takes_the_fix_the_gate_needs(capsys):
-    """The example of docs/problem-format.md: with a 3 m tolerance the leg to the radar strip turns back at its
+    """The example of the README: with a 3 m tolerance the leg to the radar strip turns back at its
     edge, before the belief is surely in it, and the plan fails at the gate; 3 steps of dwell there take the
     fix and the plan holds."""
     harbour = str(PROBLEMS / "suite" / "harbour.yaml")
