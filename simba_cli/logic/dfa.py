@@ -106,6 +106,33 @@ class Dfa:
         common = int(np.bitwise_and.reduce(letters)) if letters else 0
         return tuple(atom for j, atom in enumerate(self.atoms) if common >> j & 1)
 
+    def needed_atoms(self, q: int) -> tuple[Atom, ...]:
+        """The atoms that every accepting run from q reads at some later step: those without which no accepting
+        state can be reached from q (none if q accepts, since the trace may end there, and none if no accepting
+        state is reachable at all). `necessary_atoms` is the per-step notion (the atoms of every symbol of one
+        step); this one is over the whole rest of the run. It reads the whole alphabet, the transitions pruning
+        removed included, so it holds for every trace over the alphabet, not only the ones the task planner
+        searches."""
+        if q < 0 or not self._reaches_accepting(q, 0):
+            return ()
+        return tuple(atom for j, atom in enumerate(self.atoms) if not self._reaches_accepting(q, 1 << j))
+
+    def _reaches_accepting(self, q: int, avoid: int) -> bool:
+        """Whether some accepting state is reachable from q (q itself included) by symbols of the alphabet that
+        hold none of the atoms of the bitmask `avoid`."""
+        letters = [bits for bits in self.alphabet if not bits & avoid]
+        seen, queue = {q}, deque([q])
+        while queue:
+            r = queue.popleft()
+            if r in self.accepting:
+                return True
+            for bits in letters:
+                nxt = int(self.table[r, bits])
+                if nxt >= 0 and nxt not in seen:
+                    seen.add(nxt)
+                    queue.append(nxt)
+        return False
+
     def edges(self) -> dict[tuple[int, int], list[int]]:
         """(q, q') -> the bitmasks taking q to q', without the transitions pruning removed."""
         out: dict[tuple[int, int], list[int]] = {}
