@@ -9,6 +9,7 @@ from simba_cli.geometry.adjacency import (
     step_bound,
     symbol_distances,
 )
+from simba_cli.geometry.polytopes import box_growth, standardized_depth
 from simba_cli.geometry.realizable import (
     realizable_symbols,
     spread_limit,
@@ -20,12 +21,14 @@ from simba_cli.geometry.realizable import (
 )
 
 __all__ = [
+    "box_growth",
     "FREE",
     "mean_set",
     "point_distances",
     "realizable_symbols",
     "region_adjacency",
     "spread_limit",
+    "standardized_depth",
     "start_reach",
     "step_bound",
     "sufficient_spread",

@@ -52,6 +52,48 @@ def inradius(piece: Polytope) -> float:
     return _chebyshev_radius(piece.A, piece.b, None)
 
 
+def standardized_depth(piece: Polytope, scales: np.ndarray) -> float:
+    """t* = max over x of min_j (b_j - a_j^T x) / s_j, the deepest a point gets into the piece with each face's
+    distance measured in its own unit s_j >= 0 (`scales`, one per row), by the LP: maximize t subject to
+    a_j^T x + s_j t <= b_j. A face with s_j = 0 only keeps x on its side. -inf for an empty piece; +inf when the
+    LP is unbounded (every s_j = 0) and, to stay an upper bound, when the solver does not report an optimum.
+    x is measured from the vertex centroid, so the LP sees distances of the piece's own size."""
+    d = piece.dim
+    centre = piece.vertices.mean(axis=0)
+    res = linprog(
+        np.r_[np.zeros(d), -1.0],
+        A_ub=np.c_[piece.A, np.asarray(scales, dtype=float)],
+        b_ub=piece.b - piece.A @ centre,
+        bounds=[(None, None)] * (d + 1),
+        method="highs",
+    )
+    if res.status == 2:
+        return -np.inf
+    return float(-res.fun) if res.status == 0 else np.inf
+
+
+def box_growth(piece: Polytope, centre: np.ndarray, base: np.ndarray, rate: np.ndarray) -> float:
+    """The least tau >= 0 at which the piece meets the box |x_i - centre_i| <= base_i + tau rate_i (axes with an
+    infinite base or rate do not confine), by LP; inf when no tau does, 0 when the solver reports no optimum
+    (so that the answer stays a lower bound)."""
+    d = piece.dim
+    base, rate = np.asarray(base, dtype=float), np.asarray(rate, dtype=float)
+    axes = np.flatnonzero(np.isfinite(base) & np.isfinite(rate))
+    if not len(axes):
+        return 0.0
+    eye = np.eye(d)[axes]
+    res = linprog(
+        np.r_[np.zeros(d), 1.0],
+        A_ub=np.vstack([np.c_[piece.A, np.zeros(len(piece.A))], np.c_[eye, -rate[axes]], np.c_[-eye, -rate[axes]]]),
+        b_ub=np.r_[piece.b, base[axes] + centre[axes], base[axes] - centre[axes]],
+        bounds=[(None, None)] * d + [(0, None)],
+        method="highs",
+    )
+    if res.status == 2:
+        return np.inf
+    return float(res.fun) if res.status == 0 else 0.0
+
+
 def sufficient_spread(piece: Polytope, threshold: float) -> float:
     """The largest isotropic position std sigma at which the labels' inside bound 1 - sum_j Phi(-m_j / sigma)
     reaches `threshold` for a mean at the piece's vertex centroid or Chebyshev centre (m_j the distances to the
