@@ -32,6 +32,7 @@ from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError
 from simba_cli.logic import problem_dfa, unsatisfiable
+from simba_cli.planning.feasibility import unreachable_reason
 from simba_cli.planning.grid import GridLead
 from simba_cli.planning.guide import Guide
 from simba_cli.planning.lead import Lead, TaskLead
@@ -84,6 +85,7 @@ class StopReason(str, Enum):
     NO_TASK_PLAN = "no_task_plan"
     CHECK_FAILED = "check_failed"
     EXECUTION_FAILED = "execution_failed"
+    LITERAL_UNREACHABLE = "literal_unreachable"
     STEERED = "steered"
 
 
@@ -130,7 +132,9 @@ class RunStats:
 class PlanResult:
     """The outcome of `plan`. On success the per-step fields hold the verified plan; on failure they hold
     the best partial branch (`partial` True, not satisfying) or nothing. `unsatisfiable`: the formula cannot be
-    satisfied in the problem, as its automaton shows (`logic.unsatisfiable`, the reason): nothing was searched."""
+    satisfied in the problem, as its automaton shows (`logic.unsatisfiable`, the reason) or as a literal it needs
+    that no reachable belief can hold does (`feasibility.unreachable_reason`, stop LITERAL_UNREACHABLE): nothing
+    was searched."""
 
     success: bool
     reason: str
@@ -278,8 +282,8 @@ def plan(
 ) -> PlanResult:
     """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts and, for a
     problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`). A formula
-    the problem cannot satisfy (`logic.unsatisfiable`) is a result with `unsatisfiable` set, found before any
-    search.
+    the problem cannot satisfy (`logic.unsatisfiable`, or a needed literal no reachable belief can hold:
+    `feasibility.unreachable_reason`) is a result with `unsatisfiable` set, found before any search.
 
     time_limit: overall seconds (default options.time_limit; with max_iterations, none unless given).
     Options left null in `options` (default: the problem's) are derived from the problem (`resolve_options`).
@@ -337,6 +341,7 @@ def plan(
     judged = _Judged()
     impossible = space.dfa.dist_to_accepting[space.dfa.initial] == math.inf
     stop, reason = _stop_before_search(space, search, formula_text, impossible)
+    impossible = impossible or stop is StopReason.LITERAL_UNREACHABLE
     while stop is None:
         if max_iterations is not None and iteration >= max_iterations:
             stop, reason = StopReason.MAX_ITERATIONS, f"no plan within {max_iterations} iterations"
@@ -377,7 +382,8 @@ def _stop_before_search(
     space: SearchSpace, search: BeliefSearch, formula_text: str, impossible: bool
 ) -> tuple[StopReason | None, str]:
     """Why the run ends before any search (no accepting run, a start that already violates the formula, no
-    accepting run from the start's DFA state, or a start that already accepts), else (None, "")."""
+    accepting run from the start's DFA state, a literal the task needs that no reachable belief can hold, or a
+    start that already accepts), else (None, "")."""
     problem = space.problem
     if impossible:
         return StopReason.NO_TASK_PLAN, (
@@ -391,6 +397,9 @@ def _stop_before_search(
         )
     if space.distance_of(space.q0) == math.inf:
         return StopReason.NO_TASK_PLAN, "the pruned DFA has no accepting run from the initial belief's state"
+    unreachable = unreachable_reason(problem, space.dfa, space.q0)
+    if unreachable is not None:
+        return StopReason.LITERAL_UNREACHABLE, unreachable
     if search.solution is not None:
         return StopReason.SOLVED, ""
     return None, ""

@@ -16,6 +16,7 @@ from simba_cli.check.execution import judge_execution
 from simba_cli.check.verify import verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa, unsatisfiable
+from simba_cli.planning.feasibility import unreachable_reason
 from simba_cli.planning.planner import PlanResult, RunStats, StopReason
 from simba_cli.planning.space import position_step, resolve_options
 from simba_cli.planning.steer import steer
@@ -125,21 +126,22 @@ def steer_plan(
 ) -> PlanResult:
     """A plan through `waypoints` (see `waypoint_controls`), verified like `plan`'s: success iff the
     re-check accepts; otherwise `verification` says at which step and why it fails. As in `plan`, a formula the
-    problem cannot satisfy is a result with `unsatisfiable` set (and no steps); `field` names the formula's
-    origin in a FormulaError."""
+    problem cannot satisfy (its automaton, or a needed literal no reachable belief holds) is a result with
+    `unsatisfiable` set (and no steps); `field` names the formula's origin in a FormulaError."""
     start = time.perf_counter()
     dfa, _ = problem_dfa(problem, formula_text, field=field)
     # as in `plan`: only a DFA with no accepting run from its start is explained (which builds the automata again)
     impossible = dfa.dist_to_accepting[dfa.initial] == math.inf and unsatisfiable(problem, formula_text, field=field)
-    if impossible:
+    unreachable = None if impossible else unreachable_reason(problem, dfa)
+    if impossible or unreachable:
         return _steered(
             problem,
             formula_text,
             start,
             success=False,
-            reason=impossible,
+            reason=impossible or unreachable,
             unsatisfiable=True,
-            stop=StopReason.NO_TASK_PLAN,
+            stop=StopReason.NO_TASK_PLAN if impossible else StopReason.LITERAL_UNREACHABLE,
         )
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold)
     check = verify_plan(problem, dfa, controls, initial_belief(problem))
