@@ -20,7 +20,13 @@ from simba_cli.cli import main
 from simba_cli.exits import EXIT_FAILED
 from simba_cli.logic import build_dfa, problem_dfa, read_problem, to_nnf, unsatisfiable
 from simba_cli.planning import plan
-from simba_cli.planning.feasibility import literal_ceilings, start_state, unreachable_literals, unreachable_reason
+from simba_cli.planning.feasibility import (
+    literal_ceilings,
+    start_state,
+    unreachable_literals,
+    unreachable_notes,
+    unreachable_reason,
+)
 from simba_cli.planning.planner import StopReason
 from simba_cli.planning.waypoints import steer_plan, waypoint_controls
 from simba_cli.problem.compiled import Atom
@@ -116,6 +122,15 @@ def test_the_command_line_prints_the_reason_and_exits_as_a_failed_plan(infeasibl
     assert "plan fails: the task needs goal" in " ".join(capsys.readouterr().out.split())
 
 
+def test_info_notes_each_formula_that_cannot_be_done(infeasible, capsys):
+    assert main(["info", str(infeasible)]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "note: formula reach cannot be done: the task needs goal (P(inside goal) >= 0.95)" in text
+    assert main(["info", str(infeasible), "--json"]) == 0
+    notes = json.loads(capsys.readouterr().out)["notes"]
+    assert sum(note.startswith("formula reach cannot be done: the task needs goal") for note in notes) == 1
+
+
 SHIPPED = sorted([*PROBLEMS.glob("*.yaml"), *(PROBLEMS / "suite").glob("*.yaml")])
 
 
@@ -126,6 +141,7 @@ def test_no_shipped_task_is_called_infeasible(path):
         dfa, _ = problem_dfa(problem, text)
         assert start_state(problem, dfa) is not None
         assert unreachable_literals(problem, dfa) == (), text
+    assert unreachable_notes(problem) == []
 
 
 def _reached(problem) -> float:

@@ -69,7 +69,9 @@ from scipy.special import ndtr
 
 from simba_cli.belief import belief_model, initial_belief, label
 from simba_cli.check.verify import CONTROL_TOLERANCE
+from simba_cli.errors import FormulaError
 from simba_cli.geometry import box_growth, standardized_depth
+from simba_cli.logic import problem_dfa
 from simba_cli.logic.dfa import Dfa
 from simba_cli.problem.compiled import Atom, Polytope, Problem
 from simba_cli.system import noise_floor
@@ -273,6 +275,21 @@ def unreachable_reason(problem: Problem, dfa: Dfa, q0: int | None = None) -> str
         f"map at every step, keeps the position std at >= {spread} along the workspace axes{when}, so the best "
         f"bound anywhere {best}"
     )
+
+
+def unreachable_notes(problem: Problem) -> list[str]:
+    """`simba info`'s notes: one per formula of the problem for which `plan` would stop with
+    LITERAL_UNREACHABLE, with its reason (a formula whose automaton cannot be built is left to `plan`)."""
+    notes = []
+    for name, text in problem.formulas.items():
+        try:
+            dfa, _ = problem_dfa(problem, text, field=f"formulas.{name}")
+        except FormulaError:
+            continue
+        reason = unreachable_reason(problem, dfa)
+        if reason is not None:
+            notes.append(f"formula {name} cannot be done: {reason}")
+    return notes
 
 
 def _ceiling(depth: float) -> float:
