@@ -74,11 +74,16 @@ def show_info(out: Console, summary: dict) -> None:
     )
 
     noise_rule = summary["noise"]["rule"]
+    budget = summary["noise"]["budget"]
     rule = (
-        f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
+        "paper: the R of the first region containing the nominal mean"
+        if noise_rule != "gated"
+        else f"gated: a region's R while the belief is in it with probability >= 1 - {summary['noise']['gate']:.4g}, "
         "the rest charged to later labels"
-        if noise_rule == "gated"
-        else "paper: the R of the first region containing the nominal mean"
+        if budget is None
+        else f"gated, planned allocation: a region's R while the belief is in it with probability >= 1 - the "
+        f"step's gate, a share the search picks of the risk budget {budget:.4g} left (at least "
+        f"{summary['noise']['gate']:.4g} at risk 0); the risk is charged to later labels"
     )
     matrices = [entry["R"] for entry in summary["noise"]["regions"]] + [summary["noise"]["default"]]
     diagonal = all(np.count_nonzero(np.asarray(R) - np.diag(np.diag(R))) == 0 for R in matrices)

@@ -108,6 +108,7 @@ def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict
             "time_limit_s": plan.time_limits[problem.name],
             "noise_rule": problem.noise.rule,
             "gate": problem.noise.gate,
+            "budget": problem.noise.budget,
         }
     return {
         "seed": config.seed,

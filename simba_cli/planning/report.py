@@ -31,6 +31,8 @@ class LiteralShortfall:
     spread_there: tuple[float, float] | None = None
     risk_there: float = 0.0
     spread_enough: float | None = None
+    by_risk: int = 0
+    risk_charged: float = 0.0
 
     @property
     def too_spread(self) -> bool:
@@ -69,6 +71,11 @@ class LiteralShortfall:
                     )
             if self.risk_there > 0.0:
                 text += f", after subtracting the risk {self.risk_there:.3g} charged by then"
+        if self.by_risk:
+            text += (
+                f"; the risk ran out: {self.by_risk:,} of {self.cuts:,} cuts held {self.atom} before the gated rule's "
+                f"risk charged so far was subtracted (up to {self.risk_charged:.3g})"
+            )
         if self.too_spread:
             text += (
                 f"; no belief the search reached can hold it: it needs a position std of at most "
@@ -91,6 +98,8 @@ class LiteralShortfall:
             "tightest": self.tightest,
             "spread_there": list(self.spread_there) if self.spread_there else None,
             "risk_there": self.risk_there,
+            "by_risk": self.by_risk,
+            "risk_charged": self.risk_charged,
         }
 
 
@@ -234,7 +243,13 @@ def failure_report(space: SearchSpace, search, lead) -> FailureReport:
     blocked = sorted(search.blocked.values(), key=lambda b: -b.cuts)
     shortfalls = tuple(
         LiteralShortfall(
-            str(b.atom), b.best, float(model.thresholds[index[b.atom.name]]), tuple(float(x) for x in b.where), b.cuts
+            str(b.atom),
+            b.best,
+            float(model.thresholds[index[b.atom.name]]),
+            tuple(float(x) for x in b.where),
+            b.cuts,
+            by_risk=b.by_risk,
+            risk_charged=b.risk,
         )
         for b in blocked
     )

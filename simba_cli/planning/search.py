@@ -21,12 +21,16 @@ from simba_cli.problem.compiled import Atom
 @dataclass
 class Blocked:
     """Extensions cut because a literal did not hold at a step where the DFA needed it (the step's label then
-    sends it to the rejecting sink or off the task plan): how often, its best bound and where."""
+    sends it to the rejecting sink or off the task plan): how often, its best bound and where; and how often the
+    literal held before the gated rule's risk charged so far was subtracted (the risk ran out), with the most
+    risk such a cut had been charged."""
 
     atom: Atom
     cuts: int = 0
     best: float = -1.0
     where: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    by_risk: int = 0
+    risk: float = 0.0
 
 
 class BeliefSearch:
@@ -87,7 +91,7 @@ class BeliefSearch:
         )
         bits = space.letters.bits(batch.inside, batch.outside)
         q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths)
-        self._note_cuts(tree.q[parents], q_runs, valid, lengths, bits, batch)
+        self._note_cuts(tree.q[parents], tree.risk[parents], q_runs, valid, lengths, bits, batch)
         edges = np.concatenate([controls, batch.gate[..., None]], axis=-1)
         added = add_rollouts(tree, parents, q_runs, valid, batch.means, batch.Sigma, batch.Lambda, batch.risk, edges)
         for vid in added:
@@ -115,9 +119,10 @@ class BeliefSearch:
             return False
         return any(int(v) in self.rejected for v in self.tree.branch(vid))
 
-    def _note_cuts(self, q_start, q_runs, valid, lengths, bits, batch) -> None:
+    def _note_cuts(self, q_start, risk_start, q_runs, valid, lengths, bits, batch) -> None:
         """For rows cut by the DFA (not by their length or the state bounds), the literals whose truth at the
-        cutting step would have kept the row alive: counted, with the best bound seen and its position."""
+        cutting step would have kept the row alive: counted, with the best bound seen and its position, and
+        whether the bound reached the threshold before the risk charged before the step was subtracted."""
         dfa, space = self.space.dfa, self.space
         last = q_runs[np.arange(len(valid)), np.maximum(valid - 1, 0)]
         ended = (valid > 0) & dfa.accepting_mask[np.maximum(last, 0)]
@@ -139,5 +144,9 @@ class BeliefSearch:
                 bound = float(batch.p_in[r, t, i] if atom.inside else batch.p_out[r, t, i])
                 entry = self.blocked.setdefault(atom, Blocked(atom))
                 entry.cuts += 1
+                charged = float(risk_start[r] if t == 0 else batch.risk[r, t - 1])
+                if charged > 0.0 and bound + charged >= space.model.thresholds[i]:
+                    entry.by_risk += 1
+                    entry.risk = max(entry.risk, charged)
                 if bound > entry.best:
                     entry.best, entry.where = bound, batch.means[r, t, space.position].copy()

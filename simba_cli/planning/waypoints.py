@@ -13,9 +13,11 @@ from numbers import Integral
 
 import numpy as np
 
-from simba_cli.belief import initial_belief
+from simba_cli.belief import belief_model, initial_belief, propagate
+from simba_cli.belief.noise import ALLOCATION_SHARES
 from simba_cli.check.execution import judge_execution
-from simba_cli.check.verify import verify_plan
+from simba_cli.check.montecarlo import MonteCarloReport
+from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa, unsatisfiable
 from simba_cli.planning.feasibility import unreachable_reason
@@ -189,8 +191,7 @@ def steer_plan(
             stop=StopReason.NO_TASK_PLAN if impossible else StopReason.LITERAL_UNREACHABLE,
         )
     controls = waypoint_controls(problem, waypoints, tolerance=tolerance, lookahead=lookahead, hold=hold, dwell=dwell)
-    check = verify_plan(problem, dfa, controls, initial_belief(problem))
-    execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
+    check, execution, refusal = steered_check(problem, dfa, formula_text, controls)
     success = check.accepting and refusal is None
     return _steered(
         problem,
@@ -203,6 +204,29 @@ def steer_plan(
         verification=check,
         execution=execution,
     )
+
+
+def steered_check(
+    problem: Problem, dfa, formula_text: str, controls: np.ndarray
+) -> tuple[Verification, MonteCarloReport | None, str | None]:
+    """The re-check and execution judgement of steered `controls` (N, m). Under the planned allocation the plan
+    spends one of ALLOCATION_SHARES of the budget left at every step, as a search extension does: the shares are
+    tried from the smallest and the first plan that holds is taken; if none holds, the smallest share's outcome
+    (the problem's default gate at risk 0) says why."""
+    b0 = initial_belief(problem)
+    model = belief_model(problem)
+    planned = model.noise.rule == "gated" and model.noise.budget is not None and len(controls)
+    shares = ALLOCATION_SHARES if planned else (None,)
+    first = None
+    for share in shares:
+        gates = None if share is None else propagate(model, b0, controls, share=share).gate
+        check = verify_plan(problem, dfa, controls, b0, gates=gates)
+        execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
+        if check.accepting and refusal is None:
+            return check, execution, refusal
+        first = first or (check, execution, refusal)
+    assert first is not None, "at least one share is tried"
+    return first
 
 
 def _steered(problem: Problem, formula_text: str, start: float, **outcome) -> PlanResult:

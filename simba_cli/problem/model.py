@@ -213,8 +213,9 @@ class MeasurementNoise(_Strict):
         gt=0,
         lt=0.5,
         description="gated rule: the largest chance, per step, that the state is outside the region whose R the "
-        "model uses. Default: (1 - the largest proposition threshold) / 20, so that ten entries into "
-        "and exits from good-measurement regions cost at most the tightest threshold's slack.",
+        "model uses, fixed for every step. Default: none, the planned allocation: each step's gate is a share "
+        "of what is left of the budget 1 - (the largest proposition threshold), chosen by the search "
+        "(docs/noise-rules.md).",
     )
 
     @model_validator(mode="before")

@@ -44,6 +44,7 @@ def problem_summary(problem: Problem) -> dict:
             "default": np.asarray(problem.noise.default).tolist(),
             "rule": problem.noise.rule,
             "gate": problem.noise.gate,
+            "budget": problem.noise.budget,
             "regions": [{"region": name, "R": np.asarray(R).tolist()} for name, R in problem.noise.entries],
         },
         "initial_belief": {
