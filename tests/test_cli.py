@@ -7,10 +7,12 @@ import re
 from pathlib import Path
 
 import pytest
+import yaml
 from helpers import PROBLEMS, TINY_RUN
 
 from simba_cli import __version__
 from simba_cli.cli import main
+from simba_cli.problem.loader import load_problem
 
 CORRIDOR = str(PROBLEMS / "corridor.yaml")
 UNDERWATER = str(PROBLEMS / "underwater.yaml")
@@ -369,13 +371,23 @@ def test_a_bad_dwell_is_bad_input_naming_via(capsys, given):
     assert "--via" in message and repr(given) in message and "whole number" in message, message
 
 
-def test_dwelling_at_the_harbour_radar_takes_the_fix_the_gate_needs(capsys):
-    """The example of the README: with a 3 m tolerance the leg to the radar strip turns back at its
-    edge, before the belief is surely in it, and the plan fails at the gate; 3 steps of dwell there take the
-    fix and the plan holds."""
-    harbour = str(PROBLEMS / "suite" / "harbour.yaml")
+def test_dwelling_at_the_harbour_radar_takes_the_fix_the_gate_needs(capsys, tmp_path):
+    """The example of the README: with a 3 m tolerance the leg to the radar strip turns back at its edge,
+    before the belief is surely in it; the planned allocation makes that plan hold by spending risk, and with
+    the reference gate fixed in the file it fails at the gate. 3 steps of dwell there take the fix, and the
+    plan holds at less risk."""
+    harbour = PROBLEMS / "suite" / "harbour.yaml"
     rest = ["--via", "15,10", "--via", "25,10", "--via", "36,4", "--hold", "10", "--tolerance", "3", "-f", "dock"]
-    assert main(["steer", harbour, "--via", "11,17", *rest]) == 1
+    risks = []
+    for via in ("11,17", "11,17@3"):
+        assert main(["steer", str(harbour), "--via", via, *rest]) == 0
+        text = capsys.readouterr().out
+        assert "plan holds" in text
+        risks.append(float(re.search(r"risk ([0-9.e-]+)", text).group(1)))
+    assert risks[1] < risks[0] / 2
+    doc = yaml.safe_load(harbour.read_text())
+    doc["measurement_noise"]["gate"] = load_problem(harbour).noise.gate
+    fixed = tmp_path / "harbour.yaml"
+    fixed.write_text(yaml.safe_dump(doc))
+    assert main(["steer", str(fixed), "--via", "11,17", *rest]) == 1
     assert "it needed !o" in capsys.readouterr().out
-    assert main(["steer", harbour, "--via", "11,17@3", *rest]) == 0
-    assert "plan holds" in capsys.readouterr().out
