@@ -1,5 +1,5 @@
 """Problems whose only good-measurement regions are 4-6 standard deviations of the arriving belief wide, written
-from docs/problem-format.md by a user outside the planner's code (tests/data/unseen/thin_fix/witnesses.yaml):
+from docs/problem-format.md by a user outside the planner's code (tests/data/unseen/thin_fix/witnesses/witnesses.yaml):
 each steered witness holds under the planned allocation, fails at the fixed reference gate, and keeps its
 promise in the realistic closed loop."""
 
@@ -17,7 +17,7 @@ from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.loader import load_problem
 
 FOLDER = DATA / "unseen" / "thin_fix"
-WITNESSES = yaml.safe_load((FOLDER / "witnesses.yaml").read_text())
+WITNESSES = yaml.safe_load((FOLDER / "witnesses" / "witnesses.yaml").read_text())
 
 
 def _steered(problem, witness):

@@ -15,8 +15,8 @@
 #                  orchard_rtk) with which the witness holds
 #
 # Reproduce one:
-#   simba steer office_door.yaml --via 10,5 --via 10.6,5 --via 17,5 --tolerance 0.05 -o w.json
-#   simba check office_door.yaml w.json --monte-carlo 5000
+#   simba steer ../office_door.yaml --via 10,5 --via 10.6,5 --via 17,5 --tolerance 0.05 -o w.json
+#   simba check ../office_door.yaml w.json --monte-carlo 5000
 
 lighthouse_gap.yaml:
   formula: reach
