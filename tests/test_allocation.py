@@ -75,7 +75,7 @@ def test_the_recorded_gates_reproduce_the_beliefs(lighthouse):
         lighthouse, lighthouse.formula("reach"), LIGHTHOUSE_WAYPOINTS, dwell=LIGHTHOUSE_DWELL
     ).nominal_controls
     b0 = initial_belief(lighthouse)
-    shared = propagate(model, b0, controls, share=ALLOCATION_SHARES[1])
+    shared = propagate(model, b0, controls, share=ALLOCATION_SHARES[2])
     replayed = propagate(model, b0, controls, gates=shared.gate)
     for name in ("Sigma", "Lambda", "risk", "p_in", "p_out"):
         np.testing.assert_array_equal(getattr(shared, name), getattr(replayed, name))
@@ -140,17 +140,17 @@ def test_a_format_2_plan_is_read_with_the_file_gate_at_every_step(corridor, corr
 
 
 def test_the_failure_report_says_when_the_risk_ran_out(lighthouse):
-    """With thresholds of 0.992 the budget is 0.008: branches that count on the strip spend most of it, and the
+    """With thresholds of 0.975 the budget is 0.025: branches that count on the strip spend much of it, and the
     wall's literal after it is cut by the risk they were charged."""
     tight = replace(
         lighthouse,
-        propositions={name: replace(p, probability=0.992) for name, p in lighthouse.propositions.items()},
-        noise=replace(lighthouse.noise, budget=0.008, gate=0.008 / 20),
+        propositions={name: replace(p, probability=0.975) for name, p in lighthouse.propositions.items()},
+        noise=replace(lighthouse.noise, budget=0.025, gate=0.025 / 20),
     )
     options = tight.planner.model_copy(update=dict(search_expansions=1500))
     result = plan(tight, tight.formula("reach"), seed=0, max_iterations=2, options=options)
     assert not result.success and result.report is not None
-    assert any(s.by_risk > 0 and 0 < s.risk_charged <= 0.008 for s in result.report.blocked)
+    assert any(s.by_risk > 0 and 0 < s.risk_charged <= 0.025 for s in result.report.blocked)
     assert "the risk ran out" in result.report.text
 
 

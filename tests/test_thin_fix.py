@@ -20,6 +20,11 @@ FOLDER = DATA / "unseen" / "thin_fix"
 WITNESSES = yaml.safe_load((FOLDER / "witnesses" / "witnesses.yaml").read_text())
 
 
+def _with_gate(problem, gate: float | None):
+    """The problem with `gate` fixed as its file's measurement_noise.gate (None: the reference gate)."""
+    return replace(problem, noise=replace(problem.noise, gate=gate or problem.noise.gate, budget=None))
+
+
 def _steered(problem, witness):
     return steer_plan(
         problem,
@@ -40,16 +45,19 @@ def test_the_set_is_varied():
 @pytest.mark.parametrize("name", sorted(WITNESSES))
 def test_the_witness_holds_under_the_allocation_and_not_at_the_fixed_gate(name):
     problem, witness = load_problem(FOLDER / name), WITNESSES[name]
+    assert not _steered(_with_gate(problem, None), witness).success
+    assert _steered(_with_gate(problem, witness["smallest_gate"]), witness).success
     steered = _steered(problem, witness)
-    assert steered.success, steered.reason
-    assert 0 < steered.verification.risk[-1] <= problem.noise.budget
-    fixed = replace(problem, noise=replace(problem.noise, budget=None))
-    assert not _steered(fixed, witness).success
+    assert steered.success == witness.get("allocated", True), steered.reason
+    if steered.success:
+        assert 0 < steered.verification.risk[-1] <= problem.noise.budget
 
 
 @pytest.mark.parametrize("name", sorted(WITNESSES))
 def test_the_witness_keeps_its_promise_in_the_realistic_loop(name):
     problem, witness = load_problem(FOLDER / name), WITNESSES[name]
+    if not witness.get("allocated", True):
+        problem = _with_gate(problem, witness["smallest_gate"])
     steered = _steered(problem, witness)
     report = monte_carlo(problem, steered, 2000, np.random.default_rng(5))
     assert report.ok, [(c.k, str(c.atom), c.probability, c.bound) for c in report.violations]

@@ -113,7 +113,7 @@ def gated_choice(
     return choice, risk
 
 
-ALLOCATION_SHARES = (1 / 20, 1 / 5, 1 / 2, 3 / 4)
+ALLOCATION_SHARES = (1 / 20, 1 / 10, 1 / 4, 1 / 2)
 """The shares of the budget still left that the planned allocation lets one step spend: each extension of the
 search draws one (docs/noise-rules.md, "The planned allocation"). The first at risk 0 is the default gate."""
 ALLOCATION_WEIGHTS = (0.7, 0.1, 0.1, 0.1)

@@ -13,6 +13,9 @@
 #   hold           the --hold of the witness
 #   smallest_gate  the smallest fixed measurement_noise.gate (of 0.01, 0.02, 0.03, and 0.003-0.005 for
 #                  orchard_rtk) with which the witness holds
+#   allocated      false where the witness needs more than the allocation's largest share (1/2) of the budget
+#                  at one step: office_door's needs a gate of 0.02 of its budget 0.03; the planner still
+#                  solves the problem by another route (docs/results/thin-fix)
 #
 # Reproduce one:
 #   simba steer ../office_door.yaml --via 10,5 --via 10.6,5 --via 17,5 --tolerance 0.05 -o w.json
@@ -33,6 +36,7 @@ office_door.yaml:
   tolerance: 0.05
   hold: 0
   smallest_gate: 0.02
+  allocated: false
 
 harbour_lighthouse.yaml:
   formula: round_trip
