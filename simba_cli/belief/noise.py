@@ -102,8 +102,8 @@ def gated_choice(
         piece_up = 1.0 - regions.piece_max(v)
         inside_up = np.minimum(np.add.reduceat(piece_up, regions.region_starts, axis=-1), 1.0)
         unsafe += inside_up @ noise.unsafe.T.astype(float)
-    limit = noise.gate if gate is None else np.asarray(gate, dtype=float)
-    usable = unsafe <= (limit[..., None] if np.ndim(limit) else limit)
+    limit = np.asarray(noise.gate if gate is None else gate, dtype=float)
+    usable = unsafe <= (limit[..., None] if limit.ndim else limit)
     choice = usable.argmax(axis=-1)
     rows = np.arange(len(choice))
     risk = unsafe[rows, choice]

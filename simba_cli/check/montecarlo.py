@@ -293,8 +293,11 @@ def monte_carlo(
     if runs < 1:
         raise SpecError(f"the number of runs must be positive, got {runs}", field="runs")
     start = time.perf_counter()
+    gates: np.ndarray | None = None
     if isinstance(plan, tuple):
-        formula, controls, gates = plan if len(plan) == 3 else (*plan, None)
+        formula, controls = plan[0], plan[1]
+        if len(plan) == 3:
+            gates = plan[2]
     else:
         formula, controls, problem = plan.formula, plan.nominal_controls, problem.with_noise_rule(plan.noise_rule)
         gates = control_gates(plan, problem.noise.gate)
