@@ -460,8 +460,12 @@ def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None 
 
 def hopcroft(delta: np.ndarray, accepting: np.ndarray) -> np.ndarray:
     """Hopcroft's partition refinement: block id per state of the coarsest congruence separating accepting
-    from rejecting states; `delta` is (states x symbols). Symbols with equal columns are merged first."""
-    delta = np.unique(delta, axis=1)
+    from rejecting states; `delta` is (states x symbols). Symbols with equal columns are merged first, in
+    sorted order (as np.unique(delta, axis=1) orders them; its structured-array comparison turns a
+    KeyboardInterrupt raised inside it into a TypeError, so a Ctrl-C while an automaton is built would end
+    in a traceback instead of exit 130)."""
+    columns = sorted(set(map(tuple, np.asarray(delta).T.tolist())))
+    delta = np.array(columns, dtype=np.int64).T.reshape(len(delta), len(columns))
     n, k = delta.shape
     inverse: list[list[list[int]]] = [[[] for _ in range(n)] for _ in range(k)]
     for q in range(n):
