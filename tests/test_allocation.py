@@ -114,12 +114,25 @@ def test_the_promise_survives_execution_under_the_allocation(lighthouse):
 
 
 def test_the_search_spends_risk_where_the_fixed_gate_finds_nothing(lighthouse):
+    """The first iteration extends at the reference gate, as a fixed gate does; the next ones spend shares."""
     formula = lighthouse.formula("reach")
     found = plan(lighthouse, formula, seed=0, max_iterations=3)
     assert found.success, found.reason
     assert found.verification.risk[-1] > 0 and len(set(found.gates.tolist())) > 1
     old = plan(_fixed(lighthouse, lighthouse.noise.gate), formula, seed=0, max_iterations=3)
     assert not old.success
+
+
+def test_a_run_solved_at_the_reference_gate_is_the_fixed_gates_run(corridor):
+    """Risk is spent only after an iteration without a plan: a run that the first iteration solves is, bit for
+    bit, the run of the same problem with its reference gate fixed."""
+    formula = corridor.formula("reach")
+    planned = plan(corridor, formula, seed=2, max_iterations=4)
+    fixed = plan(_fixed(corridor, corridor.noise.gate), formula, seed=2, max_iterations=4)
+    assert planned.success and planned.stats.iterations == 1
+    np.testing.assert_array_equal(planned.nominal_controls, fixed.nominal_controls)
+    np.testing.assert_array_equal(planned.gates, fixed.gates)
+    assert planned.stats.belief_tree_size == fixed.stats.belief_tree_size
 
 
 def test_a_fixed_gate_plans_as_before(corridor):
@@ -140,17 +153,17 @@ def test_a_format_2_plan_is_read_with_the_file_gate_at_every_step(corridor, corr
 
 
 def test_the_failure_report_says_when_the_risk_ran_out(lighthouse):
-    """With thresholds of 0.975 the budget is 0.025: branches that count on the strip spend much of it, and the
+    """With thresholds of 0.988 the budget is 0.012: branches that count on the strip spend most of it, and the
     wall's literal after it is cut by the risk they were charged."""
     tight = replace(
         lighthouse,
-        propositions={name: replace(p, probability=0.975) for name, p in lighthouse.propositions.items()},
-        noise=replace(lighthouse.noise, budget=0.025, gate=0.025 / 20),
+        propositions={name: replace(p, probability=0.988) for name, p in lighthouse.propositions.items()},
+        noise=replace(lighthouse.noise, budget=0.012, gate=0.012 / 20),
     )
     options = tight.planner.model_copy(update=dict(search_expansions=1500))
-    result = plan(tight, tight.formula("reach"), seed=0, max_iterations=2, options=options)
+    result = plan(tight, tight.formula("reach"), seed=0, max_iterations=3, options=options)
     assert not result.success and result.report is not None
-    assert any(s.by_risk > 0 and 0 < s.risk_charged <= 0.025 for s in result.report.blocked)
+    assert any(s.by_risk > 0 and 0 < s.risk_charged <= 0.012 for s in result.report.blocked)
     assert "the risk ran out" in result.report.text
 
 

@@ -376,6 +376,7 @@ def plan(
             sampler.progressed()
         else:
             sampler.stalled()
+        search.spending = stop is None
         iteration += 1
         status("iteration")
     return _result(

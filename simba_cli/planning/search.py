@@ -36,14 +36,17 @@ class Blocked:
 class BeliefSearch:
     """The belief tree of one run, its selection counts numsel(q), its best vertex and its first accepting one.
 
-    Under the planned allocation (a gated problem with a budget, `NoiseModel.budget`) every extension spends
-    one of ALLOCATION_SHARES of the budget left per step, drawn from `allocation`: the search, not a constant,
-    decides where risk is spent. The tree's edges carry each step's nominal control and gate (`plan_of`)."""
+    Under the planned allocation (a gated problem with a budget, `NoiseModel.budget`) the search first extends
+    at the problem's reference gate, as a fixed-gate problem does; once the planner `spends` (after an
+    iteration without a plan), every extension spends one of ALLOCATION_SHARES of the budget left per step,
+    drawn from `allocation`: risk is spent where the cheap allocation did not find a plan, not by a constant.
+    The tree's edges carry each step's nominal control and gate (`plan_of`)."""
 
     def __init__(self, space: SearchSpace, allocation: np.random.Generator | None = None):
         self.space = space
         noise = space.model.noise
         self.allocation = allocation if noise.rule == "gated" and noise.budget is not None else None
+        self.spending = False
         self.tree = HybridTree(space.model.n, space.model.m + 1, space.position)
         self.numsel: dict[int, int] = {}
         self.best = 0
@@ -81,7 +84,7 @@ class BeliefSearch:
             system.state_bounds,
         )
         shares = None
-        if self.allocation is not None:
+        if self.allocation is not None and self.spending:
             shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=len(parents), p=ALLOCATION_WEIGHTS)
         batch = propagate_batch(
             space.model,
