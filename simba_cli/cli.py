@@ -453,7 +453,11 @@ def plan_cmd(
             f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.stats.time_s:.2f} s, "
             f"{result.stats.iterations} iterations, "
             f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
-            + (f", {steps - 1} steps" if result.success else "")
+            + (
+                f", {steps - 1} steps, risk {result.verification.risk[-1]:.3g}"
+                if result.verification and result.success
+                else ""
+            )
             + ")",
             highlight=False,
         )
