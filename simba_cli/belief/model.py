@@ -152,6 +152,12 @@ class NoiseModel:
         """The number of listed regions, which is also the default R's index in `R`."""
         return len(self.regions)
 
+    @property
+    def allocates(self) -> bool:
+        """Whether plans under this model set their own gates (the planned allocation): the gated rule with a
+        budget, i.e. a problem file that fixes no gate."""
+        return self.rule == "gated" and self.budget is not None
+
 
 @dataclass(frozen=True, eq=False)
 class BeliefModel:

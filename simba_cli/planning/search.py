@@ -44,8 +44,7 @@ class BeliefSearch:
 
     def __init__(self, space: SearchSpace, allocation: np.random.Generator | None = None):
         self.space = space
-        noise = space.model.noise
-        self.allocation = allocation if noise.rule == "gated" and noise.budget is not None else None
+        self.allocation = allocation if space.model.noise.allocates else None
         self.spending = False
         self.tree = HybridTree(space.model.n, space.model.m + 1, space.position)
         self.numsel: dict[int, int] = {}

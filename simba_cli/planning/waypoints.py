@@ -215,8 +215,7 @@ def steered_check(
     (the problem's default gate at risk 0) says why."""
     b0 = initial_belief(problem)
     model = belief_model(problem)
-    planned = model.noise.rule == "gated" and model.noise.budget is not None and len(controls)
-    shares = ALLOCATION_SHARES if planned else (None,)
+    shares = ALLOCATION_SHARES if model.noise.allocates and len(controls) else (None,)
     first = None
     for share in shares:
         gates = None if share is None else propagate(model, b0, controls, share=share).gate
