@@ -7,9 +7,11 @@ guide path xi = ((x~_k, q_k)) yields one segment per task-plan state for biased 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from simba_cli.belief import bounds, covariance_recursion, holds, label_risk
+from simba_cli.belief import Allowance, bounds, covariance_recursion, holds, label_risk
 from simba_cli.belief.model import BeliefModel
 from simba_cli.errors import PlanningError
 from simba_cli.planning.expand import add_rollouts, dfa_runs
@@ -40,12 +42,13 @@ def kinematic_rollouts(
     step: float,
     max_steps: int,
     sba: bool,
+    allowance: Allowance | None = None,
 ):
     """Straight kinematic moves of length `step` from positions `starts` (k, d) toward `targets` (k, d).
 
     Returns full-state means (k, s, n) (positions set, other coordinates 0), Sigma and Lambda (k, s, n, n)
     and the risk (k, s) from the start risk (k,) (SBA: eq. (6)-(8) under the problem's noise rule at each
-    point; Geo: zeros, no risk), the inside/outside booleans (k, s, P), the positions (k, s, d) and the number
+    point, at the gates of `allowance`; Geo: zeros, no risk), the inside/outside booleans (k, s, P), the positions (k, s, d) and the number
     of steps of each row (up to the target)."""
     k, d = starts.shape
     offset = targets - starts
@@ -59,7 +62,7 @@ def kinematic_rollouts(
     means[..., model.position] = positions
     if sba:
         start = risk
-        S, L, risk, _ = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start)
+        S, L, risk, _ = covariance_recursion(model, Sigma, Lambda, positions=positions, risk=start, allowance=allowance)
         charged = label_risk(model, start, risk)
     else:
         S = np.zeros((k, s, model.n, model.n))
@@ -133,8 +136,18 @@ class Guide:
         self.tree, self.numsel, self.found, self.points, self.segments = tree, {}, False, None, {}
         sampler.reset_radius()
 
-    def grow(self, budget, lead: TaskLead, sampler: GuidedSampler, rng: np.random.Generator, status) -> None:
-        """Extend the guide tree along the task plan until a vertex accepts or the budget is spent."""
+    def grow(
+        self,
+        budget,
+        lead: TaskLead,
+        sampler: GuidedSampler,
+        rng: np.random.Generator,
+        status,
+        allowance: Callable[[int], Allowance],
+    ) -> None:
+        """Extend the guide tree along the task plan until a vertex accepts or the budget is spent; `allowance(k)`
+        gives the gates of k rollouts (the belief search's, `BeliefSearch.allowance`), so that the guide counts
+        on the fixes the search may spend risk on."""
         space, tree, opts = self.space, self.tree, self.space.options
         assert tree is not None, "the loop rebuilds the guide tree before it grows it"
         assert opts.guide_max_steps is not None, "resolve_options derives guide_max_steps"
@@ -157,6 +170,7 @@ class Guide:
                 self.step,
                 opts.guide_max_steps,
                 self.sba,
+                allowance(k),
             )
             q_runs, valid = dfa_runs(
                 space.dfa, tree.q[parents], space.letters.bits(inside, outside), lengths, allowed=allowed

@@ -130,12 +130,12 @@ class TaskLead:
     ) -> tuple[np.ndarray, np.ndarray]:
         """k (parent vertex, sample) pairs for the belief search: states of T drawn by weight, samples near the
         guide's segment of each (if there is a guide), in its target regions or uniform, and for each the
-        nearest vertex of its state within the sample's covariance level."""
+        nearest vertex of its state within the sample's covariance and risk levels."""
         tree = search.tree
         qs = self.select_states(tree, search.numsel, k, rng)
         segments = [guide.segments.get(int(q)) if guide is not None else None for q in qs]
         points = sampler.sample(k, segments, [self.targets(int(q)) for q in qs])
-        return tree.nearest_batch(qs, points, sampler.levels(k)), points
+        return tree.nearest_batch(qs, points, sampler.levels(k), search.risk_levels(k)), points
 
     def added(self, tree: HybridTree, vids) -> None:
         """New vertices need no bookkeeping here (the tree counts its own coverage)."""

@@ -364,6 +364,7 @@ def plan(
                 status,
                 partial(layer_budget, options.guide_time, options.guide_expansions),
                 lead,
+                search,
             )
         else:
             lead.update(search)
@@ -419,14 +420,15 @@ def _guide_layer(
     status,
     budget: Callable[[], _Budget],
     lead: Lead,
+    search: BeliefSearch,
 ) -> None:
     """The guide layer's turn: rebuild its tree when the lead changed (or it has none), then grow it until it
-    finds a path or its budget (started after the rebuild) is spent."""
+    finds a path or its budget (started after the rebuild) is spent, at the gates the search extends with."""
     if changed or guide.tree is None:
         guide.rebuild(sampler)
     if not guide.found:
         assert isinstance(lead, TaskLead), "a guide layer follows a task lead (STRATEGIES)"
-        guide.grow(budget(), lead, sampler, rng, status)
+        guide.grow(budget(), lead, sampler, rng, status, search.allowance)
 
 
 @dataclass

@@ -82,14 +82,11 @@ class BeliefSearch:
             system.control_bounds,
             system.state_bounds,
         )
-        shares = None
-        if self.allocation is not None and self.spending:
-            shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=len(parents), p=ALLOCATION_WEIGHTS)
         batch = propagate_batch(
             space.model,
             (tree.mean[parents], tree.Sigma[parents], tree.Lambda[parents], tree.risk[parents]),
             controls,
-            allowance=Allowance(shares=shares),
+            allowance=self.allowance(len(parents)),
         )
         bits = space.letters.bits(batch.inside, batch.outside)
         q_runs, valid = dfa_runs(space.dfa, tree.q[parents], bits, lengths)
@@ -103,6 +100,25 @@ class BeliefSearch:
             if space.dfa.accepting_mask[q] and self.solution is None and not self._below_rejected(vid):
                 self.solution = vid
         return added
+
+    def allowance(self, k: int) -> Allowance:
+        """The gates of k extensions: the problem's gate until the planner spends, then one of ALLOCATION_SHARES
+        per extension, drawn from `allocation`. The guide layer draws its rollouts' shares here too, so that it
+        looks for the fixes the search may spend risk on."""
+        if self.allocation is None or not self.spending:
+            return Allowance()
+        return Allowance(shares=self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=k, p=ALLOCATION_WEIGHTS))
+
+    def risk_levels(self, k: int) -> np.ndarray | None:
+        """The risk levels of k samples' nearest-vertex choice (`HybridTree.nearest_batch`) once the planner spends:
+        with probability `covariance_bias` a uniform level (the sample extends only a vertex charged at most that
+        fraction of its state's largest risk), else NaN (any). Without them, vertices that bought a fix with much
+        of the budget would crowd out cheaper fixes that leave the risk a later literal needs."""
+        if self.allocation is None or not self.spending:
+            return None
+        level = self.allocation.random(k)
+        use = self.allocation.random(k) < self.space.options.covariance_bias
+        return np.where(use, level, np.nan)
 
     def plan_of(self, vid: int) -> tuple[np.ndarray, np.ndarray]:
         """The per-step nominal controls (N, m) and gates (N,) from the root to vertex `vid`."""

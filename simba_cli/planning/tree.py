@@ -59,20 +59,32 @@ def nearest_within(
 
 
 class _StateBucket:
-    """The vertices of one DFA state: ids, positions and per-axis position standard deviations, with their
-    range, and a k-d tree over the positions of the first `indexed` of them (rebuilt as the bucket grows)."""
+    """The vertices of one DFA state: ids, positions and `spread` (per-axis position standard deviations, then the
+    risk charged), with their range, and a k-d tree over the positions of the first `indexed` of them (rebuilt as
+    the bucket grows)."""
 
     def __init__(self, d: int, capacity: int = 256):
         self.size = 0
         self.ids = np.empty(capacity, dtype=np.intp)
         self.positions = np.empty((capacity, d))
-        self.spread = np.empty((capacity, d))
-        self.low, self.high = np.full(d, np.inf), np.zeros(d)
+        self.spread = np.empty((capacity, d + 1))
+        self.low, self.high = np.full(d + 1, np.inf), np.zeros(d + 1)
         self.index: cKDTree | None = None
         self.indexed = 0
 
+    def caps(self, levels: np.ndarray, risk_levels: np.ndarray | None) -> np.ndarray:
+        """The caps on `spread` of samples with covariance levels (r, d) (`level_caps`) and risk levels (r,): a risk
+        level l accepts the vertices charged at most l times this state's largest risk (NaN or None: any)."""
+        d = levels.shape[1]
+        caps = np.full((len(levels), d + 1), np.inf)
+        caps[:, :d] = level_caps(levels, self.low[:d], self.high[:d])
+        if risk_levels is not None:
+            use = ~np.isnan(risk_levels)
+            caps[use, d] = risk_levels[use] * self.high[d] * (1.0 + 1e-12)
+        return caps
+
     def nearest(self, points: np.ndarray, caps: np.ndarray) -> np.ndarray:
-        """Bucket index of the vertex nearest to each point (r, d) among those within caps (r, d) on every axis
+        """Bucket index of the vertex nearest to each point (r, d) among those within caps (r, d + 1) on every axis
         (`nearest_within`'s choice, up to ties; where no vertex is, the nearest of all): a k-d tree query of the
         indexed vertices, `nearest_within` over the tight-enough ones where none of the NEIGHBOURS nearest is, and
         over the vertices added since."""
@@ -112,6 +124,7 @@ class _StateBucket:
         return np.where(np.isfinite(best_dist), best, any_best)
 
     def append(self, vid: int, position: np.ndarray, spread: np.ndarray) -> None:
+        """Add vertex `vid` at `position` (d,) with `spread` (d + 1,): its per-axis standard deviations and risk."""
         k = self.size + 1
         self.ids, self.positions, self.spread = _grow(self.ids, k), _grow(self.positions, k), _grow(self.spread, k)
         self.ids[self.size] = vid
@@ -169,7 +182,7 @@ class HybridTree:
         bucket = self.buckets.get(int(q))
         if bucket is None:
             bucket = self.buckets[int(q)] = _StateBucket(len(pos))
-        bucket.append(vid, mean[pos], self.axis_spread[vid])
+        bucket.append(vid, mean[pos], np.append(self.axis_spread[vid], risk))
         return vid
 
     def count(self, q: int) -> int:
@@ -188,15 +201,18 @@ class HybridTree:
         within, within_dist, nearest, _ = nearest_within(self.mean[ids][:, self.position], spread, point[None], caps)
         return int(ids[int(within[0] if np.isfinite(within_dist[0]) else nearest[0])])
 
-    def nearest_batch(self, qs: np.ndarray, points: np.ndarray, levels: np.ndarray) -> np.ndarray:
+    def nearest_batch(
+        self, qs: np.ndarray, points: np.ndarray, levels: np.ndarray, risk_levels: np.ndarray | None = None
+    ) -> np.ndarray:
         """The vertex of DFA state qs[r] nearest to sample r with covariance levels levels[r] per axis
-        (`nearest_within`, the range of levels spanning that state's vertices) for k samples at once:
-        (k,), (k, d), (k, d) -> (k,) ids."""
+        (`nearest_within`, the range of levels spanning that state's vertices) and, if given, risk level
+        risk_levels[r] (`_StateBucket.caps`) for k samples at once: (k,), (k, d), (k, d), (k,) -> (k,) ids."""
         out = np.empty(len(qs), dtype=np.intp)
         for q in np.unique(qs):
             rows = np.flatnonzero(qs == q)
             b = self.buckets[int(q)]
-            out[rows] = b.ids[b.nearest(points[rows], level_caps(levels[rows], b.low, b.high))]
+            caps = b.caps(levels[rows], None if risk_levels is None else risk_levels[rows])
+            out[rows] = b.ids[b.nearest(points[rows], caps)]
         return out
 
     def state_ids(self, q: int) -> np.ndarray:
