@@ -48,8 +48,8 @@ def kinematic_rollouts(
 
     Returns full-state means (k, s, n) (positions set, other coordinates 0), Sigma and Lambda (k, s, n, n)
     and the risk (k, s) from the start risk (k,) (SBA: eq. (6)-(8) under the problem's noise rule at each
-    point, at the gates of `allowance`; Geo: zeros, no risk), the inside/outside booleans (k, s, P), the positions (k, s, d) and the number
-    of steps of each row (up to the target)."""
+    point, at the gates of `allowance`; Geo: zeros, no risk), the inside/outside booleans (k, s, P), the
+    positions (k, s, d) and the number of steps of each row (up to the target)."""
     k, d = starts.shape
     offset = targets - starts
     dist = np.sqrt(np.einsum("ij,ij->i", offset, offset))
