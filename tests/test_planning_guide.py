@@ -103,3 +103,26 @@ def test_the_guide_path_moves_by_at_most_one_step(corridor):
     step = step_of(corridor, corridor.system)
     assert np.all(moves <= step + 1e-9)
     assert np.isclose(moves, step).mean() > 0.5
+
+
+def test_the_guide_counts_on_a_fix_the_search_may_spend_risk_on():
+    """On a thin fix (the harbour's radar strip, reached with 0.85 m of std: the reference gate never counts on it)
+    a guide rollout at a spending share takes the strip's R (its estimation error Sigma drops) and is charged
+    for it, as the search's extension would be; at the reference gate it takes neither."""
+    from helpers import DATA
+
+    from simba_cli.belief import Allowance, belief_model, initial_belief
+    from simba_cli.planning.guide import kinematic_rollouts
+    from simba_cli.problem.loader import load_problem
+
+    problem = load_problem(DATA / "unseen" / "thin_fix" / "harbour_lighthouse.yaml")
+    model, b0 = belief_model(problem), initial_belief(problem)
+    start, strip = np.array([[27.0, 20.0]]), np.array([[27.0, 28.0]])
+    std = {}
+    for name, allowance in (("reference", None), ("half", Allowance(shares=np.array([0.5])))):
+        _, S, L, risk, *_ = kinematic_rollouts(
+            model, start, 2 * b0.Sigma[None], b0.Lambda[None], np.zeros(1), strip, 1.0, 12, True, allowance
+        )
+        std[name] = float(np.sqrt(S[0, -1, 1, 1]))
+        assert (risk[0, -1] > 0) == (name == "half")
+    assert std["half"] < 0.5 * std["reference"]

@@ -287,3 +287,18 @@ def test_task_lead_allows_staying_advancing_and_sideways_moves_only():
                 assert allowed[q, r] == (space.distance_of(r) <= space.distance_of(q))
     sideways = [r for r in range(dfa.num_states) if allowed[q0, r] and r not in (q0, q_next)]
     assert any(r not in lead.plan for r in sideways)
+
+
+def test_a_risk_level_caps_the_parent_s_risk():
+    """A spending sample's risk level (`BeliefSearch.risk_levels`) keeps it off vertices charged more than that
+    fraction of the state's largest risk, however near they are; NaN (and no levels) accept any vertex."""
+    tree = HybridTree(2, 1, [0, 1])
+    near = tree.add(np.array([1.0, 0.0]), 0.01 * np.eye(2), np.zeros((2, 2)), 0, risk=0.03)
+    mid = tree.add(np.array([3.0, 0.0]), 0.01 * np.eye(2), np.zeros((2, 2)), 0, risk=0.01)
+    far = tree.add(np.array([9.0, 0.0]), 0.01 * np.eye(2), np.zeros((2, 2)), 0, risk=0.0)
+    qs, point, any_level = np.zeros(1, dtype=np.intp), np.zeros((1, 2)), np.full((1, 2), np.nan)
+    assert tree.nearest_batch(qs, point, any_level).tolist() == [near]
+    assert tree.nearest_batch(qs, point, any_level, np.array([np.nan])).tolist() == [near]
+    assert tree.nearest_batch(qs, point, any_level, np.array([1.0])).tolist() == [near]
+    assert tree.nearest_batch(qs, point, any_level, np.array([0.5])).tolist() == [mid]
+    assert tree.nearest_batch(qs, point, any_level, np.array([0.0])).tolist() == [far]
