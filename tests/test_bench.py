@@ -495,7 +495,7 @@ def test_trials_record_whether_the_guide_found_a_path_and_resume_rewrites_an_ear
     csv_path = tmp_path / "b" / "trials.csv"
     lines = csv_path.read_text().splitlines()
     first = next(line for line in lines[1:] if ",sba-simba," in line)
-    csv_path.write_text(",".join(TRIAL_COLUMNS[:16]) + "\n" + first.rsplit(",", 1)[0] + "\n")
+    csv_path.write_text(",".join(TRIAL_COLUMNS[:16]) + "\n" + ",".join(first.split(",")[:16]) + "\n")
     run_bench(_config(tmp_path / "b", resume=True, **config))
     assert csv_path.read_text().splitlines()[0] == ",".join(TRIAL_COLUMNS)
     again = {r.planner: r for r in read_trials(csv_path)}
@@ -509,8 +509,26 @@ def test_a_mixed_table_s_caption_says_which_problems_used_which_noise_rule():
     from simba_cli.bench.table import caption
 
     rows = [
-        SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0)
+        SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0, mean_risk=None)
         for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))
     ]
     assert caption(SimpleNamespace(rows=rows)).endswith("Noise rule: gated (lab, maze), paper (corridor).")
     assert caption(SimpleNamespace(rows=rows[:1])).endswith("Noise rule: gated.")
+
+
+def test_trials_record_the_charged_risk_of_a_found_plan_and_the_table_its_mean(tmp_path):
+    """plan_risk is the verified plan's risk after its last step (gated rule), empty for a failed trial and in
+    the rows of benches before the column; the table shows its mean where there is one."""
+    config = dict(formulas=("reach",), planners=("sba-simba",), trials=2, time_limit=None, max_iterations=5, jobs=1)
+    summary = run_bench(_config(tmp_path / "b", **config))
+    records = read_trials(tmp_path / "b" / "trials.csv")
+    for r in records:
+        assert (r.plan_risk is not None) == r.success
+        assert r.plan_risk is None or 0.0 <= r.plan_risk < 1.0
+    risks = [r.plan_risk for r in records if r.plan_risk is not None]
+    assert risks, "the corridor is solved within 5 iterations"
+    assert summary.rows[0].mean_risk == pytest.approx(sum(risks) / len(risks))
+    assert "| risk |" in summary_markdown(summary)
+    older = ",".join(TRIAL_COLUMNS[:17]) + "\nprob,phi,p,0,1,true,1.5,1,10,5,7,,gated,,,,true\n"
+    (record,) = parse_trials(older)
+    assert record.plan_risk is None and record.guide_found is True

@@ -15,7 +15,8 @@ from simba_cli.io.bench import TrialRecord
 
 @dataclass(frozen=True)
 class SummaryRow:
-    """One (problem, formula, planner) line of the table. Times in seconds; None where undefined."""
+    """One (problem, formula, planner) line of the table. Times in seconds; mean_risk the mean charged risk of the
+    found plans (`TrialRecord.plan_risk`); None where undefined."""
 
     problem: str
     formula: str
@@ -33,6 +34,7 @@ class SummaryRow:
     mc_trials: int = 0
     mean_satisfaction: float | None = None
     violating_trials: int = 0
+    mean_risk: float | None = None
 
 
 def counted_times(records: list[TrialRecord], time_limit: float | None) -> np.ndarray:
@@ -58,6 +60,7 @@ def summarize_group(
     times = counted_times(records, time_limit)
     success_times = np.asarray([r.time_s for r in records if r.success and r.time_s is not None], dtype=float)
     successes = sum(r.success for r in records)
+    risks = [r.plan_risk for r in records if r.plan_risk is not None]
     return SummaryRow(
         problem=problem,
         formula=formula,
@@ -75,6 +78,7 @@ def summarize_group(
         mc_trials=len(checked := [r for r in records if r.mc_runs]),
         mean_satisfaction=_value(np.mean([r.mc_satisfaction for r in checked])) if checked else None,
         violating_trials=sum(bool(r.mc_violations) for r in checked),
+        mean_risk=_value(np.mean(risks)) if risks else None,
     )
 
 

@@ -84,6 +84,8 @@ def caption(summary) -> str:
         "as in the paper's Table I; 'mean of successes' over successful runs only; best per formula in bold. "
         f"Noise rule: {rules}."
     )
+    if any(r.mean_risk is not None for r in summary.rows):
+        text += " 'risk': the mean risk the gated rule charged by the end of the found plans (docs/noise-rules.md)."
     if any(r.mc_trials for r in summary.rows):
         text += (
             " Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
@@ -99,6 +101,10 @@ def _monte_carlo(row: SummaryRow) -> str:
     return f"{row.mean_satisfaction:.3f} ({row.violating_trials}/{row.mc_trials} violating)"
 
 
+def _risk(row: SummaryRow) -> str:
+    return NA if row.mean_risk is None else f"{row.mean_risk:.3g}"
+
+
 def _cells(row: SummaryRow) -> dict[str, str]:
     return {
         "success": _success(row),
@@ -112,6 +118,7 @@ def render_table(summary) -> Table:
     """The table as a rich Table (a section per problem and formula)."""
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
+    risked = any(r.mean_risk is not None for r in summary.rows)
     table = Table(
         title="simba bench" + ("" if summary.complete else " (incomplete)"),
         caption=caption(summary),
@@ -129,6 +136,8 @@ def render_table(summary) -> Table:
     )
     for name, justify in columns:
         table.add_column(name, justify=justify)
+    if risked:
+        table.add_column("risk", justify="right")
     if checked:
         table.add_column("traces (MC)", justify="right")
     if errors:
@@ -144,6 +153,7 @@ def render_table(summary) -> Table:
                 row.planner,
                 str(row.trials),
                 *styled,
+                *([_risk(row)] if risked else []),
                 *([_monte_carlo(row)] if checked else []),
                 *([str(row.errors)] if errors else []),
             )
@@ -175,8 +185,10 @@ def summary_markdown(summary) -> str:
     ]
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
+    risked = any(r.mean_risk is not None for r in summary.rows)
     header = (
         ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)", "mean of successes (s)"]
+        + (["risk"] if risked else [])
         + (["traces (MC)"] if checked else [])
         + (["errors"] if errors else [])
     )
@@ -193,6 +205,7 @@ def summary_markdown(summary) -> str:
                         row.planner,
                         row.trials,
                         *(_bold(cells[c], (i, c) in best) for c in _RANKED),
+                        *([_risk(row)] if risked else []),
                         *([_monte_carlo(row)] if checked else []),
                         *([row.errors] if errors else []),
                     ]

@@ -54,6 +54,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         error=error,
         **mc,
         guide_found=result.stats.guide_found if guided else None,
+        plan_risk=float(result.verification.risk[-1]) if result.success and result.verification is not None else None,
     )
 
 

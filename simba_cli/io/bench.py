@@ -33,10 +33,11 @@ TRIAL_COLUMNS = (
     "mc_satisfaction",
     "mc_violations",
     "guide_found",
+    "plan_risk",
 )
-EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16])
+EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16], TRIAL_COLUMNS[:17])
 """The columns of benches run before noise rules and the Monte Carlo columns existed (read as the paper's rule),
-and before guide_found did."""
+before guide_found did, and before plan_risk did."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,8 @@ class TrialRecord:
     on the realistic closed loop: the fraction of runs whose whole trace satisfies the formula and the number
     of claimed formula literals below their threshold beyond sampling error (None without a plan or MC);
     guide_found: whether the guide (abs-based: its grid lead) found a path to acceptance (None for a planner
-    with neither, and in benches from before the column)."""
+    with neither, and in benches from before the column); plan_risk: the gated rule's risk charged by the end of
+    a found plan (docs/noise-rules.md; 0 under the paper's rule, None without a plan and in earlier benches)."""
 
     problem: str
     formula: str
@@ -66,6 +68,7 @@ class TrialRecord:
     mc_satisfaction: float | None = None
     mc_violations: int | None = None
     guide_found: bool | None = None
+    plan_risk: float | None = None
 
 
 def record_key(record: TrialRecord) -> tuple[str, str, str, int]:
@@ -135,6 +138,7 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
                 mc_satisfaction=_optional(row.get("mc_satisfaction", ""), float),
                 mc_violations=_optional(row.get("mc_violations", ""), int),
                 guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true"),
+                plan_risk=_optional(row.get("plan_risk", ""), float),
             )
         )
     return records
