@@ -370,14 +370,16 @@ def plan(
             lead.update(search)
         closest = search.closest
         budget = layer_budget(options.search_time, options.search_expansions)
+        progressed = False
         if _search_layer(space, search, lead, guide, sampler, rng, budget, status):
             if _judged(space, search, formula_text, seed, judged):
                 stop = StopReason.SOLVED
         elif search.closest < closest:
             sampler.progressed()
+            progressed = True
         else:
             sampler.stalled()
-        search.spending = stop is None
+        search.spending = search.spending or (stop is None and not progressed)
         iteration += 1
         status("iteration")
     return _result(

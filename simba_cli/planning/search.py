@@ -38,8 +38,9 @@ class BeliefSearch:
 
     Under the planned allocation (a gated problem with a budget, `NoiseModel.budget`) the search first extends
     at the problem's reference gate, as a fixed-gate problem does; once the planner `spends` (after an
-    iteration without a plan), every extension spends one of ALLOCATION_SHARES of the budget left per step,
-    drawn from `allocation`: risk is spent where the cheap allocation did not find a plan, not by a constant.
+    iteration that ended with neither a plan nor a vertex closer to acceptance), every extension spends one of
+    ALLOCATION_SHARES of the budget left per step, drawn from `allocation`: risk is spent where the cheap
+    search stalled, not by a constant.
     The tree's edges carry each step's nominal control and gate (`plan_of`)."""
 
     def __init__(self, space: SearchSpace, allocation: np.random.Generator | None = None):
