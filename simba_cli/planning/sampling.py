@@ -30,6 +30,14 @@ def sample_in_region(rng: np.random.Generator, region: Region, workspace: np.nda
     return point
 
 
+def biased_levels(rng: np.random.Generator, k: int, d: int, probability: float) -> np.ndarray:
+    """k rows of d levels for the nearest-vertex choice: with `probability` a row of independent uniforms in
+    [0, 1], else NaN (any vertex) -> (k, d)."""
+    level = rng.random((k, d))
+    use = rng.random(k) < probability
+    return np.where(use[:, None], level, np.nan)
+
+
 def necessary_regions(dfa, problem, q: int, target: int) -> list[Region]:
     """Regions of the inside atoms every symbol that moves the DFA from q to `target` holds (`Dfa.necessary_atoms`:
     the places a sample must reach for that transition); empty if none is forced."""
@@ -73,12 +81,8 @@ class GuidedSampler:
 
     def levels(self, k: int) -> np.ndarray:
         """Each sample's covariance levels per workspace axis for the nearest-vertex choice
-        (`tree.nearest_within`): with probability `covariance_bias` independent uniforms in [0, 1] per axis,
-        else NaN (any vertex) -> (k, d)."""
-        d = len(self.workspace)
-        level = self.rng.random((k, d))
-        use = self.rng.random(k) < self.options.covariance_bias
-        return np.where(use[:, None], level, np.nan)
+        (`tree.nearest_within`): `biased_levels` with probability `covariance_bias` -> (k, d)."""
+        return biased_levels(self.rng, k, len(self.workspace), self.options.covariance_bias)
 
     def sample(self, k: int, segments: list[np.ndarray | None], targets: list[list[Region]]) -> np.ndarray:
         """k sample positions; row r may use guide points `segments[r]` and goal regions `targets[r]`."""

@@ -12,6 +12,7 @@ import numpy as np
 from simba_cli.belief import Allowance, propagate_batch
 from simba_cli.belief.noise import ALLOCATION_SHARES, ALLOCATION_WEIGHTS
 from simba_cli.planning.expand import add_rollouts, dfa_runs
+from simba_cli.planning.sampling import biased_levels
 from simba_cli.planning.space import SearchSpace
 from simba_cli.planning.steer import steer
 from simba_cli.planning.tree import HybridTree
@@ -102,24 +103,29 @@ class BeliefSearch:
                 self.solution = vid
         return added
 
+    @property
+    def spends(self) -> bool:
+        """Whether extensions spend risk now: the problem allocates and the planner has started `spending`."""
+        return self.allocation is not None and self.spending
+
     def allowance(self, k: int) -> Allowance:
-        """The gates of k extensions: the problem's gate until the planner spends, then one of ALLOCATION_SHARES
+        """The gates of k extensions: the problem's gate until the search `spends`, then one of ALLOCATION_SHARES
         per extension, drawn from `allocation`. The guide layer draws its rollouts' shares here too, so that it
         looks for the fixes the search may spend risk on."""
-        if self.allocation is None or not self.spending:
+        if not self.spends:
             return Allowance()
+        assert self.allocation is not None, "spends implies an allocation generator"
         return Allowance(shares=self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=k, p=ALLOCATION_WEIGHTS))
 
     def risk_levels(self, k: int) -> np.ndarray | None:
-        """The risk levels of k samples' nearest-vertex choice (`HybridTree.nearest_batch`) once the planner spends:
-        with probability `covariance_bias` a uniform level (the sample extends only a vertex charged at most that
-        fraction of its state's largest risk), else NaN (any). Without them, vertices that bought a fix with much
-        of the budget would crowd out cheaper fixes that leave the risk a later literal needs."""
-        if self.allocation is None or not self.spending:
+        """The risk levels of k samples' nearest-vertex choice (`HybridTree.nearest_batch`) once the search spends:
+        `biased_levels` with probability `covariance_bias` (a level l: the sample extends only a vertex charged at
+        most l times its state's largest risk; NaN: any). Without them, vertices that bought a fix with much of
+        the budget would crowd out cheaper fixes that leave the risk a later literal needs."""
+        if not self.spends:
             return None
-        level = self.allocation.random(k)
-        use = self.allocation.random(k) < self.space.options.covariance_bias
-        return np.where(use, level, np.nan)
+        assert self.allocation is not None, "spends implies an allocation generator"
+        return biased_levels(self.allocation, k, 1, self.space.options.covariance_bias)[:, 0]
 
     def plan_of(self, vid: int) -> tuple[np.ndarray, np.ndarray]:
         """The per-step nominal controls (N, m) and gates (N,) from the root to vertex `vid`."""

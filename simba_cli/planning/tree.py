@@ -123,14 +123,15 @@ class _StateBucket:
             best[closer], best_dist[closer] = m + within[closer], within_dist[closer]
         return np.where(np.isfinite(best_dist), best, any_best)
 
-    def append(self, vid: int, position: np.ndarray, spread: np.ndarray) -> None:
-        """Add vertex `vid` at `position` (d,) with `spread` (d + 1,): its per-axis standard deviations and risk."""
+    def append(self, vid: int, position: np.ndarray, spread: np.ndarray, risk: float) -> None:
+        """Add vertex `vid` at `position` (d,) with its per-axis standard deviations `spread` (d,) and risk."""
         k = self.size + 1
         self.ids, self.positions, self.spread = _grow(self.ids, k), _grow(self.positions, k), _grow(self.spread, k)
         self.ids[self.size] = vid
         self.positions[self.size] = position
-        self.spread[self.size] = spread
-        self.low, self.high = np.minimum(self.low, spread), np.maximum(self.high, spread)
+        row = self.spread[self.size]
+        row[:-1], row[-1] = spread, risk
+        self.low, self.high = np.minimum(self.low, row), np.maximum(self.high, row)
         self.size = k
 
 
@@ -182,7 +183,7 @@ class HybridTree:
         bucket = self.buckets.get(int(q))
         if bucket is None:
             bucket = self.buckets[int(q)] = _StateBucket(len(pos))
-        bucket.append(vid, mean[pos], np.append(self.axis_spread[vid], risk))
+        bucket.append(vid, mean[pos], self.axis_spread[vid], risk)
         return vid
 
     def count(self, q: int) -> int:
