@@ -30,7 +30,7 @@ from simba_cli.arguments import (
 )
 from simba_cli.bench import BenchConfig, render_table, run_bench
 from simba_cli.bench.progress import RichBenchProgress
-from simba_cli.check import check_plan, monte_carlo
+from simba_cli.check import check_plan, mission_text, monte_carlo
 from simba_cli.errors import FormulaError, SpecError
 from simba_cli.exits import EXIT_BAD_INPUT, EXIT_FAILED, Session, console, err, run_app
 from simba_cli.io.files import atomic_write_text, check_writable_dir
@@ -262,15 +262,18 @@ def plot(
     problem = read_problem(problem_file)
     plan = load_plan(plan_file, problem) if plan_file is not None else None
     trees = check_trees(read_json(tree, "tree file"), problem, str(tree)) if tree is not None else None
-    paths = None
+    paths, satisfaction = None, None
     if runs:
         if plan is None:
             raise SpecError("--monte-carlo needs a plan to execute", field="--monte-carlo")
-        paths = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs).paths
+        report = monte_carlo(problem, plan, runs, np.random.default_rng(seed), keep_paths=runs)
+        paths, satisfaction = report.paths, (report.satisfaction, *report.satisfied_interval)
     target = output if output is not None else Path("out") / f"{problem.name}.png"
     if output is None:
         writable(target, "--output")
-    written = plot_problem(problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target)
+    written = plot_problem(
+        problem, plan, tree=trees, monte_carlo_paths=paths, view=view, path=target, satisfaction=satisfaction
+    )
     out.print(f"wrote {written}", highlight=False)
 
 
@@ -390,6 +393,14 @@ def plan_cmd(
         "--json",
         help="Print the run's summary as JSON (with the failure report when no plan is found) instead of the text.",
     ),
+    mission: Optional[float] = typer.Option(
+        None,
+        "--mission",
+        metavar="P",
+        help="Return only a plan whose certified chance that the whole run satisfies the formula is at least P, "
+        "in (0, 1) (default: the problem's mission_probability; docs/mission.md). The search tightens the "
+        "thresholds and runs again while the bound falls short; exit 1 with the best bound if none reaches P.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
 ) -> None:
     """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
@@ -420,6 +431,7 @@ def plan_cmd(
             time_limit=time_limit,
             progress=live,
             field=field,
+            mission=mission,
         )
     to_stdout = output is not None and str(output) == "-"
     say = err if to_stdout else out
@@ -461,6 +473,8 @@ def plan_cmd(
             + ")",
             highlight=False,
         )
+        if result.mission is not None:
+            say.print(f"  {mission_text(result.mission)}", highlight=False, soft_wrap=True)
         if result.report is not None:
             say.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
         if written and not to_stdout:
@@ -551,6 +565,8 @@ def steer_cmd(
             f"{result.dfa_states[-1]}, risk {result.verification.risk[-1]:.3g} ({result.noise_rule} noise rule)",
             highlight=False,
         )
+        if result.mission is not None:
+            out.print(f"  {mission_text(result.mission)}", highlight=False, soft_wrap=True)
     else:
         out.print(
             f"[bold red]plan fails[/bold red] ({steps} steps {through}): {escape(result.reason)}",

@@ -11,6 +11,7 @@ from rich.live import Live
 from rich.markup import escape
 from rich.table import Table
 
+from simba_cli.check import mission_text
 from simba_cli.planning import PlanStatus
 
 
@@ -162,11 +163,19 @@ def show_check(out: Console, report, mc) -> None:
         "per literal its worst step; read: whether the formula's DFA reads it; bound: the plan's lower bound",
         highlight=False,
     )
-    out.print(
-        f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} "
-        f"[{mc.satisfied_interval[0]:.4f}, {mc.satisfied_interval[1]:.4f}] (the guarantee is per step, not joint)",
-        highlight=False,
-    )
+    interval = f"[{mc.satisfied_interval[0]:.4f}, {mc.satisfied_interval[1]:.4f}]"
+    if report.mission is None:
+        out.print(f"runs whose own trace satisfies the formula: {mc.satisfaction:.4f} {interval}", highlight=False)
+    else:
+        missed = mc.satisfied_interval[1] < report.mission.probability
+        style = "bold red" if missed else "green"
+        out.print(
+            f"[{style}]{mission_text(report.mission)}; Monte Carlo {mc.satisfaction:.4f} {interval}"
+            + (" BELOW THE BOUND beyond sampling error" if missed else "")
+            + f"[/{style}]",
+            highlight=False,
+            soft_wrap=True,
+        )
     for c in mc.violations:
         out.print(
             f"[bold red]VIOLATION step {c.k} {c.atom}: {c.probability:.4f} < {c.threshold:g} beyond "

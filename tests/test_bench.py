@@ -509,7 +509,9 @@ def test_a_mixed_table_s_caption_says_which_problems_used_which_noise_rule():
     from simba_cli.bench.table import caption
 
     rows = [
-        SimpleNamespace(time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0, mean_risk=None)
+        SimpleNamespace(
+            time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0, mean_risk=None, mean_mission=None
+        )
         for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))
     ]
     assert caption(SimpleNamespace(rows=rows)).endswith("Noise rule: gated (lab, maze), paper (corridor).")

@@ -16,7 +16,8 @@ from simba_cli.io.bench import TrialRecord
 @dataclass(frozen=True)
 class SummaryRow:
     """One (problem, formula, planner) line of the table. Times in seconds; mean_risk the mean charged risk of the
-    found plans (`TrialRecord.plan_risk`); None where undefined."""
+    found plans (`TrialRecord.plan_risk`), mean_mission their mean certified mission bound
+    (`TrialRecord.mission_bound`); None where undefined."""
 
     problem: str
     formula: str
@@ -35,6 +36,7 @@ class SummaryRow:
     mean_satisfaction: float | None = None
     violating_trials: int = 0
     mean_risk: float | None = None
+    mean_mission: float | None = None
 
 
 def counted_times(records: list[TrialRecord], time_limit: float | None) -> np.ndarray:
@@ -61,6 +63,7 @@ def summarize_group(
     success_times = np.asarray([r.time_s for r in records if r.success and r.time_s is not None], dtype=float)
     successes = sum(r.success for r in records)
     risks = [r.plan_risk for r in records if r.plan_risk is not None]
+    missions = [r.mission_bound for r in records if r.mission_bound is not None]
     return SummaryRow(
         problem=problem,
         formula=formula,
@@ -79,6 +82,7 @@ def summarize_group(
         mean_satisfaction=_value(np.mean([r.mc_satisfaction for r in checked])) if checked else None,
         violating_trials=sum(bool(r.mc_violations) for r in checked),
         mean_risk=_value(np.mean(risks)) if risks else None,
+        mean_mission=_value(np.mean(missions)) if missions else None,
     )
 
 

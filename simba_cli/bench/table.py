@@ -86,6 +86,10 @@ def caption(summary) -> str:
     )
     if any(r.mean_risk is not None for r in summary.rows):
         text += " 'risk': the mean risk the gated rule charged by the end of the found plans (docs/noise-rules.md)."
+    if any(r.mean_mission is not None for r in summary.rows):
+        text += (
+            " 'mission': the found plans' mean certified bound on P(the run satisfies the formula) (docs/mission.md)."
+        )
     if any(r.mc_trials for r in summary.rows):
         text += (
             " Monte Carlo: each plan executed on the realistic closed loop; 'traces' is the mean fraction of "
@@ -105,6 +109,10 @@ def _risk(row: SummaryRow) -> str:
     return NA if row.mean_risk is None else f"{row.mean_risk:.3g}"
 
 
+def _mission(row: SummaryRow) -> str:
+    return NA if row.mean_mission is None else f"{row.mean_mission:.3f}"
+
+
 def _cells(row: SummaryRow) -> dict[str, str]:
     return {
         "success": _success(row),
@@ -119,6 +127,7 @@ def render_table(summary) -> Table:
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
     risked = any(r.mean_risk is not None for r in summary.rows)
+    certified = any(r.mean_mission is not None for r in summary.rows)
     table = Table(
         title="simba bench" + ("" if summary.complete else " (incomplete)"),
         caption=caption(summary),
@@ -138,6 +147,8 @@ def render_table(summary) -> Table:
         table.add_column(name, justify=justify)
     if risked:
         table.add_column("risk", justify="right")
+    if certified:
+        table.add_column("mission", justify="right")
     if checked:
         table.add_column("traces (MC)", justify="right")
     if errors:
@@ -154,6 +165,7 @@ def render_table(summary) -> Table:
                 str(row.trials),
                 *styled,
                 *([_risk(row)] if risked else []),
+                *([_mission(row)] if certified else []),
                 *([_monte_carlo(row)] if checked else []),
                 *([str(row.errors)] if errors else []),
             )
@@ -186,9 +198,11 @@ def summary_markdown(summary) -> str:
     errors = any(r.errors for r in summary.rows)
     checked = any(r.mc_trials for r in summary.rows)
     risked = any(r.mean_risk is not None for r in summary.rows)
+    certified = any(r.mean_mission is not None for r in summary.rows)
     header = (
         ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)", "mean of successes (s)"]
         + (["risk"] if risked else [])
+        + (["mission"] if certified else [])
         + (["traces (MC)"] if checked else [])
         + (["errors"] if errors else [])
     )
@@ -206,6 +220,7 @@ def summary_markdown(summary) -> str:
                         row.trials,
                         *(_bold(cells[c], (i, c) in best) for c in _RANKED),
                         *([_risk(row)] if risked else []),
+                        *([_mission(row)] if certified else []),
                         *([_monte_carlo(row)] if checked else []),
                         *([row.errors] if errors else []),
                     ]

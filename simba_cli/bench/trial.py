@@ -55,6 +55,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         **mc,
         guide_found=result.stats.guide_found if guided else None,
         plan_risk=float(result.verification.risk[-1]) if result.success and result.verification is not None else None,
+        mission_bound=result.mission.probability if result.success and result.mission is not None else None,
     )
 
 

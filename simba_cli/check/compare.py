@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from simba_cli.check.mission import MissionBound, mission_bound, mission_text
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.problem.compiled import Atom, Problem
 
@@ -53,6 +54,7 @@ class CheckReport:
     max_relative_error: float
     verification: Verification = field(repr=False)
     execution_refused: bool = False
+    mission: MissionBound | None = None
 
     @property
     def ok(self) -> bool:
@@ -76,6 +78,7 @@ class CheckReport:
             return (
                 f"plan holds: {self.steps} steps, the DFA accepts in state {self.final_dfa_state}, risk "
                 f"{risk:.3g} ({self.verification.noise_rule} noise rule)"
+                + (f"; {mission_text(self.mission)}" if self.mission is not None else "")
                 + (
                     "; simba plan's execution judge refused it (literals below their bounds with the realistic "
                     "filter: see --monte-carlo; it holds for a robot that degrades unplanned fixes, "
@@ -99,6 +102,7 @@ class CheckReport:
             "reason": self.reason,
             "failed_step": self.failed_step,
             "execution_refused": self.execution_refused,
+            "mission": self.mission.to_dict() if self.mission is not None else None,
             "first_failure": self.first_failure,
             "final_dfa_state": self.final_dfa_state,
             "max_relative_error": self.max_relative_error,
@@ -268,4 +272,5 @@ def check_plan(problem: Problem, stored, *, tolerance: float = RELATIVE_TOLERANC
         max_relative_error=worst,
         verification=result,
         execution_refused=refused,
+        mission=mission_bound(problem, stored.formula, result) if result.accepting else None,
     )

@@ -34,10 +34,11 @@ TRIAL_COLUMNS = (
     "mc_violations",
     "guide_found",
     "plan_risk",
+    "mission_bound",
 )
-EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16], TRIAL_COLUMNS[:17])
+EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16], TRIAL_COLUMNS[:17], TRIAL_COLUMNS[:18])
 """The columns of benches run before noise rules and the Monte Carlo columns existed (read as the paper's rule),
-before guide_found did, and before plan_risk did."""
+before guide_found did, before plan_risk did, and before mission_bound did."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,9 @@ class TrialRecord:
     of claimed formula literals below their threshold beyond sampling error (None without a plan or MC);
     guide_found: whether the guide (abs-based: its grid lead) found a path to acceptance (None for a planner
     with neither, and in benches from before the column); plan_risk: the gated rule's risk charged by the end of
-    a found plan (docs/noise-rules.md; 0 under the paper's rule, None without a plan and in earlier benches)."""
+    a found plan (docs/noise-rules.md; 0 under the paper's rule, None without a plan and in earlier benches);
+    mission_bound: the found plan's certified lower bound on P(the run satisfies the formula) (docs/mission.md;
+    None without a plan and in earlier benches)."""
 
     problem: str
     formula: str
@@ -69,6 +72,7 @@ class TrialRecord:
     mc_violations: int | None = None
     guide_found: bool | None = None
     plan_risk: float | None = None
+    mission_bound: float | None = None
 
 
 def record_key(record: TrialRecord) -> tuple[str, str, str, int]:
@@ -139,6 +143,7 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
                 mc_violations=_optional(row.get("mc_violations", ""), int),
                 guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true"),
                 plan_risk=_optional(row.get("plan_risk", ""), float),
+                mission_bound=_optional(row.get("mission_bound", ""), float),
             )
         )
     return records

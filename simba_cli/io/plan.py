@@ -95,6 +95,7 @@ def plan_document(result, problem) -> dict:
         "reason": result.reason,
         **result.stats.to_json(),
         "execution": _execution_record(result),
+        "mission": _mission_record(result),
         "controls": [
             {"u_check": u.tolist(), "steps": int(s)} for u, s in (control_segments(v.controls) if v is not None else [])
         ],
@@ -102,6 +103,12 @@ def plan_document(result, problem) -> dict:
     }
     PlanFile.model_validate(document)
     return document
+
+
+def _mission_record(result) -> dict | None:
+    """The plan's certified mission bound (`check.mission`) with the target it was planned for, or None."""
+    bound = getattr(result, "mission", None)
+    return None if bound is None else bound.to_dict(getattr(result, "mission_target", None))
 
 
 def _execution_record(result) -> dict | None:
@@ -129,6 +136,7 @@ def run_summary(result) -> dict:
         **result.stats.to_json(),
         "steps": len(v.controls) if result.success else None,
         "risk": float(v.risk[-1]) if result.success else None,
+        "mission": _mission_record(result),
         "report": result.report.to_dict() if result.report is not None else None,
     }
 
@@ -238,6 +246,7 @@ class StoredPlan:
     p_out: np.ndarray
     propositions: tuple[str, ...]
     execution_refused: bool = False
+    mission: float | None = None
 
 
 def tree_document(result, problem: Problem) -> dict:
@@ -345,6 +354,7 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
         success=spec.success,
         noise_rule=spec.noise_rule,
         execution_refused=spec.execution is not None and spec.execution.refused,
+        mission=spec.mission.probability if spec.mission is not None else None,
         gate=spec.gate,
         gates=np.array([problem.noise.gate if st.gate is None else st.gate for st in steps[1:]], dtype=float),
         nominal_controls=controls,

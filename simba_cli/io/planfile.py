@@ -198,6 +198,29 @@ class ExecutionRecord(_Strict):
     shortfalls: Count = Field(description="How many of the formula's literals fell short.")
 
 
+class MissionRecord(_Strict):
+    """The certified mission bound (`check.mission`, docs/mission.md): P(the executed trace satisfies the formula)
+    >= probability, in the execution model of the plan's noise rule."""
+
+    probability: float = Field(ge=0, le=1, allow_inf_nan=False, description="The certified lower bound.")
+    target: float | None = Field(
+        default=None,
+        gt=0,
+        lt=1,
+        allow_inf_nan=False,
+        description="The mission target planned for (--mission), or null.",
+    )
+    failure: float = Field(ge=0, allow_inf_nan=False, description="Hunter's bound on the relied-on literals' failures.")
+    boole: float = Field(ge=0, allow_inf_nan=False, description="Boole's bound on the same union (never smaller).")
+    risk: float = Field(ge=0, allow_inf_nan=False, description="The gated rule's risk before the last relied-on step.")
+    last_step: Count = Field(description="The last step the bound relies on.")
+    rule: Literal[NOISE_RULES] = Field(  # type: ignore[valid-type]  # pydantic reads the tuple as the literals
+        description="The noise rule whose execution model the bound is for."
+    )
+    relied: Count = Field(description="How many (step, literal) pairs the bound relies on.")
+    failures: dict[str, float] = Field(description="Per literal, its relied-on steps' summed failure bounds (Boole).")
+
+
 class PlanFile(_Strict):
     """A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan` or `simba steer`."""
 
@@ -236,6 +259,10 @@ class PlanFile(_Strict):
     task_plan: list[int] = Field(default_factory=list, description="Last task plan T.")
     execution: ExecutionRecord | None = Field(
         default=None, description="The execution judge's verdict where it ran (an overshooting closed loop), else null."
+    )
+    mission: MissionRecord | None = Field(
+        default=None,
+        description="The certified bound on P(the executed trace satisfies the formula) of a found plan, else null.",
     )
     controls: Annotated[list[ControlSegment], BeforeValidator(_segments)] = Field(
         description="The nominal controls as segments held for `steps` steps."

@@ -28,9 +28,10 @@ from functools import partial
 import numpy as np
 
 from simba_cli.check.execution import judge_execution
+from simba_cli.check.mission import MissionBound, mission_bound
 from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
-from simba_cli.errors import PlanningError
+from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa, unsatisfiable
 from simba_cli.planning.feasibility import unreachable_reason
 from simba_cli.planning.grid import GridLead
@@ -87,6 +88,7 @@ class StopReason(str, Enum):
     EXECUTION_FAILED = "execution_failed"
     LITERAL_UNREACHABLE = "literal_unreachable"
     STEERED = "steered"
+    MISSION_UNMET = "mission_unmet"
 
 
 @dataclass(frozen=True)
@@ -150,6 +152,8 @@ class PlanResult:
     verification: Verification | None = None
     report: FailureReport | None = None
     execution: MonteCarloReport | None = None
+    mission: MissionBound | None = None
+    mission_target: float | None = None
     trees: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -284,6 +288,97 @@ def plan(
     time_limit: float | None = None,
     progress=None,
     field: str | None = None,
+    mission: float | None = None,
+) -> PlanResult:
+    """Solve Problem 1 for `formula_text` (see `_search`) and certify the found plan's mission bound
+    (`check.mission_bound`). With a mission target P (`mission`, default the problem's `mission_probability`)
+    a plan is returned only if its certified bound is at least P: while it falls short, the search runs again
+    within the time left on the problem with every proposition's slack 1 - p scaled down by what the bound
+    missed by (`Problem.tightened`); a plan for the tightened problem holds every literal of the problem itself
+    and is re-checked on it. If no plan reaches P, the result (stop MISSION_UNMET) holds the best one found."""
+    target = problem.mission_probability if mission is None else mission
+    if target is None:
+        return _search(problem, formula_text, planner, options, seed, max_iterations, time_limit, progress, field)
+    if isinstance(target, bool) or not isinstance(target, numbers.Real) or not 0.0 < target < 1.0:
+        raise SpecError(f"a mission probability must be a number in (0, 1), got {target!r}", field="mission")
+    _check_bounds(seed, max_iterations, time_limit)
+    start = time.perf_counter()
+    if time_limit is None and max_iterations is None:
+        time_limit = (options or problem.planner).time_limit
+    factor, attempts, best = 1.0, 0, None
+    while True:
+        left = None if time_limit is None else time_limit - (time.perf_counter() - start)
+        if left is not None and left <= 0.0:
+            break
+        attempt = problem if factor == 1.0 else problem.tightened(factor)
+        result = _search(attempt, formula_text, planner, options, seed, max_iterations, left, progress, field)
+        attempts += 1
+        if result.success and attempt is not problem:
+            result = _restated(problem, formula_text, result)
+        if not result.success:
+            if best is None:
+                return replace(result, mission_target=target)
+            break
+        assert result.mission is not None, "a found plan carries its mission bound"
+        if best is None or result.mission.probability > best.mission.probability:
+            best = result
+        if result.mission.probability >= target:
+            break
+        factor *= min(max(MISSION_STEP * (1.0 - target) / (1.0 - result.mission.probability), 0.05), MISSION_STEP)
+    assert best is not None, "the first attempt returns above unless it found a plan"
+    stats = replace(best.stats, time_s=time.perf_counter() - start)
+    if best.mission.probability >= target:
+        return replace(best, stats=stats, mission_target=target)
+    return replace(
+        best,
+        success=False,
+        partial=True,
+        stop=StopReason.MISSION_UNMET,
+        stats=stats,
+        mission_target=target,
+        reason=f"no plan certifies mission >= {target:g} within the time limit; the best of {attempts} "
+        f"plan{'s' if attempts > 1 else ''} certifies {math.floor(best.mission.probability * 1000) / 1000:.3f}",
+    )
+
+
+MISSION_STEP = 0.8
+"""After a plan whose certified mission failure f misses the target's 1 - P, the slack of every proposition is
+scaled by MISSION_STEP (1 - P) / f (the bound's failures are tails of the literals' margins, so about
+proportional to the slack), at least 0.05 and at most MISSION_STEP, so each attempt asks for more."""
+
+
+def _restated(problem: Problem, formula_text: str, result: PlanResult) -> PlanResult:
+    """A plan found on a tightened copy of `problem`, re-checked on `problem` itself (its labels hold the
+    same literals or more) at its own gates, judged where the problem needs it, with its mission bound."""
+    assert result.verification is not None, "a found plan has its verification"
+    dfa, _ = problem_dfa(problem, formula_text)
+    v = result.verification
+    check = verify_plan(problem, dfa, v.controls, gates=v.gates)
+    if not check.accepting:
+        return replace(result, success=False, stop=StopReason.CHECK_FAILED, reason=check.reason, verification=check)
+    execution, refusal = judge_execution(problem, formula_text, check, result.seed)
+    if refusal is not None:
+        return replace(
+            result,
+            success=False,
+            stop=StopReason.EXECUTION_FAILED,
+            reason=refusal,
+            verification=check,
+            execution=execution,
+        )
+    return replace(result, verification=check, execution=execution, mission=mission_bound(problem, formula_text, check))
+
+
+def _search(
+    problem: Problem,
+    formula_text: str,
+    planner: str,
+    options: PlannerOptions | None,
+    seed: int,
+    max_iterations: int | None,
+    time_limit: float | None,
+    progress,
+    field: str | None,
 ) -> PlanResult:
     """Solve Problem 1 for `formula_text` with one of PLANNERS; success only after `verify_plan` accepts and, for a
     problem that `needs_execution_check`, the execution judge finds no shortfall (`judge_execution`). A formula
@@ -522,6 +617,7 @@ def _result(
         result.verification = check
         if check.accepting:
             result.success, result.reason = True, "accepting"
+            result.mission = mission_bound(space.problem, formula_text, check)
         else:
             result.stop = StopReason.CHECK_FAILED
             result.reason = f"internal error: the found plan fails the independent check: {check.reason}"

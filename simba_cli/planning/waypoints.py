@@ -16,6 +16,7 @@ import numpy as np
 from simba_cli.belief import belief_model, initial_belief, propagate
 from simba_cli.belief.noise import ALLOCATION_SHARES
 from simba_cli.check.execution import judge_execution
+from simba_cli.check.mission import mission_bound
 from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError, SpecError
@@ -203,6 +204,7 @@ def steer_plan(
         partial=not success,
         verification=check,
         execution=execution,
+        mission=mission_bound(problem, formula_text, check) if success else None,
     )
 
 

@@ -239,6 +239,7 @@ class Problem:
     default_formula: str | None
     planner: PlannerOptions
     notes: tuple[str, ...] = field(default=())
+    mission_probability: float | None = None
 
     @property
     def overshoot_risk(self) -> float:
@@ -268,6 +269,19 @@ class Problem:
         if rule not in NOISE_RULES:
             raise SpecError(f"unknown noise rule {rule!r}: use one of {', '.join(NOISE_RULES)}", field="--noise-rule")
         return replace(self, noise=replace(self.noise, rule=rule))
+
+    def tightened(self, factor: float) -> Problem:
+        """The same problem with every proposition's slack 1 - p, and the planned allocation's budget and
+        reference gate, scaled by `factor` in (0, 1]: a plan for it holds every literal of this problem, with
+        room to spare (`planning.plan` with a mission target). A gate the file fixes stays."""
+        propositions = {
+            name: replace(prop, probability=1.0 - factor * (1.0 - prop.probability))
+            for name, prop in self.propositions.items()
+        }
+        noise = self.noise
+        if noise.budget is not None:
+            noise = replace(noise, budget=factor * noise.budget, gate=factor * noise.gate)
+        return replace(self, propositions=propositions, noise=noise)
 
     def formula_name(self, name: str | None = None) -> str:
         """The name of formula `name`, checked; the one place the default is decided: `default_formula`, else the

@@ -259,6 +259,7 @@ class _Builder:
             initial=initial,
             formulas=formulas,
             default_formula=s.default_formula,
+            mission_probability=s.mission_probability,
             planner=s.planner,
             notes=tuple(notes),
         )

@@ -452,4 +452,12 @@ class ProblemFile(_Strict):
     initial_belief: InitialBeliefSpec
     formulas: dict[str, str] = Field(min_length=1, description="Formula name -> LTLf text over the propositions.")
     default_formula: str | None = Field(default=None, description="The formula `simba plan` uses without --formula.")
+    mission_probability: float | None = Field(
+        default=None,
+        gt=0.0,
+        lt=1.0,
+        allow_inf_nan=False,
+        description="Plan so that the certified chance that the whole run satisfies the formula is at least this "
+        "(docs/mission.md); `simba plan --mission P` overrides it. Null: the per-literal thresholds only.",
+    )
     planner: PlannerOptions = Field(default_factory=PlannerOptions, description="Planner defaults.")

@@ -6,6 +6,7 @@ Figure rendered by the Agg (or SVG/PDF) canvas into bytes, then written atomical
 from __future__ import annotations
 
 import io
+import math
 import textwrap
 from pathlib import Path
 from typing import Any
@@ -228,9 +229,11 @@ def draw_problem(
     tree: dict | None = None,
     monte_carlo_paths=None,
     view: str = "auto",
+    satisfaction: tuple[float, float, float] | None = None,
 ) -> Figure:
     """The figure of `problem` (and `plan`, as `io.plan.load_plan` gives it): one panel in 2D,
-    top and side views next to each other in 3D (or the one `view`). `monte_carlo_paths` (runs, steps, d)."""
+    top and side views next to each other in 3D (or the one `view`). `monte_carlo_paths` (runs, steps, d);
+    `satisfaction` the Monte Carlo fraction of runs satisfying the formula and its interval, for the title."""
     views = _views(problem, view)
     formula = plan.formula if plan is not None else None
     if formula is None:
@@ -259,6 +262,10 @@ def draw_problem(
     title = f"{problem.name}: {formula}" if formula else problem.name
     if plan is not None:
         title += f"  ({len(plan.nominal_controls)} steps, {'satisfying' if plan.success else 'not satisfying'})"
+        if plan.mission is not None:
+            title += f"; mission >= {math.floor(plan.mission * 1000) / 1000:.3f} certified"
+    if satisfaction is not None:
+        title += f"; Monte Carlo {satisfaction[0]:.3f} [{satisfaction[1]:.3f}, {satisfaction[2]:.3f}]"
     fig.suptitle("\n".join(textwrap.wrap(title, width=int(62 * len(views)))), fontsize=11, x=0.02, ha="left")
     return fig
 
@@ -271,13 +278,16 @@ def plot_problem(
     monte_carlo_paths=None,
     view: str = "auto",
     path: str | Path,
+    satisfaction: tuple[float, float, float] | None = None,
 ) -> Path:
     """Write the figure of `draw_problem` to `path` (PNG, SVG or PDF by suffix) atomically."""
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
         raise SpecError(f"unknown figure format {path.suffix!r}: use .png, .svg or .pdf", file=str(path))
-    fig = draw_problem(problem, plan, tree=tree, monte_carlo_paths=monte_carlo_paths, view=view)
+    fig = draw_problem(
+        problem, plan, tree=tree, monte_carlo_paths=monte_carlo_paths, view=view, satisfaction=satisfaction
+    )
     buffer = io.BytesIO()
     fig.savefig(buffer, format=fmt, dpi=150)
     return atomic_write_bytes(path, buffer.getvalue())
