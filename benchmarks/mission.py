@@ -46,7 +46,8 @@ def executed(problem, result, runs: int, seed: int) -> tuple[str, bool, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("problems", nargs="+", type=Path)
-    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--seeds", type=int, default=3, help="seeds first-seed .. first-seed + seeds - 1")
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--runs", type=int, default=5000)
     parser.add_argument("--target", type=float, default=0.9)
     parser.add_argument("--time-limit", type=float, default=60.0)
@@ -61,7 +62,7 @@ def main() -> None:
     for path in args.problems:
         problem = read_problem(path)
         for name, text in problem.formulas.items():
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 first = plan(problem, text, seed=seed, time_limit=args.time_limit)
                 if not first.success:
                     rows.append(f"| {problem.name} | {name} | {seed} | no plan in {args.time_limit:g} s | | | | | | |")

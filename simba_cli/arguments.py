@@ -96,14 +96,16 @@ def check_time_limit(seconds: float | None, option: str) -> None:
         raise SpecError(f"must be above 0 s and at most {MAX_SECONDS:g} s (got {seconds:g})", field=option)
 
 
-def planner_settings(problem, settings: list[str]) -> PlannerOptions:
-    """The problem's planner defaults with `--set key=value` overrides (`problem.loader.planner_options`)."""
+def planner_settings(problem, settings: list[str], flags: dict | None = None) -> PlannerOptions:
+    """The problem's planner defaults with `--set key=value` overrides (`problem.loader.planner_options`), then
+    the options a command's own flags set (`flags`, those not None: e.g. `--optimize`)."""
     update = {}
     for item in settings:
         key, sep, value = item.partition("=")
         if not sep:
             raise SpecError(f"--set expects key=value, got {item!r}", field="--set")
         update[key.strip()] = value.strip()
+    update.update({key: value for key, value in (flags or {}).items() if value is not None})
     return planner_options(problem, update, "--set")
 
 

@@ -41,7 +41,7 @@ from simba_cli.planning import plan as run_plan
 from simba_cli.planning.info import problem_info
 from simba_cli.planning.waypoints import steer_plan
 from simba_cli.problem.schema import problem_json_schema_text
-from simba_cli.render import LiveStatus, show_check, show_info
+from simba_cli.render import LiveStatus, show_check, show_info, show_plan
 
 PlannerName = Literal[PLANNERS]  # type: ignore[valid-type]  # typer reads the choices of a Literal built at run time
 MAX_MC_RUNS, MAX_PLOT_RUNS = 10_000_000, 10_000
@@ -183,6 +183,7 @@ def dfa(
 
 FilterNoise = Literal["true", "plan", "estimate", "nominal"]
 NoiseRule = Literal["gated", "paper"]
+Cost = Literal["steps", "length", "effort", "risk"]
 
 
 @app.command()
@@ -317,6 +318,19 @@ def bench(
         "fraction of runs whose trace satisfies the formula (a 'traces' column); at "
         "most 10,000,000.",
     ),
+    mission: Optional[float] = typer.Option(
+        None,
+        "--mission",
+        metavar="P",
+        help="Plan every trial for a certified mission bound of at least P, as simba plan --mission "
+        "(default: each problem's mission_probability); a trial that ends without reaching it fails.",
+    ),
+    optimize: bool = typer.Option(
+        False,
+        "--optimize",
+        help="Improve every found plan until the time limit, as simba plan --optimize; the table gains the mean "
+        "first and final cost, and --ompl-log the best cost over time.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run many planner trials and print a success/time table like the paper's Table I.
@@ -343,6 +357,8 @@ def bench(
         ompl_log=ompl_log,
         noise_rule=noise_rule,
         monte_carlo=mc_runs,
+        mission=mission,
+        optimize=optimize,
         command=" ".join(["simba", *sys.argv[1:]]),
     )
     if quiet or not err.is_terminal:
@@ -401,6 +417,22 @@ def plan_cmd(
         "in (0, 1) (default: the problem's mission_probability; docs/mission.md). The search tightens the "
         "thresholds and runs again while the bound falls short; exit 1 with the best bound if none reaches P.",
     ),
+    optimize: Optional[bool] = typer.Option(
+        None,
+        "--optimize/--first",
+        help="After the first plan, keep improving it until the time limit (or --optimize-time), each cheaper plan "
+        "re-checked as the first (docs/optimize.md); --first returns the first plan found (the default, unless "
+        "the problem's planner.optimize is true).",
+    ),
+    optimize_time: Optional[float] = typer.Option(
+        None, "--optimize-time", metavar="S", help="With --optimize: seconds of improvement after the first plan."
+    ),
+    cost: Optional[Cost] = typer.Option(
+        None,
+        "--cost",
+        help="What --optimize lowers: steps (duration, default), length (path), effort (sum of squared "
+        "controls) or risk; the plan's cost is printed and stored either way.",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No live status and no summary."),
 ) -> None:
     """Plan: find nominal controls whose belief trajectory provably satisfies the LTLf task.
@@ -418,7 +450,8 @@ def plan_cmd(
     text, field = task(problem, formula, ltlf)
     if as_json and output is not None and str(output) == "-":
         raise SpecError("--json prints the summary on stdout: write the plan to a file with -o", field="--json")
-    options = planner_settings(problem, settings)
+    flags = {"optimize": optimize, "optimize_time": optimize_time, "cost": cost}
+    options = planner_settings(problem, settings, flags)
     live = LiveStatus(err) if not quiet and not as_json and err.is_terminal else None
     with naming_the_problem(problem, f"--planner {planner}"), live if live is not None else nullcontext():
         result = run_plan(
@@ -459,30 +492,7 @@ def plan_cmd(
     if as_json:
         sys.stdout.write(json.dumps(run_summary(result), indent=1) + "\n")
     elif not quiet:
-        steps = len(result.nominal_states) if result.has_steps else 0
-        head = "plan found" if result.success else f"no plan: {result.reason}"
-        say.print(
-            f"{head}  ({planner}, {result.noise_rule} noise rule, seed {seed}, {result.stats.time_s:.2f} s, "
-            f"{result.stats.iterations} iterations, "
-            f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
-            + (
-                f", {steps - 1} steps, risk {result.verification.risk[-1]:.3g}"
-                if result.verification and result.success
-                else ""
-            )
-            + ")",
-            highlight=False,
-        )
-        if result.mission is not None:
-            say.print(f"  {mission_text(result.mission)}", highlight=False, soft_wrap=True)
-        if result.report is not None:
-            say.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
-        if written and not to_stdout:
-            say.print(
-                f"wrote {output}" + ("" if result.success else " (partial: does not satisfy the task)"), highlight=False
-            )
-        if tree is not None:
-            say.print(f"wrote {tree} (search trees)", highlight=False)
+        show_plan(say, result, seed, output if written and not to_stdout else None, tree)
     if not result.success:
         if quiet:
             err.print(

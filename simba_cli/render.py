@@ -4,6 +4,7 @@ the check report and the planner's live status. What is shown is computed by the
 from __future__ import annotations
 
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 from rich.console import Console
@@ -13,6 +14,7 @@ from rich.table import Table
 
 from simba_cli.check import mission_text
 from simba_cli.planning import PlanStatus
+from simba_cli.planning.cost import cost_text
 
 
 def show_info(out: Console, summary: dict) -> None:
@@ -113,6 +115,37 @@ def show_info(out: Console, summary: dict) -> None:
 
 def _fmt_vec(values: Iterable[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
+
+
+def show_plan(out: Console, result, seed: int, written: Path | None, tree: Path | None) -> None:
+    """`simba plan`'s text: the outcome and run sizes, the mission bound and cost of a found plan, the failure
+    report, and the files written."""
+    steps = len(result.nominal_states) if result.has_steps else 0
+    head = "plan found" if result.success else f"no plan: {result.reason}"
+    out.print(
+        f"{head}  ({result.planner}, {result.noise_rule} noise rule, seed {seed}, {result.stats.time_s:.2f} s, "
+        f"{result.stats.iterations} iterations, "
+        f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
+        + (
+            f", {steps - 1} steps, risk {result.verification.risk[-1]:.3g}"
+            if result.verification and result.success
+            else ""
+        )
+        + ")",
+        highlight=False,
+    )
+    if result.mission is not None:
+        out.print(f"  {mission_text(result.mission)}", highlight=False, soft_wrap=True)
+    if result.cost is not None and result.success:
+        out.print(f"  {cost_text(result.cost)}", highlight=False, soft_wrap=True)
+    if result.report is not None:
+        out.print(f"  {result.report.text}", highlight=False, soft_wrap=True)
+    if written is not None:
+        out.print(
+            f"wrote {written}" + ("" if result.success else " (partial: does not satisfy the task)"), highlight=False
+        )
+    if tree is not None:
+        out.print(f"wrote {tree} (search trees)", highlight=False)
 
 
 def show_check(out: Console, report, mc) -> None:

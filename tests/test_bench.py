@@ -439,8 +439,9 @@ def test_summary_markdown_has_paper_layout(tmp_path):
 
 
 def _without_times(path: Path) -> list[list[str]]:
-    time_col = TRIAL_COLUMNS.index("time_s")
-    return [line.split(",")[:time_col] + line.split(",")[time_col + 1 :] for line in _rows(path)]
+    """The rows without the columns that hold wall-clock times (time_s, and cost_history's seconds)."""
+    timed = {TRIAL_COLUMNS.index("time_s"), TRIAL_COLUMNS.index("cost_history")}
+    return [[cell for i, cell in enumerate(line.split(",")) if i not in timed] for line in _rows(path)]
 
 
 def test_corridor_bench_is_identical_with_one_and_two_workers(tmp_path):
@@ -510,7 +511,14 @@ def test_a_mixed_table_s_caption_says_which_problems_used_which_noise_rule():
 
     rows = [
         SimpleNamespace(
-            time_limit_s=60.0, noise_rule=rule, problem=name, mc_trials=0, mean_risk=None, mean_mission=None
+            time_limit_s=60.0,
+            noise_rule=rule,
+            problem=name,
+            mc_trials=0,
+            mean_risk=None,
+            mean_mission=None,
+            mean_cost=None,
+            mean_first_cost=None,
         )
         for rule, name in (("gated", "lab"), ("paper", "corridor"), ("gated", "maze"))
     ]

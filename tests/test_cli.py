@@ -47,6 +47,7 @@ def test_same_seed_same_plan(tmp_path):
     a, b = (json.loads(p.read_text()) for p in (first, second))
     for doc in (a, b):
         doc.pop("time_s")
+        doc["cost"].pop("history")  # its entries are (wall-clock seconds, cost)
     assert a == b
 
 

@@ -128,3 +128,12 @@ def test_bench_rows_average_the_certified_bound():
     ]
     rows.append(TrialRecord("p", "f", "sba-simba", 2, 2, False, 60.0, 9, 10, 0, None))
     assert summarize_group("p", "f", "sba-simba", rows, 60.0).mean_mission == pytest.approx(0.85)
+
+
+def test_bench_plans_every_problem_for_its_mission_target(problems_dir):
+    from simba_cli.bench.config import BenchConfig, prepare
+
+    config = BenchConfig(problems=(problems_dir / "corridor.yaml",), planners=("sba-simba",), trials=1, mission=0.99)
+    assert all(spec.problem.mission_probability == 0.99 for spec in prepare(config).trials)
+    with pytest.raises(SpecError, match="mission"):
+        prepare(dataclasses.replace(config, mission=1.0))

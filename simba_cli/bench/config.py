@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +33,9 @@ class BenchConfig:
     `planner.time_limit`, unless max_iterations is set (then trials run without a clock limit).
     jobs: worker processes (None: the usable cores). scheduler: a Dask scheduler address, instead of
     local workers. noise_rule: the belief model's rule for every problem (None: each problem's own).
-    monte_carlo: runs of the realistic closed loop per found plan (0: none). command: the command line
+    monte_carlo: runs of the realistic closed loop per found plan (0: none). mission: the mission target for
+    every problem (`plan(mission=P)`; None: each problem's own `mission_probability`). optimize: improve every found
+    plan until the time limit (`planner.optimize`, docs/optimize.md). command: the command line
     recorded in summary.json."""
 
     problems: tuple[str | Path, ...]
@@ -50,6 +52,8 @@ class BenchConfig:
     ompl_log: bool = False
     noise_rule: str | None = None
     monte_carlo: int = 0
+    mission: float | None = None
+    optimize: bool = False
     command: str = ""
 
 
@@ -70,6 +74,17 @@ class TrialSpec:
     @property
     def key(self) -> tuple[str, str, str, int]:
         return (self.problem.name, self.formula, self.planner, self.trial)
+
+
+def _with_mission(problem: Problem, mission: float | None, optimize: bool = False) -> Problem:
+    """The problem with the bench's mission target, if it sets one, and its planner optimizing if asked."""
+    if optimize:
+        problem = replace(problem, planner=problem.planner.model_copy(update={"optimize": True}))
+    if mission is None:
+        return problem
+    if not 0.0 < mission < 1.0:
+        raise SpecError(f"a mission probability must be in (0, 1), got {mission:g}", field="--mission")
+    return replace(problem, mission_probability=float(mission))
 
 
 def name_key(name: str) -> int:
@@ -113,7 +128,10 @@ def prepare(config: BenchConfig) -> BenchPlan:
         )
     if config.monte_carlo < 0:
         raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
-    problems = tuple(load_problem(path).with_noise_rule(config.noise_rule) for path in config.problems)
+    problems = tuple(
+        _with_mission(load_problem(path).with_noise_rule(config.noise_rule), config.mission, config.optimize)
+        for path in config.problems
+    )
     for problem in problems:
         check_formulas(problem)
     names = [p.name for p in problems]

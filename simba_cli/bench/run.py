@@ -91,6 +91,8 @@ def command_line(config: BenchConfig) -> str:
     parts += ["--seed", str(config.seed)]
     parts += ["--noise-rule", config.noise_rule] if config.noise_rule else []
     parts += ["--monte-carlo", str(config.monte_carlo)] if config.monte_carlo else []
+    parts += ["--mission", f"{config.mission:g}"] if config.mission is not None else []
+    parts += ["--optimize"] if config.optimize else []
     parts += ["--scheduler", config.scheduler] if config.scheduler else ["--jobs", str(config.jobs or default_jobs())]
     parts += ["--out", str(config.out)]
     parts += ["--ompl-log"] if config.ompl_log else []
@@ -109,6 +111,8 @@ def _settings(config: BenchConfig, plan: BenchPlan, stored: dict | None) -> dict
             "noise_rule": problem.noise.rule,
             "gate": problem.noise.gate,
             "budget": problem.noise.budget,
+            "mission": problem.mission_probability,
+            "optimize": problem.planner.optimize,
         }
     return {
         "seed": config.seed,
@@ -143,6 +147,13 @@ def _check_resume(
                 refuse(
                     f"problem {problem.name} was run {_limit_words(old['time_limit_s'])}, "
                     f"not {_limit_words(plan.time_limits[problem.name])}"
+                )
+            if old.get("optimize", False) != problem.planner.optimize:
+                refuse(f"problem {problem.name} was run with optimize {old.get('optimize', False)}")
+            if old.get("mission") != problem.mission_probability:
+                refuse(
+                    f"problem {problem.name} was run with mission target {old.get('mission')}, "
+                    f"not {problem.mission_probability}"
                 )
             if old.get("noise_rule", "paper") != problem.noise.rule:
                 refuse(

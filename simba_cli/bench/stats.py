@@ -17,7 +17,8 @@ from simba_cli.io.bench import TrialRecord
 class SummaryRow:
     """One (problem, formula, planner) line of the table. Times in seconds; mean_risk the mean charged risk of the
     found plans (`TrialRecord.plan_risk`), mean_mission their mean certified mission bound
-    (`TrialRecord.mission_bound`); None where undefined."""
+    (`TrialRecord.mission_bound`), mean_first_cost and mean_cost the found plans' mean first and returned cost
+    (docs/optimize.md); None where undefined."""
 
     problem: str
     formula: str
@@ -37,6 +38,8 @@ class SummaryRow:
     violating_trials: int = 0
     mean_risk: float | None = None
     mean_mission: float | None = None
+    mean_first_cost: float | None = None
+    mean_cost: float | None = None
 
 
 def counted_times(records: list[TrialRecord], time_limit: float | None) -> np.ndarray:
@@ -64,6 +67,7 @@ def summarize_group(
     successes = sum(r.success for r in records)
     risks = [r.plan_risk for r in records if r.plan_risk is not None]
     missions = [r.mission_bound for r in records if r.mission_bound is not None]
+    costs = [(r.first_cost, r.plan_cost) for r in records if r.first_cost is not None and r.plan_cost is not None]
     return SummaryRow(
         problem=problem,
         formula=formula,
@@ -83,6 +87,8 @@ def summarize_group(
         violating_trials=sum(bool(r.mc_violations) for r in checked),
         mean_risk=_value(np.mean(risks)) if risks else None,
         mean_mission=_value(np.mean(missions)) if missions else None,
+        mean_first_cost=_value(np.mean([c[0] for c in costs])) if costs else None,
+        mean_cost=_value(np.mean([c[1] for c in costs])) if costs else None,
     )
 
 

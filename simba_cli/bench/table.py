@@ -7,6 +7,7 @@ each column within a formula is bold, as in the paper's Table I.
 
 from __future__ import annotations
 
+import math
 from itertools import groupby
 
 from rich.console import JustifyMethod
@@ -86,6 +87,8 @@ def caption(summary) -> str:
     )
     if any(r.mean_risk is not None for r in summary.rows):
         text += " 'risk': the mean risk the gated rule charged by the end of the found plans (docs/noise-rules.md)."
+    if _improved(summary):
+        text += " 'cost': the found plans' mean cost, first plan → returned plan (docs/optimize.md)."
     if any(r.mean_mission is not None for r in summary.rows):
         text += (
             " 'mission': the found plans' mean certified bound on P(the run satisfies the formula) (docs/mission.md)."
@@ -109,8 +112,20 @@ def _risk(row: SummaryRow) -> str:
     return NA if row.mean_risk is None else f"{row.mean_risk:.3g}"
 
 
+def _cost(row: SummaryRow) -> str:
+    if row.mean_cost is None or row.mean_first_cost is None:
+        return NA
+    return f"{row.mean_first_cost:.4g} → {row.mean_cost:.4g}"
+
+
+def _improved(summary) -> bool:
+    """Whether the table shows a cost column: some row's plans were improved (first and final cost differ)."""
+    return any(r.mean_cost is not None and r.mean_cost != r.mean_first_cost for r in summary.rows)
+
+
 def _mission(row: SummaryRow) -> str:
-    return NA if row.mean_mission is None else f"{row.mean_mission:.3f}"
+    # floored, as every certified bound is shown: never rounded up to a target it misses
+    return NA if row.mean_mission is None else f"{math.floor(row.mean_mission * 1000) / 1000:.3f}"
 
 
 def _cells(row: SummaryRow) -> dict[str, str]:
@@ -128,6 +143,7 @@ def render_table(summary) -> Table:
     checked = any(r.mc_trials for r in summary.rows)
     risked = any(r.mean_risk is not None for r in summary.rows)
     certified = any(r.mean_mission is not None for r in summary.rows)
+    improved = _improved(summary)
     table = Table(
         title="simba bench" + ("" if summary.complete else " (incomplete)"),
         caption=caption(summary),
@@ -149,6 +165,8 @@ def render_table(summary) -> Table:
         table.add_column("risk", justify="right")
     if certified:
         table.add_column("mission", justify="right")
+    if improved:
+        table.add_column("cost", justify="right")
     if checked:
         table.add_column("traces (MC)", justify="right")
     if errors:
@@ -166,6 +184,7 @@ def render_table(summary) -> Table:
                 *styled,
                 *([_risk(row)] if risked else []),
                 *([_mission(row)] if certified else []),
+                *([_cost(row)] if improved else []),
                 *([_monte_carlo(row)] if checked else []),
                 *([str(row.errors)] if errors else []),
             )
@@ -199,10 +218,12 @@ def summary_markdown(summary) -> str:
     checked = any(r.mc_trials for r in summary.rows)
     risked = any(r.mean_risk is not None for r in summary.rows)
     certified = any(r.mean_mission is not None for r in summary.rows)
+    improved = _improved(summary)
     header = (
         ["problem", "formula", "planner", "trials", "success", "mean ± SEM (s)", "median (s)", "mean of successes (s)"]
         + (["risk"] if risked else [])
         + (["mission"] if certified else [])
+        + (["cost"] if improved else [])
         + (["traces (MC)"] if checked else [])
         + (["errors"] if errors else [])
     )
@@ -221,6 +242,7 @@ def summary_markdown(summary) -> str:
                         *(_bold(cells[c], (i, c) in best) for c in _RANKED),
                         *([_risk(row)] if risked else []),
                         *([_mission(row)] if certified else []),
+                        *([_cost(row)] if improved else []),
                         *([_monte_carlo(row)] if checked else []),
                         *([row.errors] if errors else []),
                     ]

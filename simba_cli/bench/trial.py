@@ -14,7 +14,7 @@ from simba_cli.planning.planner import StopReason, plan, strategy_of
 
 # Ends of a failed run that are ordinary results; any other (no task plan, a failed independent check) is
 # recorded in the `error` column.
-LIMIT_STOPS = ("time_limit", "max_iterations")
+LIMIT_STOPS = ("time_limit", "max_iterations", "mission_unmet")
 
 
 class _MonteCarloColumns(TypedDict, total=False):
@@ -56,7 +56,17 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
         guide_found=result.stats.guide_found if guided else None,
         plan_risk=float(result.verification.risk[-1]) if result.success and result.verification is not None else None,
         mission_bound=result.mission.probability if result.success and result.mission is not None else None,
+        **_costs(result),
     )
+
+
+def _costs(result) -> dict:
+    """The cost columns of a found plan (`PlanResult.cost`), none without one."""
+    curve = result.cost if result.success else None
+    if curve is None:
+        return {}
+    history = " ".join(f"{t:.6g}:{c:.10g}" for t, c in curve.history)
+    return {"first_cost": curve.first, "plan_cost": curve.value, "cost_history": history}
 
 
 def _identity(spec: TrialSpec) -> dict:

@@ -35,10 +35,13 @@ TRIAL_COLUMNS = (
     "guide_found",
     "plan_risk",
     "mission_bound",
+    "first_cost",
+    "plan_cost",
+    "cost_history",
 )
-EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16], TRIAL_COLUMNS[:17], TRIAL_COLUMNS[:18])
+EARLIER_COLUMNS = (TRIAL_COLUMNS[:12], TRIAL_COLUMNS[:16], TRIAL_COLUMNS[:17], TRIAL_COLUMNS[:18], TRIAL_COLUMNS[:19])
 """The columns of benches run before noise rules and the Monte Carlo columns existed (read as the paper's rule),
-before guide_found did, before plan_risk did, and before mission_bound did."""
+before guide_found did, before plan_risk did, before mission_bound did, and before the cost columns did."""
 
 
 @dataclass(frozen=True)
@@ -52,7 +55,9 @@ class TrialRecord:
     with neither, and in benches from before the column); plan_risk: the gated rule's risk charged by the end of
     a found plan (docs/noise-rules.md; 0 under the paper's rule, None without a plan and in earlier benches);
     mission_bound: the found plan's certified lower bound on P(the run satisfies the formula) (docs/mission.md;
-    None without a plan and in earlier benches)."""
+    None without a plan and in earlier benches); first_cost, plan_cost: the first and the returned plan's cost by
+    the planner's `cost` objective (equal without --optimize; docs/optimize.md), cost_history its best cost over
+    time as "seconds:cost seconds:cost ..." (None without a plan and in earlier benches)."""
 
     problem: str
     formula: str
@@ -73,6 +78,16 @@ class TrialRecord:
     guide_found: bool | None = None
     plan_risk: float | None = None
     mission_bound: float | None = None
+    first_cost: float | None = None
+    plan_cost: float | None = None
+    cost_history: str | None = None
+
+    @property
+    def cost_curve(self) -> list[tuple[float, float]]:
+        """cost_history as (seconds, cost) pairs (empty without one)."""
+        if not self.cost_history:
+            return []
+        return [(float(t), float(c)) for t, c in (pair.split(":") for pair in self.cost_history.split())]
 
 
 def record_key(record: TrialRecord) -> tuple[str, str, str, int]:
@@ -144,6 +159,9 @@ def parse_trials(text: str, *, source: str = "trials.csv") -> list[TrialRecord]:
                 guide_found=_optional(row.get("guide_found", ""), lambda text: text == "true"),
                 plan_risk=_optional(row.get("plan_risk", ""), float),
                 mission_bound=_optional(row.get("mission_bound", ""), float),
+                first_cost=_optional(row.get("first_cost", ""), float),
+                plan_cost=_optional(row.get("plan_cost", ""), float),
+                cost_history=row.get("cost_history") or None,
             )
         )
     return records
@@ -233,7 +251,9 @@ def ompl_log_text(
 
     `runs` maps planner name -> its records, one block per planner with the per-run properties
     OMPL_RUN_PROPERTIES; "graph states" is the belief tree's size, "solution length" the plan's steps.
-    A missing measurement is an empty field (NULL in the database)."""
+    A missing measurement is an empty field (NULL in the database). Where trials record their cost over time
+    (`cost_history`), each planner's block adds OMPL's progress properties "time" and "best cost", which
+    Planner Arena plots as cost against time."""
     counts = {len(records) for records in runs.values()}
     lines = [
         f"simba version {version}",
@@ -267,5 +287,8 @@ def ompl_log_text(
                 None if r.plan_steps is None else float(r.plan_steps),
             )
             lines.append("".join(f"{_ompl_value(v)}; " for v in values))
+        if any(r.cost_history for r in records):
+            lines += ["2 progress properties for each run", "time REAL", "best cost REAL", f"{len(records)} runs"]
+            lines += ["".join(f"{t!r},{c!r},;" for t, c in r.cost_curve) for r in records]
         lines.append(".")
     return "\n".join(lines) + "\n"

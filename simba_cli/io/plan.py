@@ -96,6 +96,7 @@ def plan_document(result, problem) -> dict:
         **result.stats.to_json(),
         "execution": _execution_record(result),
         "mission": _mission_record(result),
+        "cost": result.cost.to_dict() if getattr(result, "cost", None) is not None else None,
         "controls": [
             {"u_check": u.tolist(), "steps": int(s)} for u, s in (control_segments(v.controls) if v is not None else [])
         ],
@@ -137,6 +138,7 @@ def run_summary(result) -> dict:
         "steps": len(v.controls) if result.success else None,
         "risk": float(v.risk[-1]) if result.success else None,
         "mission": _mission_record(result),
+        "cost": result.cost.to_dict() if result.cost is not None else None,
         "report": result.report.to_dict() if result.report is not None else None,
     }
 

@@ -221,6 +221,18 @@ class MissionRecord(_Strict):
     failures: dict[str, float] = Field(description="Per literal, its relied-on steps' summed failure bounds (Boole).")
 
 
+class CostRecord(_Strict):
+    """The plan's cost (`planning.cost`, docs/optimize.md) and, under --optimize, its improvement over time."""
+
+    objective: Literal["steps", "length", "effort", "risk"] = Field(description="What the cost measures.")
+    value: float = Field(ge=0, allow_inf_nan=False, description="The plan's cost.")
+    first: float = Field(ge=0, allow_inf_nan=False, description="The first plan's cost (the same without --optimize).")
+    history: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = Field(
+        description="The best cost over time: [seconds since the run started, cost], the first plan first."
+    )
+    candidates: Count = Field(description="Candidate plans the improvement checked (0 without --optimize).")
+
+
 class PlanFile(_Strict):
     """A motion plan (nominal controls and trajectory with its beliefs) written by `simba plan` or `simba steer`."""
 
@@ -259,6 +271,9 @@ class PlanFile(_Strict):
     task_plan: list[int] = Field(default_factory=list, description="Last task plan T.")
     execution: ExecutionRecord | None = Field(
         default=None, description="The execution judge's verdict where it ran (an overshooting closed loop), else null."
+    )
+    cost: CostRecord | None = Field(
+        default=None, description="The found plan's cost, and its curve under --optimize; null without a plan."
     )
     mission: MissionRecord | None = Field(
         default=None,

@@ -33,6 +33,7 @@ from simba_cli.check.montecarlo import MonteCarloReport
 from simba_cli.check.verify import Verification, verify_plan
 from simba_cli.errors import PlanningError, SpecError
 from simba_cli.logic import problem_dfa, unsatisfiable
+from simba_cli.planning.cost import plan_cost
 from simba_cli.planning.feasibility import unreachable_reason
 from simba_cli.planning.grid import GridLead
 from simba_cli.planning.guide import Guide
@@ -154,6 +155,7 @@ class PlanResult:
     execution: MonteCarloReport | None = None
     mission: MissionBound | None = None
     mission_target: float | None = None
+    cost: CostCurve | None = None
     trees: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -295,10 +297,80 @@ def plan(
     a plan is returned only if its certified bound is at least P: while it falls short, the search runs again
     within the time left on the problem with every proposition's slack 1 - p scaled down by what the bound
     missed by (`Problem.tightened`); a plan for the tightened problem holds every literal of the problem itself
-    and is re-checked on it. If no plan reaches P, the result (stop MISSION_UNMET) holds the best one found."""
+    and is re-checked on it. If no plan reaches P, the result (stop MISSION_UNMET) holds the best one found.
+
+    With `options.optimize`, a found plan is then improved (`optimize.improve`, docs/optimize.md) until the time
+    limit (or `options.optimize_time` after the first plan): each cheaper plan by `options.cost` is re-checked
+    as the first was (and keeps the mission target); `PlanResult.cost` records the curve."""
+    start = time.perf_counter()
     target = problem.mission_probability if mission is None else mission
     if target is None:
-        return _search(problem, formula_text, planner, options, seed, max_iterations, time_limit, progress, field)
+        result = _search(problem, formula_text, planner, options, seed, max_iterations, time_limit, progress, field)
+    else:
+        result = _plan_mission(
+            problem, formula_text, target, planner, options, seed, max_iterations, time_limit, progress, field
+        )
+    chosen = options or problem.planner
+    if result.verification is None or not result.success:
+        return result
+    first = plan_cost(result.verification, problem.system.position, chosen.cost)
+    if not chosen.optimize:
+        return replace(result, cost=CostCurve(chosen.cost, first, first, ((result.stats.time_s, first),), 0))
+    # imported here: the improvement steers through waypoints, whose module builds on this one's results
+    from simba_cli.planning.optimize import improve
+
+    limit = chosen.time_limit if time_limit is None else time_limit
+    found = time.perf_counter()
+    deadline = found + chosen.optimize_time if chosen.optimize_time is not None else start + limit
+    run = improve(
+        problem, formula_text, result, cost=chosen.cost, deadline=deadline, rng=np.random.default_rng([seed, 1])
+    )
+    offset = found - start
+    curve = ((result.stats.time_s, first), *((offset + t, c) for t, c in run.history[1:]))
+    best = run.result()
+    return replace(
+        best,
+        stats=replace(best.stats, time_s=time.perf_counter() - start),
+        cost=CostCurve(chosen.cost, first, run.best_cost, curve, run.tried),
+    )
+
+
+@dataclass(frozen=True)
+class CostCurve:
+    """A plan's cost by `objective` (`optimize.COSTS`): the first plan's, the returned plan's (`value`), the best
+    cost over time (`history`: seconds since the run started, cost; the first entry is the first plan) and how
+    many candidate plans the improvement checked (`candidates`, 0 without --optimize)."""
+
+    objective: str
+    first: float
+    value: float
+    history: tuple[tuple[float, float], ...]
+    candidates: int
+
+    def to_dict(self) -> dict:
+        return {
+            "objective": self.objective,
+            "value": self.value,
+            "first": self.first,
+            "history": [list(pair) for pair in self.history],
+            "candidates": self.candidates,
+        }
+
+
+def _plan_mission(
+    problem: Problem,
+    formula_text: str,
+    target: float,
+    planner: str,
+    options: PlannerOptions | None,
+    seed: int,
+    max_iterations: int | None,
+    time_limit: float | None,
+    progress,
+    field: str | None,
+) -> PlanResult:
+    """`plan` with a mission target: search, certify, and search again on a tightened problem while the bound
+    falls short (see `plan`)."""
     if isinstance(target, bool) or not isinstance(target, numbers.Real) or not 0.0 < target < 1.0:
         raise SpecError(f"a mission probability must be a number in (0, 1), got {target!r}", field="mission")
     _check_bounds(seed, max_iterations, time_limit)
@@ -306,7 +378,7 @@ def plan(
     if time_limit is None and max_iterations is None:
         time_limit = (options or problem.planner).time_limit
     factor, attempts, best = 1.0, 0, None
-    while True:
+    while attempts < MISSION_ATTEMPTS:
         left = None if time_limit is None else time_limit - (time.perf_counter() - start)
         if left is not None and left <= 0.0:
             break
@@ -336,10 +408,15 @@ def plan(
         stop=StopReason.MISSION_UNMET,
         stats=stats,
         mission_target=target,
-        reason=f"no plan certifies mission >= {target:g} within the time limit; the best of {attempts} "
-        f"plan{'s' if attempts > 1 else ''} certifies {math.floor(best.mission.probability * 1000) / 1000:.3f}",
+        reason=f"no plan certifies mission >= {target:g}: the best plan of {attempts} search"
+        f"{'es' if attempts > 1 else ''} in {stats.time_s:.1f} s certifies "
+        f"{math.floor(best.mission.probability * 1000) / 1000:.3f}",
     )
 
+
+MISSION_ATTEMPTS = 20
+"""At most this many searches for one mission target (each asks for at least 1 / MISSION_STEP less slack, so
+the last asks for 0.8^19, about 1.4 %, of the problem's): a run bounded by iterations, not time, ends too."""
 
 MISSION_STEP = 0.8
 """After a plan whose certified mission failure f misses the target's 1 - P, the slack of every proposition is

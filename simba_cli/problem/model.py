@@ -400,6 +400,23 @@ class PlannerOptions(_Strict):
         le=ABS_CELLS_BUDGET,
         description="Grid cells per workspace dimension of the abs-based planner (abs_cells^d at most 100,000).",
     )
+    optimize: bool = Field(
+        default=False,
+        description="After the first plan, keep improving it (cheaper by `cost`, each one re-checked) until the time "
+        "limit or optimize_time (docs/optimize.md); false returns the first plan found.",
+    )
+    optimize_time: float | None = Field(
+        default=None,
+        gt=0,
+        le=MAX_SECONDS,
+        allow_inf_nan=False,
+        description="With optimize: seconds of improvement after the first plan (default: until time_limit).",
+    )
+    cost: Literal["steps", "length", "effort", "risk"] = Field(
+        default="steps",
+        description="What optimize lowers: the plan's duration in steps, its nominal path length, its control "
+        "effort (sum of squared nominal controls), or the risk the gated rule charged.",
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> PlannerOptions:
