@@ -43,6 +43,27 @@ def executed(problem, result, runs: int, seed: int) -> tuple[str, bool, float]:
     return f"{real.satisfaction:.3f} / {model.satisfaction:.3f}", above, real.satisfaction
 
 
+def document(args, rows: list[str], above_any: int) -> str:
+    """The markdown of the table so far."""
+    return "\n".join(
+        [
+            "# The certified mission bound against Monte Carlo",
+            "",
+            "```",
+            "python benchmarks/mission.py " + " ".join(sys.argv[1:]),
+            "```",
+            "",
+            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, numpy {np.__version__}. {args.runs} runs per Monte Carlo; 'above' marks a "
+            f"bound above a Monte Carlo fraction's upper 99 % limit (found: {above_any}). 'ratio': certified over "
+            "realistic failure. 'bound time': computing the bound once, against the plan's planning time.",
+            "",
+            *rows,
+            "",
+        ]
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("problems", nargs="+", type=Path)
@@ -89,23 +110,10 @@ def main() -> None:
                     f"{cost * 1000:.0f} ms of {first.stats.time_s:.2f} s | {planned} | {second} |"
                 )
                 print(rows[-1], flush=True)
-    text = "\n".join(
-        [
-            "# The certified mission bound against Monte Carlo",
-            "",
-            "```",
-            "python benchmarks/mission.py " + " ".join(sys.argv[1:]),
-            "```",
-            "",
-            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-            f"{platform.python_version()}, numpy {np.__version__}. {args.runs} runs per Monte Carlo; 'above' marks a "
-            f"bound above a Monte Carlo fraction's upper 99 % limit (found: {above_any}). 'ratio': certified over "
-            "realistic failure. 'bound time': computing the bound once, against the plan's planning time.",
-            "",
-            *rows,
-            "",
-        ]
-    )
+                if args.write:
+                    args.write.parent.mkdir(parents=True, exist_ok=True)
+                    args.write.write_text(document(args, rows, above_any))
+    text = document(args, rows, above_any)
     if args.write:
         args.write.parent.mkdir(parents=True, exist_ok=True)
         args.write.write_text(text)

@@ -3,15 +3,16 @@
 
 The formula in negation normal form is monotone in its belief atoms, so a run satisfies it whenever, at every
 step k, the atoms J_k of some symbol trace J_0 .. J_N that the DFA accepts hold at the true state x_k (J_k a
-subset of the plan's label L_k). Each atom's failure at x_k is contained in a union of half-space events
-{a^T x_k > b} (a region atom: the half-spaces of its best piece) or {a^T x_k <= b} (an outside atom: per
-piece, its most violated half-space), each a scalar Gaussian tail under the plan's linear-Gaussian model.
-The union of all of them is bounded by Hunter's inequality, P(U E_i) <= sum_i P(E_i) - sum over the edges of a
-spanning forest of P(E_i and E_j), with the forest chaining each half-space event to itself at the next step:
-consecutive true states are strongly correlated, and their joint is exact (Cov(x_k+1, x_k) = A Sigma_k +
-F Lambda_k). The gated rule's risk before the last relied-on step is added, as in its Theorem 1. The trace
-J is chosen by a shortest path over (step, DFA state), first with Boole's costs and then with Hunter's
-marginal costs along the chosen chains; any accepted trace gives a valid bound, the choice only tightens it.
+subset of the plan's label L_k). Each relied-on atom's failure at x_k is covered by Gaussian interval events
+of the region rows a_j^T x_k: a region atom fails only if x_k leaves its best piece (one of the piece's
+half-spaces is violated); an outside atom only if x_k is in some piece, covered by the piece's least likely
+kept half-space or slab, or by the piece itself, bounded by its least likely pair of those. The union of the
+covers is bounded by Hunter's inequality, P(U E_i) <= sum_i P(E_i) - sum over the edges of a spanning forest of
+P(E_i and E_j), the forest chaining each cover over consecutive steps: consecutive true states are strongly
+correlated, and their joint is exact (Cov(x_k+1, x_k) = A Sigma_k + F Lambda_k). The gated rule's risk before
+the last relied-on step is added, as in its Theorem 1. The trace J is a shortest path over (step, DFA state),
+first with Boole's costs and then with the chains' terms; any accepted trace gives a valid bound, the choice
+only tightens it.
 """
 
 from __future__ import annotations
@@ -84,12 +85,15 @@ class _Events:
     A key is an interval of one region row's standardized position a_j^T x: {a_j^T x > b_j} (a violated
     half-space), {a_j^T x <= b_j} (a kept one) or the slab between two opposite faces of one piece; `row`
     (keys,) each key's row, `low` and `high` (steps, keys) its standardized interval per step, `probability`
-    (steps, keys) its exact model probability. A slot is one part of one atom's failure (a half-space of a
-    region atom's best piece, or a piece of an outside atom's region): `slot_atom` (slots,) its atom,
-    `slot_key` (steps, slots, 2) the one or two keys (-1: none) whose intersection is its event per step (both
-    -1 where the slot is not part of the failure), `slot_probability` (steps, slots) an upper bound on that
-    event's probability. `position` (steps, d, d) and `cross` (steps - 1, d, d) = Cov(x_k+1, x_k) are the
-    position covariances the keys' correlations come from, `sd` (steps, rows) the rows' deviations."""
+    (steps, keys) its exact model probability. A slot covers one part of one atom's failure (a half-space of a
+    region atom's best piece, or a piece of an outside atom's region): `slot_atom` (slots,) its atom;
+    `slot_members` (slots, most) the keys whose intersection is its event (-1 pads), or where `slot_varying`,
+    the event is its first `slot_key` at each step instead; `slot_key` (steps, slots, 2) the one or two keys
+    (-1: none) containing the event whose intersection bounds its probability best (both -1 where the slot is
+    not part of the failure), and `slot_probability` (steps, slots) that bound. The slots of one `slot_group`
+    are alternative covers of the same part (the bound takes the better). `position` (steps, d, d) and `cross`
+    (steps - 1, d, d) = Cov(x_k+1, x_k) are the position covariances of the keys' correlations, with `normals`
+    the rows' normals and `sd` (steps, rows) their deviations."""
 
     row: np.ndarray
     low: np.ndarray
