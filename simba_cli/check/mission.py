@@ -143,24 +143,20 @@ class _Events:
         members = self.slot_members[s]  # (E, most)
         members[varying] = -1
         members[varying, 0] = self.slot_key[k[varying], s[varying], 0]
-        total = np.zeros(len(k))
-        for c in range(members.shape[1]):
-            member = members[:, c]
-            real = member >= 0
-            earlier = np.maximum(member, 0)
-            term = np.where(real, 1.0 - self.probability[k, earlier], 0.0)
-            weigh = np.flatnonzero(real & (term > NEGLIGIBLE))
-            options = [self.slot_key[k[weigh] + 1, s[weigh], 0], self.slot_key[k[weigh] + 1, s[weigh], 1]]
-            still = ~varying[weigh] | (self.slot_key[k[weigh] + 1, s[weigh], 0] == member[weigh])
-            options.append(np.where(still, member[weigh], -1))
-            for later in options:
-                has = np.flatnonzero(later >= 0)
-                if not len(has):
-                    continue
-                at, d = weigh[has], later[has]
-                both = self.joint(k[at], earlier[at], d, 1) - RECTANGLE_ROUNDING
-                term[at] = np.minimum(term[at], self.probability[k[at] + 1, d] - np.maximum(both, 0.0))
-            total += np.maximum(term, 0.0)
+        real = members >= 0
+        earlier = np.maximum(members, 0)
+        term = np.where(real, 1.0 - self.probability[k[:, None], earlier], 0.0)  # P(not C_k-1): always a bound
+        entry, member = np.nonzero(real & (term > NEGLIGIBLE))
+        later_key = self.slot_key[k[entry] + 1, s[entry]]  # (W, 2): the keys containing E_k
+        still = ~varying[entry] | (later_key[:, 0] == members[entry, member])
+        options = np.stack([later_key[:, 0], later_key[:, 1], np.where(still, members[entry, member], -1)], axis=1)
+        row, column = np.nonzero(options >= 0)
+        if len(row):
+            e, d = entry[row], options[row, column]
+            c = earlier[e, member[row]]
+            both = self.joint(k[e], c, d, 1) - RECTANGLE_ROUNDING
+            np.minimum.at(term, (e, member[row]), self.probability[k[e] + 1, d] - np.maximum(both, 0.0))
+        total = np.maximum(term, 0.0).sum(axis=1)
         out[k + 1, s] = np.minimum(out[k + 1, s], total)
         return out
 
@@ -189,11 +185,15 @@ def _rectangle(l1, h1, l2, h2, rho) -> np.ndarray:
     return np.maximum(out, 0.0)
 
 
-def mission_bound(problem: Problem, formula: str, verification: Verification) -> MissionBound:
+def mission_bound(
+    problem: Problem, formula: str, verification: Verification, model: BeliefModel | None = None
+) -> MissionBound:
     """The certified lower bound on P(the executed trace satisfies `formula`) for an accepting `verification`
     of a plan on `problem` (docs/mission.md): Hunter's bound on the relied-on literals' failures plus the
-    gated rule's risk, for the trace of relied-on literals that makes it smallest among those tried."""
-    model = belief_model(problem.with_noise_rule(verification.noise_rule))
+    gated rule's risk, for the trace of relied-on literals that makes it smallest among those tried. `model`:
+    the problem's belief model, if the caller has it (it must follow the verification's noise rule)."""
+    if model is None or model.noise.rule != verification.noise_rule:
+        model = belief_model(problem.with_noise_rule(verification.noise_rule))
     dfa = build_dfa(formula)
     atoms = len(dfa.atoms)
     events = _events(model, dfa.atoms, verification)
@@ -334,15 +334,7 @@ def _events(model: BeliefModel, atoms: tuple[Atom, ...], verification: Verificat
                 slot_key.append(key.copy())
                 slot_probability.append(value.copy())
                 # the other: the piece itself, its probability bounded by the best pair of keys containing it
-                for other in candidates:
-                    apart = np.abs(np.sum(regions.A[row[first]] * regions.A[row[other]], axis=1)) < 1.0 - 1e-9
-                    at = np.flatnonzero(apart)
-                    if not len(at):
-                        continue
-                    both = events.joint(at, first[at], np.full(len(at), other), 0) + RECTANGLE_ROUNDING
-                    better = both < value[at]
-                    value[at[better]] = both[better]
-                    key[at[better], 1] = other
+                _pair_cover(events, regions.A, first, candidates, value, key)
                 slot_atom.append(a)
                 slot_members.append(list(rows + np.arange(starts[p], starts[p + 1])))
                 slot_varying.append(False)
@@ -358,6 +350,27 @@ def _events(model: BeliefModel, atoms: tuple[Atom, ...], verification: Verificat
         slot_key=np.stack(slot_key, axis=1) if slot_key else events.slot_key,
         slot_probability=np.stack(slot_probability, axis=1) if slot_probability else events.slot_probability,
     )
+
+
+def _pair_cover(
+    events: _Events, normals: np.ndarray, first: np.ndarray, candidates: np.ndarray, value: np.ndarray, key: np.ndarray
+) -> None:
+    """Where the intersection of each step's `first` key with another of `candidates` (not parallel to it) is
+    less likely than `value` (steps,), that probability (with RECTANGLE_ROUNDING) and the other key (`key[:, 1]`),
+    in place: the least likely pair, the earliest candidate among equals."""
+    dots = np.abs(normals[events.row[first]] @ normals[events.row[candidates]].T)  # (steps, candidates)
+    at, which = np.nonzero(dots < 1.0 - 1e-9)
+    if not len(at):
+        return
+    both = events.joint(at, first[at], candidates[which], 0) + RECTANGLE_ROUNDING
+    order = np.lexsort((which, both, at))
+    lead = np.ones(len(order), dtype=bool)
+    lead[1:] = at[order][1:] != at[order][:-1]
+    pick = order[lead]
+    step, best = at[pick], both[pick]
+    better = best < value[step]
+    value[step[better]] = best[better]
+    key[step[better], 1] = candidates[which[pick][better]]
 
 
 def _best_of_groups(groups: np.ndarray, values: np.ndarray) -> np.ndarray:

@@ -694,7 +694,7 @@ def _result(
         result.verification = check
         if check.accepting:
             result.success, result.reason = True, "accepting"
-            result.mission = mission_bound(space.problem, formula_text, check)
+            result.mission = mission_bound(space.problem, formula_text, check, space.model)
         else:
             result.stop = StopReason.CHECK_FAILED
             result.reason = f"internal error: the found plan fails the independent check: {check.reason}"
