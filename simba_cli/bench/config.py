@@ -76,8 +76,9 @@ class TrialSpec:
         return (self.problem.name, self.formula, self.planner, self.trial)
 
 
-def _with_mission(problem: Problem, mission: float | None, optimize: bool = False) -> Problem:
-    """The problem with the bench's mission target, if it sets one, and its planner optimizing if asked."""
+def _bench_problem(problem: Problem, mission: float | None, optimize: bool = False) -> Problem:
+    """The problem as the bench plans it: its planner optimizing if the bench asks, and the bench's mission target
+    if it sets one."""
     if optimize:
         problem = replace(problem, planner=problem.planner.model_copy(update={"optimize": True}))
     if mission is None:
@@ -129,7 +130,7 @@ def prepare(config: BenchConfig) -> BenchPlan:
     if config.monte_carlo < 0:
         raise SpecError("--monte-carlo must not be negative", field="monte_carlo")
     problems = tuple(
-        _with_mission(load_problem(path).with_noise_rule(config.noise_rule), config.mission, config.optimize)
+        _bench_problem(load_problem(path).with_noise_rule(config.noise_rule), config.mission, config.optimize)
         for path in config.problems
     )
     for problem in problems:

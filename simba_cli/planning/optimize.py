@@ -18,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from simba_cli.belief import belief_model, nominal_rollout
 from simba_cli.check.execution import judge_execution
 from simba_cli.check.mission import mission_bound
 from simba_cli.check.verify import verify_plan
@@ -51,16 +52,6 @@ def connect(A: np.ndarray, B: np.ndarray, start: np.ndarray, end: np.ndarray, st
     return u.reshape(steps, m)
 
 
-def _rollout(A: np.ndarray, B: np.ndarray, x0: np.ndarray, controls: np.ndarray) -> np.ndarray:
-    """Nominal states after each control (steps, n)."""
-    out = np.empty((len(controls), len(x0)))
-    x = x0
-    for t, u in enumerate(controls):
-        x = A @ x + B @ u
-        out[t] = x
-    return out
-
-
 class Improvement:
     """One anytime improvement run: the best plan so far (`best`, its cost `best_cost`), the cost over time
     (`history`: seconds since the run's start and cost, the first plan first) and the candidates checked
@@ -73,6 +64,7 @@ class Improvement:
         self.problem, self.formula, self.cost, self.rng = problem, formula_text, cost, rng
         self.dfa, _ = problem_dfa(problem, formula_text)
         self.position = np.asarray(problem.system.position, dtype=np.intp)
+        self.model = belief_model(problem)
         self.best = first
         self.best_cost = plan_cost(first.verification, self.position, cost)
         self.start = time.perf_counter()
@@ -89,7 +81,7 @@ class Improvement:
         u = connect(system.A, system.B, states[i], states[j], steps)
         if u is None or np.any(u < low_u - BOUND_TOLERANCE) or np.any(u > high_u + BOUND_TOLERANCE):
             return None
-        path = _rollout(system.A, system.B, states[i], u)
+        path = nominal_rollout(self.model, states[i], u)
         if np.any(path < system.state_bounds[:, 0]) or np.any(path > system.state_bounds[:, 1]):
             return None
         return np.concatenate([controls[:i], np.clip(u, low_u, high_u), controls[j:]])

@@ -304,12 +304,14 @@ def plan(
     as the first was (and keeps the mission target); `PlanResult.cost` records the curve."""
     start = time.perf_counter()
     target = problem.mission_probability if mission is None else mission
+
+    def search(on: Problem, limit: float | None) -> PlanResult:
+        return _search(on, formula_text, planner, options, seed, max_iterations, limit, progress, field)
+
     if target is None:
-        result = _search(problem, formula_text, planner, options, seed, max_iterations, time_limit, progress, field)
+        result = search(problem, time_limit)
     else:
-        result = _plan_mission(
-            problem, formula_text, target, planner, options, seed, max_iterations, time_limit, progress, field
-        )
+        result = _plan_mission(problem, formula_text, target, search, seed, max_iterations, time_limit, options)
     chosen = options or problem.planner
     if result.verification is None or not result.success:
         return result
@@ -361,16 +363,14 @@ def _plan_mission(
     problem: Problem,
     formula_text: str,
     target: float,
-    planner: str,
-    options: PlannerOptions | None,
+    search: Callable[[Problem, float | None], PlanResult],
     seed: int,
     max_iterations: int | None,
     time_limit: float | None,
-    progress,
-    field: str | None,
+    options: PlannerOptions | None,
 ) -> PlanResult:
-    """`plan` with a mission target: search, certify, and search again on a tightened problem while the bound
-    falls short (see `plan`)."""
+    """`plan` with a mission target: `search(problem, time left)`, certify, and search again on a tightened problem
+    while the bound falls short (see `plan`)."""
     if isinstance(target, bool) or not isinstance(target, numbers.Real) or not 0.0 < target < 1.0:
         raise SpecError(f"a mission probability must be a number in (0, 1), got {target!r}", field="mission")
     _check_bounds(seed, max_iterations, time_limit)
@@ -383,7 +383,7 @@ def _plan_mission(
         if left is not None and left <= 0.0:
             break
         attempt = problem if factor == 1.0 else problem.tightened(factor)
-        result = _search(attempt, formula_text, planner, options, seed, max_iterations, left, progress, field)
+        result = search(attempt, left)
         attempts += 1
         if result.success and attempt is not problem:
             result = _restated(problem, formula_text, result)
