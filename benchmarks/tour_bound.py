@@ -12,7 +12,9 @@ and `union` of those, read from the YAML as docs/problem-format.md describes.
 Duration: the velocity coordinates are the non-position states j that move a position, A[i][j] != 0 for a
 position index i (read as m/s). Their `state_bounds` bound the speed by the norm of the per-axis limits
 (per-axis bounds let a robot move sqrt(2) faster diagonally), so length / speed is a lower bound in seconds,
-and in steps of `system.dt`. Without such states (a single integrator) or with one unbounded: no duration.
+and in steps of `system.dt` (`steps`). `axis_steps` drives the length at the per-axis limit itself (a tour
+"driven at its speed limit" of 2 m/s when the bounds say 2 m/s per axis), the yardstick a user quotes.
+Without such states (a single integrator) or with one unbounded: no duration.
 
     .venv/bin/python benchmarks/tour_bound.py PROBLEM FORMULA
 """
@@ -166,6 +168,7 @@ def tour_lower_bound(path: str, formula_name: str) -> dict:
         "speed_mps": speed,
         "duration_s": duration,
         "steps": math.ceil(duration / dt - 1e-9) if duration is not None else None,
+        "axis_steps": math.ceil(best_length / max(limits) / dt - 1e-9) if limits else None,
         "dt": dt,
     }
 
@@ -191,6 +194,10 @@ def main(argv: list[str]) -> int:
         print(
             f"speed at most {r['speed_mps']:.2f} m/s ({r['axis_speed_mps']:g} m/s per axis): "
             f"{r['duration_s']:.1f} s, {r['steps']} steps of {r['dt']:g} s"
+        )
+        print(
+            f"at the speed limit {r['axis_speed_mps']:g} m/s: {r['length_m'] / r['axis_speed_mps']:.1f} s, "
+            f"{r['axis_steps']} steps"
         )
     return 0
 

@@ -47,7 +47,8 @@ def main() -> None:
     args = parser.parse_args()
     lines = [
         "| problem | formula | seeds solved | median length first → final (bound, ratio) | median duration "
-        "first → final steps (bound, ratio) | median candidates | violating plans |",
+        "first → final steps (bound at the speed limit, ratio; at the diagonal speed) | median candidates | "
+        "violating plans |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for path in args.problems:
@@ -79,11 +80,12 @@ def main() -> None:
             if not finals:
                 lines.append(f"| {problem.name} | {name} | 0 of {args.seeds} | | | | |")
                 continue
-            lb, steps_lb = bound["length_m"], bound.get("steps")
+            lb, steps_lb, axis_lb = bound["length_m"], bound.get("steps"), bound.get("axis_steps")
             med_first, med_final = statistics.median(firsts), statistics.median(finals)
             med_first_steps, med_final_steps = statistics.median(first_steps), statistics.median(final_steps)
             duration = (
-                f"{med_first_steps:g} → {med_final_steps:g} ({steps_lb}, {med_final_steps / steps_lb:.2f}x)"
+                f"{med_first_steps:g} → {med_final_steps:g} ({axis_lb}, {med_final_steps / axis_lb:.2f}x; diagonal "
+                f"{steps_lb}, {med_final_steps / steps_lb:.2f}x)"
                 if steps_lb
                 else f"{med_first_steps:g} → {med_final_steps:g}"
             )

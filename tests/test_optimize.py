@@ -61,9 +61,14 @@ def test_a_shortcut_that_breaks_the_task_is_refused(underwater):
     run = Improvement(underwater, underwater.formula("phi2"), first, "steps", np.random.default_rng(0))
     N = len(first.nominal_controls)
     # straight from the start to the final state: it skips a and crosses the cave's ceiling
-    straight = next((c, m) for m in range(N // 4, N) if (c := run._connection(0, N, m)) is not None)
+    none = np.empty((0, 3))
+
+    def origin(m):
+        return (np.arange(m) * N) // m
+
+    straight = next((c, m) for m in range(N // 4, N) if (c := run._connection(0, N, origin(m), none)) is not None)
     assert len(straight[0]) < N
-    assert not run._holds(straight[0], 0, N, straight[1])
+    assert not run._holds(straight[0], 0, N, origin(straight[1]))
     assert run.best is first and run.best_cost == N and run.tried == 1
 
 
@@ -78,6 +83,41 @@ def test_a_connection_reaches_the_state_it_replaces(underwater):
     for step in u:
         x = system.A @ x + system.B @ step
     np.testing.assert_allclose(x, end, atol=1e-8)
+
+
+def test_a_connection_passes_its_positions_on_the_way(underwater):
+    from simba_cli.planning.optimize import connect_through
+
+    system = underwater.system
+    rng = np.random.default_rng(3)
+    start, end = rng.normal(size=system.n), rng.normal(size=system.n)
+    rows = np.eye(system.n)[list(system.position)]
+    middle = rng.normal(size=len(system.position))
+    u = connect_through(system.A, system.B, start, 20, [(7, rows, middle), (20, np.eye(system.n), end)])
+    x, path = start, []
+    for step in u:
+        x = system.A @ x + system.B @ step
+        path.append(x)
+    np.testing.assert_allclose(path[6][list(system.position)], middle, atol=1e-8)
+    np.testing.assert_allclose(path[-1], end, atol=1e-8)
+
+
+def test_a_re_timing_drives_the_same_course_in_fewer_steps(underwater):
+    first = plan(underwater, underwater.formula("phi1"), seed=0, max_iterations=60)
+    assert first.success
+    run = Improvement(underwater, underwater.formula("phi1"), first, "steps", np.random.default_rng(1))
+    for _ in range(40):
+        run._retime()
+    assert run.best_cost < len(first.nominal_controls)
+    again = verify_plan(
+        underwater, underwater.formula("phi1"), run.best.nominal_controls, gates=run.best.verification.gates
+    )
+    assert again.accepting
+    old = first.verification.means[:, list(underwater.system.position)]
+    new = run.best.verification.means[:, list(underwater.system.position)]
+    # every new position lies near the old course (a re-timing is not a shortcut)
+    gaps = np.linalg.norm(new[:, None, :] - old[None, :, :], axis=2).min(axis=1)
+    assert np.median(gaps) < 0.01 * np.linalg.norm(np.ptp(old, axis=0))
 
 
 def test_without_optimize_the_cost_is_recorded(corridor):

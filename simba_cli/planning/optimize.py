@@ -34,19 +34,43 @@ BOUND_TOLERANCE = 1e-9
 SHRINK_TRIES = 4
 """Connection lengths tried per shortcut, shortest first, before the candidate is given up."""
 
+SPEEDS = (0.9, 0.7, 0.5)
+"""Target per-step displacements of a re-timing, as fractions of the plan's largest, fastest first."""
+
+DWELL = 0.25
+"""The least time (in steps) a re-timing gives an old step, so that a plan's dwell at a fix shrinks but stays."""
+
 
 def connect(A: np.ndarray, B: np.ndarray, start: np.ndarray, end: np.ndarray, steps: int) -> np.ndarray | None:
     """The least-norm controls (steps, m) that take x' = A x + B u from `start` exactly to `end` in `steps`
     steps (end = A^steps start + sum_t A^(steps-1-t) B u_t), or None where no controls reach it."""
+    return connect_through(A, B, start, steps, [(steps, np.eye(len(start)), end)])
+
+
+def connect_through(
+    A: np.ndarray, B: np.ndarray, start: np.ndarray, steps: int, constraints: list[tuple[int, np.ndarray, np.ndarray]]
+) -> np.ndarray | None:
+    """The least-norm controls (steps, m) from `start` whose nominal states meet every constraint (t, S, y):
+    S x_t = y at step t (1..steps), with x_t = A^t start + sum_(tau<t) A^(t-1-tau) B u_tau; None where no
+    controls meet them all. Position rows at intermediate steps keep a re-timed path on the old one's course."""
     n, m = B.shape
-    blocks = [B]
-    for _ in range(steps - 1):
-        blocks.append(A @ blocks[-1])
-    G = np.concatenate(blocks[::-1], axis=1)  # column block t multiplies u_t
-    power = np.linalg.matrix_power(A, steps)
-    target = end - power @ start
+    powers = np.empty((steps, n, m))  # powers[k] = A^k B
+    powers[0] = B
+    for k in range(1, steps):
+        powers[k] = A @ powers[k - 1]
+    free = np.empty((steps + 1, n))  # free[t] = A^t start
+    free[0] = start
+    for t in range(steps):
+        free[t + 1] = A @ free[t]
+    rows, targets = [], []
+    for t, S, y in constraints:
+        block = np.zeros((S.shape[0], steps, m))
+        block[:, :t] = np.einsum("rn,knm->rkm", S, powers[t - 1 :: -1] if t > 0 else powers[:0])
+        rows.append(block.reshape(S.shape[0], steps * m))
+        targets.append(np.asarray(y, dtype=float) - S @ free[t])
+    G, target = np.concatenate(rows), np.concatenate(targets)
     u, *_ = np.linalg.lstsq(G, target, rcond=None)
-    scale = max(1.0, float(np.abs(end).max()), float(np.abs(power @ start).max()))
+    scale = max(1.0, max(float(np.abs(y).max()) for _, _, y in constraints), float(np.abs(free).max()))
     if not np.all(np.abs(G @ u - target) <= 1e-8 * scale):
         return None
     return u.reshape(steps, m)
@@ -71,14 +95,20 @@ class Improvement:
         self.history: list[tuple[float, float]] = [(0.0, self.best_cost)]
         self.tried = 0
 
-    def _connection(self, i: int, j: int, steps: int) -> np.ndarray | None:
-        """Controls of the best plan with steps i..j reconnected in `steps` steps, within the control and state
-        bounds; None where that connection leaves them (or cannot be made)."""
+    def _connection(self, i: int, j: int, origin: np.ndarray, through: np.ndarray) -> np.ndarray | None:
+        """Controls of the best plan with steps i..j replaced by len(origin) new steps, within the control and
+        state bounds; None where that connection leaves them (or cannot be made). The new nominal path passes
+        `through` (rows: new step, then the position there) and ends in the state x_check_j, or where j ends the
+        plan, at its position with any velocity. `origin` names the old step each new one stands for."""
         system = self.problem.system
         assert self.best.verification is not None, "every plan the run keeps is verified"
         controls, states = self.best.verification.controls, self.best.verification.means
         low_u, high_u = system.control_bounds[:, 0], system.control_bounds[:, 1]
-        u = connect(system.A, system.B, states[i], states[j], steps)
+        rows = np.eye(len(states[0]))
+        steps = len(origin)
+        passes = [(int(row[0]), rows[self.position], row[1:]) for row in through]
+        end = rows if j < len(controls) else rows[self.position]
+        u = connect_through(system.A, system.B, states[i], steps, [*passes, (steps, end, end @ states[j])])
         if u is None or np.any(u < low_u - BOUND_TOLERANCE) or np.any(u > high_u + BOUND_TOLERANCE):
             return None
         path = nominal_rollout(self.model, states[i], u)
@@ -86,15 +116,16 @@ class Improvement:
             return None
         return np.concatenate([controls[:i], np.clip(u, low_u, high_u), controls[j:]])
 
-    def _holds(self, controls: np.ndarray, i: int, j: int, steps: int) -> bool:
+    def _holds(self, controls: np.ndarray, i: int, j: int, origin: np.ndarray) -> bool:
         """Re-check a candidate as a first plan (the execution judge too where the problem needs it) at the best
-        plan's gates, the reconnected stretch taking those of the steps it replaces; keep it if it holds, costs
-        less and keeps the mission target. Whether it was kept."""
+        plan's gates, each new step taking the gate of the old step it stands for (`origin`); keep it if it
+        holds, costs less and keeps the mission target. Whether it was kept."""
         assert self.best.verification is not None, "every plan the run keeps is verified"
         self.tried += 1
         gates = self.best.verification.gates
-        inner = gates[i + (np.arange(steps) * (j - i)) // steps]
-        check = verify_plan(self.problem, self.dfa, controls, gates=np.concatenate([gates[:i], inner, gates[j:]]))
+        check = verify_plan(
+            self.problem, self.dfa, controls, gates=np.concatenate([gates[:i], gates[origin], gates[j:]])
+        )
         if not check.accepting:
             return False
         value = plan_cost(check, self.position, self.cost)
@@ -115,28 +146,77 @@ class Improvement:
         return True
 
     def step(self) -> None:
-        """One shortcut of the best plan: a random stretch i..j (5-60 % of the plan) reconnected in the fewest
-        steps the bounds allow (of SHRINK_TRIES lengths), and if that fails its check, in halfway between that
-        and the stretch's own length."""
+        """One move on the best plan, a shortcut or a re-timing (each half the time)."""
+        assert self.best.verification is not None, "every plan the run keeps is verified"
+        if len(self.best.verification.controls) < 2:
+            return
+        if self.rng.random() < 0.5:
+            self._shortcut()
+        else:
+            self._retime()
+
+    def _stretch(self, low: float, high: float) -> tuple[int, int]:
+        """A random stretch i..j of the best plan, low..high of its length."""
         assert self.best.verification is not None, "every plan the run keeps is verified"
         N = len(self.best.verification.controls)
-        if N < 2:
-            return
-        span = int(np.clip(round(N * self.rng.uniform(0.05, 0.6)), 2, N))
+        span = int(np.clip(round(N * self.rng.uniform(low, high)), 2, N))
         i = int(self.rng.integers(0, N - span + 1))
-        j = i + span
+        return i, i + span
+
+    def _shortcut(self) -> None:
+        """Reconnect x_check_i to x_check_j of a random stretch (5-60 % of the plan) directly, in the fewest
+        steps the bounds allow (of SHRINK_TRIES lengths), and if that fails its check, in halfway between that
+        and the stretch's own length."""
+        i, j = self._stretch(0.05, 0.6)
+        span = j - i
+        none = np.empty((0, 1 + len(self.position)))
         for steps in np.unique(np.geomspace(max(1, span // 8), span - 1, SHRINK_TRIES).round().astype(int)):
-            controls = self._connection(i, j, int(steps))
+            origin = i + (np.arange(steps) * span) // steps
+            controls = self._connection(i, j, origin, none)
             if controls is None:
                 continue
-            if self._holds(controls, i, j, int(steps)):
+            if self._holds(controls, i, j, origin):
                 return
             middle = (int(steps) + span) // 2
             if middle < span:
-                controls = self._connection(i, j, middle)
+                origin = i + (np.arange(middle) * span) // middle
+                controls = self._connection(i, j, origin, none)
                 if controls is not None:
-                    self._holds(controls, i, j, middle)
+                    self._holds(controls, i, j, origin)
             return
+
+    def _retime(self) -> None:
+        """Drive a random stretch (20-100 % of the plan) along its own course at a steadier, higher speed.
+
+        Each old step is given the time its largest position change takes at a target per-step displacement
+        (SPEEDS times the plan's largest; a step that barely moves keeps DWELL of a step, a fast one at most its
+        own), and the new path passes the old course, interpolated at those times, every w-th new step (w from
+        2 to 10). So it keeps the old course past obstacles and fixes while it sheds the first plan's slow speed
+        profile. The fastest target within the bounds is checked first, then slower ones."""
+        assert self.best.verification is not None, "every plan the run keeps is verified"
+        i, j = self._stretch(0.2, 1.0)
+        course = self.best.verification.means[:, self.position]
+        moves = np.abs(np.diff(course, axis=0)).max(axis=1)
+        top = float(moves.max())
+        if top <= 0.0:
+            return
+        spacing = int(self.rng.integers(2, 11))
+        old = np.arange(j - i + 1)
+        for speed in SPEEDS:
+            clock = np.concatenate([[0.0], np.cumsum(np.clip(moves[i:j] / (speed * top), DWELL, 1.0))])
+            steps = int(round(clock[-1]))
+            if steps < 1 or steps >= j - i:
+                continue
+            clock *= steps / clock[-1]
+            origin = i + np.minimum(np.interp(np.arange(steps), clock, old).astype(int), j - i - 1)
+            knots = np.arange(spacing, steps, spacing)
+            where = np.interp(knots, clock, old)
+            through = np.column_stack(
+                [knots, *(np.interp(where, old, course[i : j + 1, a]) for a in range(course.shape[1]))]
+            )
+            controls = self._connection(i, j, origin, through)
+            if controls is not None and self._holds(controls, i, j, origin):
+                return
 
     def result(self) -> PlanResult:
         """The best plan, with its mission bound."""
