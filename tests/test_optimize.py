@@ -48,11 +48,21 @@ def test_an_improved_plan_holds_in_execution(underwater, improved):
     assert not report.violations
 
 
-def test_an_improved_plan_is_written_with_its_curve(underwater, improved):
+def test_an_improved_plan_is_written_with_its_curve_and_first_path(underwater, improved):
+    from simba_cli.errors import SpecError
+    from simba_cli.viz.plot import draw_problem
+
     document = plan_document(improved, underwater)
     assert document["cost"]["value"] == improved.cost.value
     assert document["cost"]["history"][0][1] == improved.cost.first
-    stored_plan(underwater, document)
+    stored = stored_plan(underwater, document)
+    assert stored.first_path is not None and len(stored.first_path) == improved.cost.first + 1
+    assert len(stored.first_path) > len(stored.means), "the first plan was longer"
+    labels = [h.get_label() for h in draw_problem(underwater, stored).legends[0].legend_handles]
+    assert f"first plan ({improved.cost.first:g} steps)" in labels
+    document["cost"]["first_path"] = [[1.0, 2.0, 3.0]]
+    with pytest.raises(SpecError, match="cost.first_path"):
+        stored_plan(underwater, document)
 
 
 def test_a_shortcut_that_breaks_the_task_is_refused(underwater):

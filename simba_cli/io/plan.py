@@ -229,7 +229,8 @@ class StoredPlan:
     `noise_rule` the rule the plan's beliefs follow, `gate` the problem's gate it records and `gates` (N,) each
     step's (the problem's where the file has none, as under the paper's rule), `success`
     whether the file says the plan satisfies its formula (false for a partial plan), and `execution_refused`
-    whether `simba plan`'s execution judge refused it (its `execution` record)."""
+    whether `simba plan`'s execution judge refused it (its `execution` record); `first_path` (K, d) the first
+    plan's nominal positions where an --optimize run recorded them."""
 
     formula: str
     success: bool
@@ -249,6 +250,7 @@ class StoredPlan:
     propositions: tuple[str, ...]
     execution_refused: bool = False
     mission: float | None = None
+    first_path: np.ndarray | None = None
 
 
 def tree_document(result, problem: Problem) -> dict:
@@ -351,8 +353,19 @@ def stored_plan(problem: Problem, plan: dict, *, file: str | None = None) -> Sto
                 file=file,
                 field=f"{where}.bounds",
             )
+    first_path = None
+    if spec.cost is not None and spec.cost.first_path is not None:
+        first_path = np.array(spec.cost.first_path, dtype=float)
+        if first_path.ndim != 2 or first_path.shape[1] != len(problem.system.position) or len(first_path) < 1:
+            raise SpecError(
+                f"expected rows of {len(problem.system.position)} position coordinates, got shape "
+                f"{list(first_path.shape)}",
+                file=file,
+                field="cost.first_path",
+            )
     return StoredPlan(
         formula=spec.formula,
+        first_path=first_path,
         success=spec.success,
         noise_rule=spec.noise_rule,
         execution_refused=spec.execution is not None and spec.execution.refused,

@@ -231,6 +231,10 @@ class CostRecord(_Strict):
         description="The best cost over time: [seconds since the run started, cost], the first plan first."
     )
     candidates: Count = Field(description="Candidate plans the improvement checked (0 without --optimize).")
+    first_path: list[list[Annotated[float, Field(allow_inf_nan=False)]]] | None = Field(
+        default=None,
+        description="Under --optimize, the first plan's nominal positions (steps 0..N), which `simba plot` draws.",
+    )
 
 
 class PlanFile(_Strict):

@@ -1,14 +1,14 @@
-"""Anytime improvement of a found plan (`simba plan --optimize`, docs/optimize.md): shortcuts that reconnect
-the plan's own nominal states, each re-checked as a first plan is.
+"""Anytime improvement of a found plan (`simba plan --optimize`, docs/optimize.md): shortcuts and re-timings of
+the plan's own course, each re-checked as a first plan is.
 
-A shortcut replaces the controls between steps i and j of the best plan so far by m < j - i controls that drive
-the nominal state from x_check_i exactly to x_check_j: for the linear system x' = A x + B u that is a linear
-equation in the m controls, solved with least norm (the minimum-energy connection, `connect`). The rest of the
-plan is unchanged, state for state. A candidate that respects the control and state bounds is re-checked
-exactly as a first plan (`verify_plan` at the plan's own gates, the new stretch taking those of the steps it
-replaces, and the execution judge where the problem needs it) and kept only if it holds and costs less. So the
-cost only falls, and every plan it returns is as safe as the first: the belief depends on the path, and a
-shortcut that skips a fix it needed, or cuts a corner of an obstacle, fails its check and is refused.
+A move replaces the controls between steps i and j of the best plan so far by fewer controls, the least-norm
+solution of linear equations in them (`connect_through`): a shortcut drives x_check_i straight to x_check_j, a
+re-timing drives the old course faster. The rest of the plan is unchanged, state for state. A candidate that
+respects the control and state bounds is re-checked exactly as a first plan (`verify_plan` at the plan's own
+gates, each new step taking the gate of the old step it stands for, and the execution judge where the problem
+needs it) and kept only if it holds and costs less. So the cost only falls, and every plan it returns is as
+safe as the first: the belief depends on the path, and a move that skips a fix it needed, or cuts a corner of
+an obstacle, fails its check and is refused.
 """
 
 from __future__ import annotations

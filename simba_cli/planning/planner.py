@@ -333,7 +333,14 @@ def plan(
     return replace(
         best,
         stats=replace(best.stats, time_s=time.perf_counter() - start),
-        cost=CostCurve(chosen.cost, first, run.best_cost, curve, run.tried),
+        cost=CostCurve(
+            chosen.cost,
+            first,
+            run.best_cost,
+            curve,
+            run.tried,
+            result.verification.means[:, list(problem.system.position)].round(6).tolist(),
+        ),
     )
 
 
@@ -341,13 +348,15 @@ def plan(
 class CostCurve:
     """A plan's cost by `objective` (`optimize.COSTS`): the first plan's, the returned plan's (`value`), the best
     cost over time (`history`: seconds since the run started, cost; the first entry is the first plan) and how
-    many candidate plans the improvement checked (`candidates`, 0 without --optimize)."""
+    many candidate plans the improvement checked (`candidates`, 0 without --optimize); under --optimize the first
+    plan's nominal positions too (`first_path`, steps 0..N), which `simba plot` draws beside the final plan."""
 
     objective: str
     first: float
     value: float
     history: tuple[tuple[float, float], ...]
     candidates: int
+    first_path: list[list[float]] | None = None
 
     def to_dict(self) -> dict:
         return {
@@ -356,6 +365,7 @@ class CostCurve:
             "first": self.first,
             "history": [list(pair) for pair in self.history],
             "candidates": self.candidates,
+            "first_path": self.first_path,
         }
 
 

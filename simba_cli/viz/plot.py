@@ -177,6 +177,9 @@ def _draw_view(
     if monte_carlo_paths is not None and len(monte_carlo_paths):
         paths = np.asarray(monte_carlo_paths, dtype=float)[..., [i, j]]
         ax.add_collection(LineCollection(paths, colors="#6a3d9a", linewidths=0.5, alpha=0.15, zorder=3))  # type: ignore[arg-type]
+    if plan is not None and plan.first_path is not None:
+        first = plan.first_path[:, [i, j]]
+        ax.plot(first[:, 0], first[:, 1], linestyle="--", color="#555555", linewidth=1.2, alpha=0.8, zorder=3)
     if plan is not None:
         means, covs, states = plan.means, plan.Sigma + plan.Lambda, plan.dfa_states
         xy = means[:, pos][:, [i, j]]
@@ -210,6 +213,10 @@ def _legend(roles: dict[str, str], plan: StoredPlan | None, tree: dict | None, m
             )
             for q in states
         ]
+        if plan.first_path is not None:
+            handles.append(
+                Line2D([], [], color="#555555", linestyle="--", label=f"first plan ({len(plan.first_path) - 1} steps)")
+            )
     if tree is not None:
         if tree.get("belief_tree"):
             handles.append(Line2D([], [], color="#999999", linewidth=0.8, label="belief tree"))
