@@ -1,7 +1,8 @@
 """Would a faster steering law cost success? Per problem, formula and seed: plan (sba-simba, first plan, no
 --optimize) with the steering look-ahead at a fraction of the largest safe one (`space.safe_lookahead`, up to
 L / 5: 0.75 is the default, 1.0 cruises at the largest look-ahead whose straight steered runs keep the state
-bounds), and record success, planning time and the plan's duration in steps.
+bounds), and record success, planning time and the plan's duration in steps. A problem whose file sets
+`planner.steer_lookahead` is skipped: the default does not apply to it.
 
 Run from the repository root, one process per fraction (their rows are merged by --merge), e.g.
     .venv/bin/python benchmarks/steering.py --fraction 1.0 --seeds 10 --out /tmp/steer-1.0.csv \
@@ -42,6 +43,9 @@ def run(args) -> None:
         writer.writeheader()
         for path in args.problems:
             problem = read_problem(path)
+            if problem.planner.steer_lookahead is not None:
+                print(f"{problem.name}: the file sets steer_lookahead; the default law does not apply", flush=True)
+                continue
             extent = float(np.max(problem.workspace[:, 1] - problem.workspace[:, 0]))
             lookahead = args.fraction * safe_lookahead(problem, extent / 5.0)
             options = problem.planner.model_copy(update={"steer_lookahead": lookahead})

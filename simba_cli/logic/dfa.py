@@ -13,7 +13,7 @@ import math
 from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import networkx as nx
 import numpy as np
@@ -409,8 +409,21 @@ def build_dfa(formula: Formula | str, alphabet: Iterable[Iterable[Atom]] | None 
     the formula's atoms that does not hold both `a` and `!a`). Atoms outside the formula are ignored.
 
     FormulaError for a formula over more than MAX_DFA_ATOMS literals or whose automaton outgrows MAX_DFA_STATES
-    states or MAX_DFA_CELLS table entries while it is built."""
+    states or MAX_DFA_CELLS table entries while it is built. The default alphabet's automaton is kept per
+    formula (a Dfa is immutable), so the planner's and the mission bound's builds of it are one."""
     f = parse(formula) if isinstance(formula, str) else formula
+    if alphabet is None and len(atoms_of(to_nnf(f))) <= MAX_DFA_ATOMS:
+        return _default_dfa(f)
+    return _construct(formula, f, alphabet)
+
+
+@lru_cache(maxsize=64)
+def _default_dfa(f: Formula) -> Dfa:
+    return _construct(f, f, None)
+
+
+def _construct(formula: Formula | str, f: Formula, alphabet: Iterable[Iterable[Atom]] | None) -> Dfa:
+    """`build_dfa` of the parsed formula `f` (`formula` as the caller gave it, for the error message)."""
     nnf = to_nnf(f)
     atoms = atoms_of(nnf)
     if len(atoms) > MAX_DFA_ATOMS:
