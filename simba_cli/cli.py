@@ -250,6 +250,7 @@ def plot(
     """Draw the workspace, regions by role, and a plan with its confidence ellipses (headless).
 
     Ellipses (the start's and the plan's) hold the position with the problem's largest proposition probability.
+    A plan improved with `simba plan --optimize` shows its first plan too, dashed.
 
     To draw an automaton, use `simba dfa FORMULA --dot | dot -Tsvg`.
 
