@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -28,6 +27,8 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from report import machine, page, write  # noqa: E402
 
 from simba_cli.check import mission_bound, monte_carlo  # noqa: E402
 from simba_cli.logic import read_problem  # noqa: E402
@@ -45,23 +46,12 @@ def executed(problem, result, runs: int, seed: int) -> tuple[str, bool, float]:
 
 def document(args, rows: list[str], above_any: int) -> str:
     """The markdown of the table so far."""
-    return "\n".join(
-        [
-            "# The certified mission bound against Monte Carlo",
-            "",
-            "```",
-            "python benchmarks/mission.py " + " ".join(sys.argv[1:]),
-            "```",
-            "",
-            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-            f"{platform.python_version()}, numpy {np.__version__}. {args.runs} runs per Monte Carlo; 'above' marks a "
-            f"bound above a Monte Carlo fraction's upper 99 % limit (found: {above_any}). 'ratio': certified over "
-            "realistic failure. 'bound time': computing the bound once, against the plan's planning time.",
-            "",
-            *rows,
-            "",
-        ]
+    caption = (
+        f"{machine(numpy=True)} {args.runs} runs per Monte Carlo; 'above' marks a bound above a Monte Carlo "
+        f"fraction's upper 99 % limit (found: {above_any}). 'ratio': certified over realistic failure. 'bound time': "
+        "computing the bound once, against the plan's planning time."
     )
+    return page("The certified mission bound against Monte Carlo", "mission.py", caption, rows)
 
 
 def main() -> None:
@@ -110,13 +100,9 @@ def main() -> None:
                     f"{cost * 1000:.0f} ms of {first.stats.time_s:.2f} s | {planned} | {second} |"
                 )
                 print(rows[-1], flush=True)
-                if args.write:
-                    args.write.parent.mkdir(parents=True, exist_ok=True)
-                    args.write.write_text(document(args, rows, above_any))
+                write(args.write, document(args, rows, above_any))
     text = document(args, rows, above_any)
-    if args.write:
-        args.write.parent.mkdir(parents=True, exist_ok=True)
-        args.write.write_text(text)
+    write(args.write, text)
     print(text)
 
 

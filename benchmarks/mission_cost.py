@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import sys
 import time
@@ -25,6 +24,8 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from report import machine, page, write  # noqa: E402
 
 from simba_cli.belief import belief_model  # noqa: E402
 from simba_cli.check import mission_bound  # noqa: E402
@@ -79,28 +80,12 @@ def main() -> None:
         if shares_all
         else "No plan found."
     )
-    text = "\n".join(
-        [
-            "# The mission bound's cost against the planning time",
-            "",
-            "```",
-            "python benchmarks/mission_cost.py " + " ".join(sys.argv[1:]),
-            "```",
-            "",
-            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-            f"{platform.python_version()}, numpy {np.__version__}. sba-simba, seeds 0..{args.seeds - 1}; the planning "
-            "time includes the bound, which `plan` certifies once per found plan; 'share' is the bound's time over "
-            "the planning time.",
-            "",
-            *rows,
-            "",
-            summary,
-            "",
-        ]
+    caption = (
+        f"{machine(numpy=True)} sba-simba, seeds 0..{args.seeds - 1}; the planning time includes the bound, which "
+        "`plan` certifies once per found plan; 'share' is the bound's time over the planning time."
     )
-    if args.write:
-        args.write.parent.mkdir(parents=True, exist_ok=True)
-        args.write.write_text(text, encoding="utf-8")
+    text = page("The mission bound's cost against the planning time", "mission_cost.py", caption, [*rows, "", summary])
+    write(args.write, text)
     print(text)
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-import platform
 import statistics
 import sys
 from collections import defaultdict
@@ -29,6 +28,8 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from report import machine, page, write  # noqa: E402
 
 from simba_cli.logic import read_problem  # noqa: E402
 from simba_cli.planning import plan  # noqa: E402
@@ -92,25 +93,13 @@ def merge(args) -> None:
                 f"{statistics.median(steps):g}" if steps else "",
             ]
         lines.append("| " + " | ".join(out) + " |")
-    text = "\n".join(
-        [
-            "# The steering look-ahead: the default 3/4 of the largest safe one against all of it",
-            "",
-            "```",
-            "python benchmarks/steering.py " + " ".join(sys.argv[1:]),
-            "```",
-            "",
-            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-            f"{platform.python_version()}. sba-simba, first plans (no --optimize); failed runs count at the time "
-            "limit in the mean time; 'steps' is the plan's duration.",
-            "",
-            *lines,
-            "",
-        ]
+    caption = (
+        f"{machine()} sba-simba, first plans (no --optimize); failed runs count at the time limit in the mean "
+        "time; 'steps' is the plan's duration."
     )
-    if args.write:
-        args.write.parent.mkdir(parents=True, exist_ok=True)
-        args.write.write_text(text, encoding="utf-8")
+    title = "The steering look-ahead: the default 3/4 of the largest safe one against all of it"
+    text = page(title, "steering.py", caption, lines)
+    write(args.write, text)
     print(text)
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import sys
 from pathlib import Path
@@ -26,6 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from report import machine, page, write  # noqa: E402
 from tour_bound import tour_lower_bound  # noqa: E402
 
 from simba_cli.check import monte_carlo  # noqa: E402
@@ -95,27 +95,14 @@ def main() -> None:
                 f"{violating} |"
             )
             print(lines[-1], flush=True)
-    text = "\n".join(
-        [
-            "# Tours: --optimize against the straight-line tour lower bound",
-            "",
-            "```",
-            "python benchmarks/tours.py " + " ".join(sys.argv[1:]),
-            "```",
-            "",
-            f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-            f"{platform.python_version()}. sba-simba, seeds 0..{args.seeds - 1}, --optimize (cost: steps) for "
-            f"{args.time_limit:g} s in all; the first plan's length from a run without --optimize on the same seed. "
-            f"Each final plan executed {args.runs} times with the realistic filter: 'violating' counts plans with a "
-            "claimed formula literal below its threshold beyond sampling error.",
-            "",
-            *lines,
-            "",
-        ]
+    caption = (
+        f"{machine()} sba-simba, seeds 0..{args.seeds - 1}, --optimize (cost: steps) for {args.time_limit:g} s in "
+        "all; the first plan's length from a run without --optimize on the same seed. Each final plan executed "
+        f"{args.runs} times with the realistic filter: 'violating' counts plans with a claimed formula literal "
+        "below its threshold beyond sampling error."
     )
-    if args.write:
-        args.write.parent.mkdir(parents=True, exist_ok=True)
-        args.write.write_text(text)
+    text = page("Tours: --optimize against the straight-line tour lower bound", "tours.py", caption, lines)
+    write(args.write, text)
     print(text)
 
 

@@ -70,13 +70,12 @@ def test_a_shortcut_that_breaks_the_task_is_refused(underwater):
     assert first.success
     run = Improvement(underwater, underwater.formula("phi2"), first, "steps", np.random.default_rng(0))
     N = len(first.nominal_controls)
-    # straight from the start to the final state: it skips a and crosses the cave's ceiling
-    none = np.empty((0, 3))
 
+    # straight from the start to the final state: it skips a and crosses the cave's ceiling
     def origin(m):
         return (np.arange(m) * N) // m
 
-    straight = next((c, m) for m in range(N // 4, N) if (c := run._connection(0, N, origin(m), none)) is not None)
+    straight = next((c, m) for m in range(N // 4, N) if (c := run._connection(0, N, origin(m))) is not None)
     assert len(straight[0]) < N
     assert not run._holds(straight[0], 0, N, origin(straight[1]))
     assert run.best is first and run.best_cost == N and run.tried == 1

@@ -14,6 +14,7 @@ an obstacle, fails its check and is refused.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -65,7 +66,7 @@ def connect_through(
     rows, targets = [], []
     for t, S, y in constraints:
         block = np.zeros((S.shape[0], steps, m))
-        block[:, :t] = np.einsum("rn,knm->rkm", S, powers[t - 1 :: -1] if t > 0 else powers[:0])
+        block[:, :t] = np.einsum("rn,knm->rkm", S, powers[t - 1 :: -1])
         rows.append(block.reshape(S.shape[0], steps * m))
         targets.append(np.asarray(y, dtype=float) - S @ free[t])
     G, target = np.concatenate(rows), np.concatenate(targets)
@@ -95,10 +96,12 @@ class Improvement:
         self.history: list[tuple[float, float]] = [(0.0, self.best_cost)]
         self.tried = 0
 
-    def _connection(self, i: int, j: int, origin: np.ndarray, through: np.ndarray) -> np.ndarray | None:
+    def _connection(
+        self, i: int, j: int, origin: np.ndarray, through: Sequence[tuple[int, np.ndarray]] = ()
+    ) -> np.ndarray | None:
         """Controls of the best plan with steps i..j replaced by len(origin) new steps, within the control and
         state bounds; None where that connection leaves them (or cannot be made). The new nominal path passes
-        `through` (rows: new step, then the position there) and ends in the state x_check_j, or where j ends the
+        `through` ((new step, position) pairs) and ends in the state x_check_j, or where j ends the
         plan, at its position with any velocity. `origin` names the old step each new one stands for."""
         system = self.problem.system
         assert self.best.verification is not None, "every plan the run keeps is verified"
@@ -106,7 +109,7 @@ class Improvement:
         low_u, high_u = system.control_bounds[:, 0], system.control_bounds[:, 1]
         rows = np.eye(len(states[0]))
         steps = len(origin)
-        passes = [(int(row[0]), rows[self.position], row[1:]) for row in through]
+        passes = [(t, rows[self.position], position) for t, position in through]
         end = rows if j < len(controls) else rows[self.position]
         u = connect_through(system.A, system.B, states[i], steps, [*passes, (steps, end, end @ states[j])])
         if u is None or np.any(u < low_u - BOUND_TOLERANCE) or np.any(u > high_u + BOUND_TOLERANCE):
@@ -169,20 +172,21 @@ class Improvement:
         and the stretch's own length."""
         i, j = self._stretch(0.05, 0.6)
         span = j - i
-        none = np.empty((0, 1 + len(self.position)))
+
+        def origin(length: int) -> np.ndarray:
+            return i + (np.arange(length) * span) // length
+
         for steps in np.unique(np.geomspace(max(1, span // 8), span - 1, SHRINK_TRIES).round().astype(int)):
-            origin = i + (np.arange(steps) * span) // steps
-            controls = self._connection(i, j, origin, none)
+            controls = self._connection(i, j, origin(steps))
             if controls is None:
                 continue
-            if self._holds(controls, i, j, origin):
+            if self._holds(controls, i, j, origin(steps)):
                 return
             middle = (int(steps) + span) // 2
             if middle < span:
-                origin = i + (np.arange(middle) * span) // middle
-                controls = self._connection(i, j, origin, none)
+                controls = self._connection(i, j, origin(middle))
                 if controls is not None:
-                    self._holds(controls, i, j, origin)
+                    self._holds(controls, i, j, origin(middle))
             return
 
     def _retime(self) -> None:
@@ -211,9 +215,8 @@ class Improvement:
             origin = i + np.minimum(np.interp(np.arange(steps), clock, old).astype(int), j - i - 1)
             knots = np.arange(spacing, steps, spacing)
             where = np.interp(knots, clock, old)
-            through = np.column_stack(
-                [knots, *(np.interp(where, old, course[i : j + 1, a]) for a in range(course.shape[1]))]
-            )
+            passed = np.column_stack([np.interp(where, old, course[i : j + 1, a]) for a in range(course.shape[1])])
+            through = list(zip(knots.tolist(), passed, strict=True))
             controls = self._connection(i, j, origin, through)
             if controls is not None and self._holds(controls, i, j, origin):
                 return
