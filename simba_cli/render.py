@@ -125,7 +125,12 @@ def show_plan(out: Console, result, seed: int, written: Path | None, tree: Path 
     out.print(
         f"{head}  ({result.planner}, {result.noise_rule} noise rule, seed {seed}, {result.stats.time_s:.2f} s, "
         f"{result.stats.iterations} iterations, "
-        f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
+        + (
+            f"{result.stats.restarts} restart{'s' if result.stats.restarts > 1 else ''}, "
+            if result.stats.restarts
+            else ""
+        )
+        + f"belief tree {result.stats.belief_tree_size}, guide tree {result.stats.guide_tree_size}"
         + (
             f", {steps - 1} steps, risk {result.verification.risk[-1]:.3g}"
             if result.verification and result.success

@@ -118,6 +118,11 @@ ALLOCATION_SHARES = (1 / 20, 1 / 10, 1 / 4, 1 / 2)
 search draws one (docs/noise-rules.md, "The planned allocation"). The first at risk 0 is the default gate."""
 ALLOCATION_WEIGHTS = (0.7, 0.1, 0.1, 0.1)
 """How often an extension draws each share."""
+ALLOCATION_ONCE = 0.5
+"""How often a spending extension buys one fix only: after its first charged step, its gate is 0 for the rest of
+its steps. Right after a fix the state's spread Sigma + Lambda is still the arriving belief's (the estimate's
+correction moves into Lambda, which only the controller removes), so each further step that counts on the region
+charges about as much as the first and buys little (docs/noise-rules.md, "The planned allocation")."""
 
 
 def step_gates(model: BeliefModel, shares: np.ndarray, spent: np.ndarray) -> np.ndarray:

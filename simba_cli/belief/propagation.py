@@ -147,10 +147,12 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
 class Allowance:
     """How the gated rule sets the gate of each step (docs/noise-rules.md): `gates` (k, steps) as a plan records
     them, or `shares` (k,) of the budget left (the planned allocation, `noise.step_gates`); with neither, the
-    problem's gate at every step."""
+    problem's gate at every step. With shares, the rows of `once` (k,) bool buy one fix only: after their first
+    step with a charge, their gate is 0 (`noise.ALLOCATION_ONCE`)."""
 
     gates: np.ndarray | None = None
     shares: np.ndarray | None = None
+    once: np.ndarray | None = None
 
 
 def covariance_recursion(
@@ -229,6 +231,8 @@ def _recursion(
     risk_out = np.empty((k, steps))
     gates = _fixed_gates(model, allowance, k, steps)
     shares = allowance.shares
+    once = allowance.once
+    counted = np.zeros(k, dtype=bool)
     weighed = [False] * steps if schedule is None else schedule.weighed
     if any(weighed):
         shift = noise.R - noise.R[noise.entries]
@@ -242,6 +246,8 @@ def _recursion(
         np.matmul(Lambda, spread_map, out=spread)
         if shares is not None:
             gates[:, t] = step_gates(model, shares, spent)
+            if once is not None:
+                gates[once & counted, t] = 0.0
         if weighed[t]:
             # only the gated rule's schedule weighs a step, and it always has the margins
             assert schedule is not None and schedule.margins is not None
@@ -249,6 +255,8 @@ def _recursion(
             variances = (predicted[rows, :u] + spread[rows]) @ noise.quadratic
             choice, charge = gated_choice(model, schedule.margins[rows, t], variances, gates[rows, t])
             spent[rows] += charge
+            if once is not None:
+                counted[rows] |= charge > 0.0
             if noise.fold_exact:
                 array[rows, :p, :p] += shift[choice]
             else:
@@ -370,11 +378,12 @@ def propagate(
     valid: Callable[[BeliefPath], np.ndarray] | None = None,
     gates: np.ndarray | None = None,
     share: float | None = None,
+    once: bool = False,
 ) -> BeliefPath:
     """Propagate one control sequence (steps, m), or one control (m,) held for `steps` steps, with the
     bounds and labels per step; rows are the beliefs after each step (the start is not repeated). The gated
     rule's gate of each step: `gates` (steps,) as a plan records them, or a `share` of the budget left (the
-    planned allocation), else the problem's.
+    planned allocation; with `once`, one fix only, as `Allowance.once`), else the problem's.
 
     `valid(path) -> (steps,) bool` is an optional predicate; the path is cut before its first invalid
     step. Runs as a batch of one: it agrees with the same row of a larger `propagate_batch` to rounding
@@ -391,6 +400,7 @@ def propagate(
     allowance = Allowance(
         gates=None if gates is None else np.asarray(gates, dtype=float)[None],
         shares=None if share is None else np.array([float(share)]),
+        once=np.array([once]) if share is not None and once else None,
     )
     row = propagate_batch(model, belief, controls[None], allowance=allowance)
     path = BeliefPath(*(getattr(row, f)[0] for f in _FIELDS))

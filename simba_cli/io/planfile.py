@@ -269,6 +269,9 @@ class PlanFile(_Strict):
     reason: str = Field(default="", description="`accepting`, or why no plan was found.")
     time_s: float = Field(ge=0, allow_inf_nan=False, description="Planning wall-clock time in seconds.")
     iterations: Count = Field(description="Planner iterations run.")
+    restarts: Count = Field(
+        default=0, description="Times the search started a new belief tree (planner.restart_after); 0 before them."
+    )
     belief_tree_size: Count = Field(description="Vertices of the belief tree.")
     guide_tree_size: Count = Field(description="Vertices of the last guide tree.")
     guide_found: bool = Field(description="Whether a guide (SiMBA path or lead) was found.")

@@ -2,7 +2,8 @@
 
 Each iteration updates the lead (the task plan T from the weights of eq. (9), or the abs-based grid x DFA
 product's lead), gives the guide layer its bound (the guide tree is rebuilt when T changes) and then the belief
-search its own; the belief tree is kept across iterations and its growth feeds back into the weights. As in
+search its own; the belief tree is kept across iterations (until a search that spends risk stalls for
+`restart_after` iterations and starts again from the root) and its growth feeds back into the weights. As in
 OMPL's Syclop family the loop is shared and the planners differ only in their strategies (`STRATEGIES`): the
 factory of the lead (`lead.Lead`) that chooses the parents and samples, and of the guide, if any, that biases
 the samples.
@@ -110,11 +111,13 @@ class PlanStatus:
 
 @dataclass(frozen=True)
 class RunStats:
-    """How a run went, whatever its outcome: its seconds, iterations, tree sizes, whether a guide (or the grid's
-    lead) found a path, and the last task plan. A plan through waypoints (`simba steer`) has only its seconds."""
+    """How a run went, whatever its outcome: its seconds, iterations, restarts (`PlannerOptions.restart_after`), the
+    sizes of the trees it reports, whether a guide (or the grid's lead) found a path, and the last task plan. A
+    plan through waypoints (`simba steer`) has only its seconds."""
 
     time_s: float = 0.0
     iterations: int = 0
+    restarts: int = 0
     belief_tree_size: int = 0
     guide_tree_size: int = 0
     guide_found: bool = False
@@ -124,6 +127,7 @@ class RunStats:
         return {
             "time_s": float(self.time_s),
             "iterations": int(self.iterations),
+            "restarts": int(self.restarts),
             "belief_tree_size": int(self.belief_tree_size),
             "guide_tree_size": int(self.guide_tree_size),
             "guide_found": bool(self.guide_found),
@@ -485,13 +489,9 @@ def _search(
         time_limit = options.time_limit
     deadline = None if time_limit is None else start + time_limit
     rng = np.random.default_rng(seed)
-    search = BeliefSearch(space, rng.spawn(1)[0])
-    sampler = GuidedSampler(rng, space.workspace, options)
-    lead = strategy.lead(space)
-    guide = strategy.guide(space) if strategy.guide is not None else None
-    if search.tree.size:
-        lead.added(search.tree, [0])
+    search, sampler, lead, guide = _layers(space, strategy, rng, spending=False)
     iteration = 0
+    restarts = _Restarts(options.restart_after)
     last_report = 0.0
 
     def status(layer: str) -> None:
@@ -562,11 +562,73 @@ def _search(
         else:
             sampler.stalled()
         search.spending = search.spending or (stop is None and not progressed)
+        if restarts.due(search, progressed, stop):
+            restarts.retire(search, lead, guide)
+            search, sampler, lead, guide = _layers(space, strategy, rng, spending=True)
         iteration += 1
         status("iteration")
+    search, lead, guide = restarts.reported(search, lead, guide, stop)
     return _result(
-        space, search, lead, guide, planner, formula_text, seed, stop, reason, iteration, start, judged, impossible
+        space,
+        search,
+        lead,
+        guide,
+        planner,
+        formula_text,
+        seed,
+        stop,
+        reason,
+        iteration,
+        start,
+        judged,
+        impossible,
+        restarts.count,
     )
+
+
+class _Restarts:
+    """When a run's search starts again (`PlannerOptions.restart_after`): it counts the iterations in a row that end
+    with neither a plan nor progress once the search spends risk, and keeps the retired tree that came closest
+    to acceptance, which a failure report then tells of."""
+
+    def __init__(self, after: int):
+        self.after = after
+        self.stalled = 0
+        self.count = 0
+        self.retired: tuple[BeliefSearch, Lead, Guide | None] | None = None
+
+    def due(self, search: BeliefSearch, progressed: bool, stop: StopReason | None) -> bool:
+        """Count the iteration just run; whether the search should start again now."""
+        self.stalled = 0 if progressed or not search.spends else self.stalled + 1
+        return stop is None and self.after > 0 and self.stalled >= self.after
+
+    def retire(self, search: BeliefSearch, lead: Lead, guide: Guide | None) -> None:
+        if self.retired is None or search.closest < self.retired[0].closest:
+            self.retired = (search, lead, guide)
+        self.stalled, self.count = 0, self.count + 1
+
+    def reported(
+        self, search: BeliefSearch, lead: Lead, guide: Guide | None, stop: StopReason | None
+    ) -> tuple[BeliefSearch, Lead, Guide | None]:
+        """The layers the result tells of: the last ones, or without a plan the retired ones if they came closer."""
+        if stop is not StopReason.SOLVED and self.retired is not None and self.retired[0].closest <= search.closest:
+            return self.retired
+        return search, lead, guide
+
+
+def _layers(
+    space: SearchSpace, strategy: Strategy, rng: np.random.Generator, spending: bool
+) -> tuple[BeliefSearch, GuidedSampler, Lead, Guide | None]:
+    """A run's fresh belief tree (at its root, `spending` risk from the start or not), sampler, lead and guide,
+    drawing from `rng`: at the start, and when the search restarts (`PlannerOptions.restart_after`)."""
+    search = BeliefSearch(space, rng.spawn(1)[0])
+    search.spending = spending
+    sampler = GuidedSampler(rng, space.workspace, space.options)
+    lead = strategy.lead(space)
+    guide = strategy.guide(space) if strategy.guide is not None else None
+    if search.tree.size:
+        lead.added(search.tree, [0])
+    return search, sampler, lead, guide
 
 
 def _stop_before_search(
@@ -660,6 +722,7 @@ def _result(
     start: float,
     judged: _Judged,
     impossible: bool,
+    restarts: int,
 ) -> PlanResult:
     """The PlanResult of a finished loop: the solution re-checked by `verify_plan`, or the best partial branch
     with the failure report (none when the formula is `impossible` in the problem: nothing was searched)."""
@@ -681,6 +744,7 @@ def _result(
         options=space.options,
         stats=RunStats(
             iterations=iteration,
+            restarts=restarts,
             belief_tree_size=tree.size,
             guide_tree_size=guide.tree.size if guide is not None and guide.tree is not None else 0,
             guide_found=found,

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simba_cli.belief import Allowance, propagate_batch
-from simba_cli.belief.noise import ALLOCATION_SHARES, ALLOCATION_WEIGHTS
+from simba_cli.belief.noise import ALLOCATION_ONCE, ALLOCATION_SHARES, ALLOCATION_WEIGHTS
 from simba_cli.planning.expand import add_rollouts, dfa_runs
 from simba_cli.planning.sampling import biased_levels
 from simba_cli.planning.space import SearchSpace
@@ -110,12 +110,14 @@ class BeliefSearch:
 
     def allowance(self, k: int) -> Allowance:
         """The gates of k extensions: the problem's gate until the search `spends`, then one of ALLOCATION_SHARES
-        per extension, drawn from `allocation`. The guide layer draws its rollouts' shares here too, so that it
-        looks for the fixes the search may spend risk on."""
+        per extension, drawn from `allocation`; with probability ALLOCATION_ONCE an extension buys one fix only.
+        The guide layer draws its rollouts' shares here too, so that it looks for the fixes the search may spend
+        risk on."""
         if not self.spends:
             return Allowance()
         assert self.allocation is not None, "spends implies an allocation generator"
-        return Allowance(shares=self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=k, p=ALLOCATION_WEIGHTS))
+        shares = self.allocation.choice(np.asarray(ALLOCATION_SHARES), size=k, p=ALLOCATION_WEIGHTS)
+        return Allowance(shares=shares, once=self.allocation.random(k) < ALLOCATION_ONCE)
 
     def risk_levels(self, k: int) -> np.ndarray | None:
         """The risk levels of k samples' nearest-vertex choice (`HybridTree.nearest_batch`) once the search spends:

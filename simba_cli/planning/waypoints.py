@@ -212,15 +212,17 @@ def steered_check(
     problem: Problem, dfa, formula_text: str, controls: np.ndarray
 ) -> tuple[Verification, MonteCarloReport | None, str | None]:
     """The re-check and execution judgement of steered `controls` (N, m). Under the planned allocation the plan
-    spends one of ALLOCATION_SHARES of the budget left at every step, as a search extension does: the shares are
-    tried from the smallest and the first plan that holds is taken; if none holds, the smallest share's outcome
-    (the problem's default gate at risk 0) says why."""
+    spends one of ALLOCATION_SHARES of the budget left at every step, as a search extension does, counting on
+    regions at every step it may or buying one fix only: the shares are tried from the smallest, each both ways,
+    and the first plan that holds is taken; if none holds, the smallest share's outcome (the problem's default
+    gate at risk 0) says why."""
     b0 = initial_belief(problem)
     model = belief_model(problem)
-    shares = ALLOCATION_SHARES if model.noise.allocates and len(controls) else (None,)
+    ways = [(share, once) for share in ALLOCATION_SHARES for once in (False, True)]
+    tried = ways if model.noise.allocates and len(controls) else [(None, False)]
     first = None
-    for share in shares:
-        gates = None if share is None else propagate(model, b0, controls, share=share).gate
+    for share, once in tried:
+        gates = None if share is None else propagate(model, b0, controls, share=share, once=once).gate
         check = verify_plan(problem, dfa, controls, b0, gates=gates)
         execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
         if check.accepting and refusal is None:

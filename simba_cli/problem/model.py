@@ -322,6 +322,13 @@ class PlannerOptions(_Strict):
         description="Factor on pr after each iteration whose belief search brings no vertex closer to acceptance "
         "(pr is restored when one comes closer); 1 keeps pr fixed, as in the paper.",
     )
+    restart_after: int = Field(
+        default=4,
+        ge=0,
+        le=1_000_000,
+        description="Iterations that spend risk without bringing a vertex closer to acceptance after which the "
+        "search starts a new tree (0: never; at most 1,000,000).",
+    )
     guide_radius: float | None = Field(
         default=None,
         gt=0,
