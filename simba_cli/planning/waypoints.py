@@ -220,9 +220,12 @@ def steered_check(
     model = belief_model(problem)
     ways = [(share, once) for share in ALLOCATION_SHARES for once in (False, True)]
     tried = ways if model.noise.allocates and len(controls) else [(None, False)]
-    first = None
+    first, last = None, None
     for share, once in tried:
         gates = None if share is None else propagate(model, b0, controls, share=share, once=once).gate
+        if once and gates is not None and last is not None and np.array_equal(gates, last):
+            continue  # the path counted on a region at one step at most: buying one fix changes nothing
+        last = gates
         check = verify_plan(problem, dfa, controls, b0, gates=gates)
         execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")
         if check.accepting and refusal is None:
