@@ -85,8 +85,9 @@ def test_the_recorded_gates_reproduce_the_beliefs(lighthouse):
 
 
 def test_an_extension_that_buys_one_fix_charges_one_step_and_replays_from_its_gates(lighthouse):
-    """A row with `once` set counts on the strip at its first chargeable step only (its later gates are 0), so it
-    charges less than the same share counting at every step; its recorded gates reproduce it."""
+    """A row with `once` set counts on the strip at its first step charged above the smallest share's gate only
+    (its later gates are 0), so it charges less than the same share counting at every step; its recorded gates
+    reproduce it."""
     model = belief_model(lighthouse)
     controls = steer_plan(
         lighthouse, lighthouse.formula("reach"), LIGHTHOUSE_WAYPOINTS, dwell=LIGHTHOUSE_DWELL
@@ -99,11 +100,26 @@ def test_an_extension_that_buys_one_fix_charges_one_step_and_replays_from_its_ga
     charges = np.diff(batch.risk, axis=1, prepend=0.0)
     every, once = np.flatnonzero(charges[0] > 0), np.flatnonzero(charges[1] > 0)
     assert len(every) > 1 and len(once) == 1 and once[0] == every[0]
+    assert charges[1, once[0]] > step_gates(model, ALLOCATION_SHARES[0], 0.0)
     assert np.all(batch.gate[1, once[0] + 1 :] == 0) and np.all(batch.gate[0] > 0)
     assert 0 < batch.risk[1, -1] < batch.risk[0, -1]
     replayed = propagate(model, b0, controls, gates=batch.gate[1])
     for name in ("Sigma", "Lambda", "risk"):
         np.testing.assert_allclose(getattr(replayed, name), getattr(batch, name)[1], rtol=1e-12, atol=1e-15)
+
+
+def test_a_charge_the_smallest_share_pays_does_not_spend_the_one_fix(problems_dir):
+    """An auv at rest deep inside its velocity-lock region is charged at most rounding-level risk per step: a row
+    with `once` set keeps counting on the lock at its share, exactly as the row without."""
+    auv = load_problem(problems_dir / "suite" / "auv.yaml")
+    model = belief_model(auv)
+    allowance = Allowance(shares=np.full(2, ALLOCATION_SHARES[-1]), once=np.array([False, True]))
+    batch = propagate_batch(model, initial_belief(auv), np.zeros((2, 20, 3)), allowance=allowance)
+    charges = np.diff(batch.risk, axis=1, prepend=0.0)
+    assert np.all(charges <= step_gates(model, ALLOCATION_SHARES[0], batch.risk))
+    np.testing.assert_array_equal(batch.gate[1], batch.gate[0])
+    assert np.all(batch.gate[1] > 0)
+    np.testing.assert_array_equal(batch.Sigma[1], batch.Sigma[0])
 
 
 def test_a_steered_witness_holds_under_the_allocation_and_fails_at_the_fixed_gate(lighthouse, tmp_path):
@@ -196,18 +212,21 @@ def test_plan_and_check_on_the_command_line(tmp_path, capsys):
     assert "VIOLATION" not in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("restart_after, restarts", [(2, 3), (4, 1), (0, 0)])
-def test_a_search_that_spends_without_progress_restarts_from_the_root(lighthouse, restart_after, restarts):
+@pytest.mark.parametrize("restart_after, max_iterations, restarts", [(2, 6, 2), (1, 7, 3), (4, 6, 1), (0, 6, 0)])
+def test_a_search_that_spends_without_progress_restarts_from_the_root(
+    lighthouse, restart_after, max_iterations, restarts
+):
     """With one expansion per iteration no vertex comes closer to acceptance: the first iteration (at the reference
-    gate) starts the spending and counts as the first without progress; every `restart_after` of them in a row the
-    search drops its tree. A fixed gate never spends, so it never restarts."""
+    gate) starts the spending and counts as the first without progress; after `restart_after` of them in a row the
+    search drops its tree, and each restart doubles the count the next one waits for (1, 2, 4: restarts after
+    iterations 1, 3 and 7). A fixed gate never spends, so it never restarts."""
     options = lighthouse.planner.model_copy(
         update=dict(search_expansions=1, guide_expansions=1, batch_size=1, restart_after=restart_after)
     )
     formula = lighthouse.formula("reach")
-    run = plan(lighthouse, formula, seed=0, max_iterations=6, options=options)
-    assert not run.success and run.stats.iterations == 6 and run.stats.restarts == restarts
-    again = plan(lighthouse, formula, seed=0, max_iterations=6, options=options)
+    run = plan(lighthouse, formula, seed=0, max_iterations=max_iterations, options=options)
+    assert not run.success and run.stats.iterations == max_iterations and run.stats.restarts == restarts
+    again = plan(lighthouse, formula, seed=0, max_iterations=max_iterations, options=options)
     assert again.stats.restarts == restarts and again.stats.belief_tree_size == run.stats.belief_tree_size
     fixed = plan(_fixed(lighthouse, 0.01), formula, seed=0, max_iterations=6, options=options)
     assert fixed.stats.restarts == 0

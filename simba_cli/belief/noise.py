@@ -119,10 +119,13 @@ search draws one (docs/noise-rules.md, "The planned allocation"). The first at r
 ALLOCATION_WEIGHTS = (0.7, 0.1, 0.1, 0.1)
 """How often an extension draws each share."""
 ALLOCATION_ONCE = 0.5
-"""How often a spending extension buys one fix only: after its first charged step, its gate is 0 for the rest of
-its steps. Right after a fix the state's spread Sigma + Lambda is still the arriving belief's (the estimate's
-correction moves into Lambda, which only the controller removes), so each further step that counts on the region
-charges about as much as the first and buys little (docs/noise-rules.md, "The planned allocation")."""
+"""How often a spending extension spends its share on one fix only: after its first step charged more than the
+smallest share would allow (a fix the reference gate could not buy), its gate is 0 for the rest of its steps.
+Right after a fix the state's spread Sigma + Lambda is still the arriving belief's (the estimate's correction
+moves into Lambda, which only the controller removes), so each further step that counts on the region charges
+about as much as the first and buys little. Steps the smallest share pays anyway (a velocity lock deep inside its
+region, charged at rounding level) leave the extension's share unspent (docs/noise-rules.md, "The planned
+allocation")."""
 
 
 def step_gates(model: BeliefModel, shares: np.ndarray, spent: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ import numpy as np
 
 from simba_cli.belief.chance import bounds, holds, symbols
 from simba_cli.belief.model import BeliefModel
-from simba_cli.belief.noise import NoiseSchedule, gated_choice, noise_schedule, step_gates
+from simba_cli.belief.noise import ALLOCATION_SHARES, NoiseSchedule, gated_choice, noise_schedule, step_gates
 from simba_cli.errors import PlanningError
 from simba_cli.problem.compiled import Atom, Problem
 
@@ -147,8 +147,8 @@ def nominal_rollout(model: BeliefModel, x0: np.ndarray, controls: np.ndarray) ->
 class Allowance:
     """How the gated rule sets the gate of each step (docs/noise-rules.md): `gates` (k, steps) as a plan records
     them, or `shares` (k,) of the budget left (the planned allocation, `noise.step_gates`); with neither, the
-    problem's gate at every step. With shares, the rows of `once` (k,) bool buy one fix only: after their first
-    step with a charge, their gate is 0 (`noise.ALLOCATION_ONCE`)."""
+    problem's gate at every step. With shares, the rows of `once` (k,) bool spend their share on one fix only:
+    after their first step charged more than the smallest share allows, their gate is 0 (`noise.ALLOCATION_ONCE`)."""
 
     gates: np.ndarray | None = None
     shares: np.ndarray | None = None
@@ -254,9 +254,9 @@ def _recursion(
             rows = np.flatnonzero(schedule.weigh[:, t])
             variances = (predicted[rows, :u] + spread[rows]) @ noise.quadratic
             choice, charge = gated_choice(model, schedule.margins[rows, t], variances, gates[rows, t])
-            spent[rows] += charge
             if once is not None:
-                counted[rows] |= charge > 0.0
+                counted[rows] |= charge > step_gates(model, ALLOCATION_SHARES[0], spent[rows])
+            spent[rows] += charge
             if noise.fold_exact:
                 array[rows, :p, :p] += shift[choice]
             else:

@@ -588,8 +588,9 @@ def _search(
 
 class _Restarts:
     """When a run's search starts again (`PlannerOptions.restart_after`): it counts the iterations in a row that end
-    with neither a plan nor progress once the search spends risk, and keeps the retired tree that came closest
-    to acceptance, which a failure report then tells of."""
+    with neither a plan nor progress once the search spends risk, doubles the count each restart waits for (a
+    geometric schedule, so that a problem whose trees must grow long gets one that does), and keeps the retired
+    tree that came closest to acceptance, which a failure report then tells of."""
 
     def __init__(self, after: int):
         self.after = after
@@ -605,7 +606,7 @@ class _Restarts:
     def retire(self, search: BeliefSearch, lead: Lead, guide: Guide | None) -> None:
         if self.retired is None or search.closest < self.retired[0].closest:
             self.retired = (search, lead, guide)
-        self.stalled, self.count = 0, self.count + 1
+        self.stalled, self.count, self.after = 0, self.count + 1, 2 * self.after
 
     def reported(
         self, search: BeliefSearch, lead: Lead, guide: Guide | None, stop: StopReason | None

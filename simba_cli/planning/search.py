@@ -110,7 +110,7 @@ class BeliefSearch:
 
     def allowance(self, k: int) -> Allowance:
         """The gates of k extensions: the problem's gate until the search `spends`, then one of ALLOCATION_SHARES
-        per extension, drawn from `allocation`; with probability ALLOCATION_ONCE an extension buys one fix only.
+        per extension, drawn from `allocation`; with probability ALLOCATION_ONCE an extension spends it on one fix only.
         The guide layer draws its rollouts' shares here too, so that it looks for the fixes the search may spend
         risk on."""
         if not self.spends:

@@ -213,9 +213,9 @@ def steered_check(
 ) -> tuple[Verification, MonteCarloReport | None, str | None]:
     """The re-check and execution judgement of steered `controls` (N, m). Under the planned allocation the plan
     spends one of ALLOCATION_SHARES of the budget left at every step, as a search extension does, counting on
-    regions at every step it may or buying one fix only: the shares are tried from the smallest, each both ways,
-    and the first plan that holds is taken; if none holds, the smallest share's outcome (the problem's default
-    gate at risk 0) says why."""
+    regions at every step it may or spending the share on one fix only: the shares are tried from the smallest,
+    each both ways, and the first plan that holds is taken; if none holds, the smallest share's outcome (the
+    problem's default gate at risk 0) says why."""
     b0 = initial_belief(problem)
     model = belief_model(problem)
     ways = [(share, once) for share in ALLOCATION_SHARES for once in (False, True)]
@@ -224,7 +224,7 @@ def steered_check(
     for share, once in tried:
         gates = None if share is None else propagate(model, b0, controls, share=share, once=once).gate
         if once and gates is not None and last is not None and np.array_equal(gates, last):
-            continue  # the path counted on a region at one step at most: buying one fix changes nothing
+            continue  # the path needed the share at one step at most: spending it on one fix changes nothing
         last = gates
         check = verify_plan(problem, dfa, controls, b0, gates=gates)
         execution, refusal = judge_execution(problem, formula_text, check, 0, keep="-o writes it")

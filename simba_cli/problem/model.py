@@ -327,7 +327,8 @@ class PlannerOptions(_Strict):
         ge=0,
         le=1_000_000,
         description="Iterations that spend risk without bringing a vertex closer to acceptance after which the "
-        "search starts a new tree (0: never; at most 1,000,000).",
+        "search starts a new tree; each restart doubles the count the next one waits for (0: never; at most "
+        "1,000,000).",
     )
     guide_radius: float | None = Field(
         default=None,
