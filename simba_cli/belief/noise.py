@@ -128,7 +128,7 @@ region, charged at rounding level) leave the extension's share unspent (docs/noi
 allocation")."""
 
 
-def step_gates(model: BeliefModel, shares: np.ndarray, spent: np.ndarray) -> np.ndarray:
+def step_gates(model: BeliefModel, shares: np.ndarray | float, spent: np.ndarray | float) -> np.ndarray:
     """The planned allocation's gate for beliefs that have spent risk `spent` (...) and may spend `shares` (...)
     of what is left of the budget: share * (budget - spent), never below 0. The risk then never exceeds the
     budget, whatever the shares (a geometric series)."""
