@@ -415,15 +415,25 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     dist[0, dfa.initial] = 0.0
     shared = masks[0] if all(m is masks[0] for m in masks) else None
     if shared is not None:
-        # one symbol set for every step: sort the successors once, then each step is a segmented minimum
+        # one symbol set for every step: group the (state, symbol) pairs by successor once (padded with an
+        # index past the end, which reads inf); each step is then a row-wise minimum, and its argmin the
+        # backtrack's predecessor (the smallest flat index among ties, as the general backtrack picks)
         succ = table[:, shared].ravel()
         order = np.argsort(succ, kind="stable")
         order = order[succ[order] >= 0]
-        targets, starts = np.unique(succ[order], return_index=True)
+        targets, starts, counts = np.unique(succ[order], return_index=True, return_counts=True)
+        group = np.full((len(targets), int(counts.max(initial=0))), succ.size)
+        slot = np.arange(len(order)) - np.repeat(starts, counts)
+        group[np.repeat(np.arange(len(targets)), counts), slot] = order
+        rows = np.arange(len(targets))
+        came = np.zeros((steps, dfa.num_states), dtype=np.int64)
+        flat = np.full(succ.size + 1, np.inf)
     for k in range(steps):
         if shared is not None:
-            total = (dist[k][:, None] + mask_cost[k][None, :]).ravel()[order]
-            dist[k + 1, targets] = np.minimum.reduceat(total, starts)
+            np.add(dist[k][:, None], mask_cost[k][None, :], out=flat[:-1].reshape(len(dist[k]), -1))
+            best = flat[group].argmin(axis=1)
+            came[k, targets] = group[rows, best]
+            dist[k + 1, targets] = flat[came[k, targets]]
             continue
         succ = table[:, masks[k]]
         total = dist[k][:, None] + mask_cost[k][None, :]
@@ -432,16 +442,18 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     ending = np.where(accepts_after, dist[1:], np.inf) + risk[:, None]
     if not np.isfinite(ending).any():
         return available.copy()
-    last, q = np.unravel_index(int(np.argmin(ending)), ending.shape)
+    last, end = np.unravel_index(int(np.argmin(ending)), ending.shape)
+    q = int(end)
     chosen = np.zeros((steps, atoms), dtype=bool)
     for k in range(int(last), -1, -1):
-        succ = table[:, masks[k]]
-        total = dist[k][:, None] + mask_cost[k][None, :]
-        value = np.where(succ == q, total, np.inf)
-        prev, s = np.unravel_index(int(np.argmin(value)), value.shape)
+        if shared is not None:
+            flat_index = int(came[k, q])
+        else:
+            total = dist[k][:, None] + mask_cost[k][None, :]
+            flat_index = int(np.argmin(np.where(table[:, masks[k]] == q, total, np.inf)))
+        q, s = divmod(flat_index, len(masks[k]))
         bits = int(masks[k][s])
         chosen[k] = [(bits >> i) & 1 == 1 for i in range(atoms)]
-        q = prev
     return chosen
 
 
