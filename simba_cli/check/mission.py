@@ -431,9 +431,10 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     for k in range(steps):
         if shared is not None:
             np.add(dist[k][:, None], mask_cost[k][None, :], out=flat[:-1].reshape(len(dist[k]), -1))
-            best = flat[group].argmin(axis=1)
+            values = flat[group]
+            best = values.argmin(axis=1)
             came[k, targets] = group[rows, best]
-            dist[k + 1, targets] = flat[came[k, targets]]
+            dist[k + 1, targets] = values[rows, best]
             continue
         succ = table[:, masks[k]]
         total = dist[k][:, None] + mask_cost[k][None, :]
