@@ -12,10 +12,11 @@ from scipy.stats import multivariate_normal
 
 from simba_cli.bench.stats import summarize_group
 from simba_cli.check import check_plan, monte_carlo
-from simba_cli.check.mission import _rectangle
+from simba_cli.check.mission import _cheapest_trace, _rectangle
 from simba_cli.errors import SpecError
 from simba_cli.io.bench import TrialRecord
 from simba_cli.io.plan import plan_document, stored_plan
+from simba_cli.logic import build_dfa
 from simba_cli.planning import plan
 from simba_cli.planning.planner import StopReason
 
@@ -73,6 +74,64 @@ def test_rectangle_probability_matches_scipy():
     assert _rectangle(*(np.array([x]) for x in (1.0, np.inf, 2.0, np.inf, 0.5)))[0] == pytest.approx(
         multivariate_normal.cdf([-1.0, -2.0], cov=[[1, 0.5], [0.5, 1]]), abs=1e-7
     )
+
+
+def _shortest_over_every_symbol(dfa, available, cost, risk) -> float:
+    """The trace search's optimum by brute force: every (state, subset of the label) pair at every step."""
+    steps, atoms = available.shape
+    dist = {dfa.initial: 0.0}
+    best = np.inf
+    for k in range(steps):
+        label = sum(1 << i for i in range(atoms) if available[k, i])
+        after: dict[int, float] = {}
+        for q, d in dist.items():
+            for bits in range(1 << atoms):
+                succ = int(dfa.table[q, bits])
+                if bits & ~label or succ < 0:
+                    continue
+                value = d + sum(float(cost[k, i]) for i in range(atoms) if bits >> i & 1)
+                after[succ] = min(after.get(succ, np.inf), value)
+        dist = after
+        for q, d in dist.items():
+            if _accepts_after(dfa, q, steps - 1 - k):
+                best = min(best, d + float(risk[k]))
+    return best
+
+
+def _accepts_after(dfa, q: int, empties: int) -> bool:
+    """Whether reading `empties` empty symbols from state q ends in an accepting state."""
+    for _ in range(empties):
+        q = int(dfa.table[q, 0])
+        if q < 0:
+            return False
+    return bool(dfa.accepting_mask[q])
+
+
+@pytest.mark.parametrize("formula", ["G !o & F a & F b", "(!a U b) & F c", "F (a & F (b & F c)) & G !o"])
+def test_the_cheapest_trace_is_the_shortest_path_over_every_symbol(formula):
+    dfa = build_dfa(formula)
+    rng = np.random.default_rng(7)
+    steps, atoms = 12, len(dfa.atoms)
+    for _ in range(5):
+        available = rng.random((steps, atoms)) < 0.7
+        cost = np.where(rng.random((steps, atoms)) < 0.3, 0.0, rng.exponential(0.01, (steps, atoms)))
+        risk = np.cumsum(rng.exponential(0.002, steps))
+        chosen = _cheapest_trace(dfa, available, cost, risk)
+        expected = _shortest_over_every_symbol(dfa, available, cost, risk)
+        if not np.isfinite(expected):
+            assert np.array_equal(chosen, available)
+            continue
+        assert not (chosen & ~available).any()
+        runs, q = [], dfa.initial
+        for k in range(steps):
+            q = int(dfa.table[q, sum(1 << i for i in range(atoms) if chosen[k, i])])
+            runs.append(q)
+        relied = np.flatnonzero(chosen.any(axis=1))
+        first = int(relied[-1]) if len(relied) else 0
+        ends = [k for k in range(first, steps) if _accepts_after(dfa, runs[k], steps - 1 - k)]
+        assert ends, "the chosen trace is accepted"
+        value = float((cost * chosen).sum())
+        assert value + float(risk[ends[0]]) == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
 def test_the_bound_is_recorded_and_rechecked(underwater, underwater_plan):

@@ -154,8 +154,12 @@ class _Events:
         if len(row):
             e, d = entry[row], options[row, column]
             c = earlier[e, member[row]]
-            both = self.joint(k[e], c, d, 1) - RECTANGLE_ROUNDING
-            np.minimum.at(term, (e, member[row]), self.probability[k[e] + 1, d] - np.maximum(both, 0.0))
+            later = self.probability[k[e] + 1, d]
+            # a key less likely than the rounding allowance leaves the joint below 0 after it: its term is P(D_k)
+            both = np.zeros(len(e))
+            needed = np.flatnonzero(later >= RECTANGLE_ROUNDING / 2)
+            both[needed] = self.joint(k[e[needed]], c[needed], d[needed], 1) - RECTANGLE_ROUNDING
+            np.minimum.at(term, (e, member[row]), later - np.maximum(both, 0.0))
         total = np.maximum(term, 0.0).sum(axis=1)
         out[k + 1, s] = np.minimum(out[k + 1, s], total)
         return out
@@ -359,7 +363,8 @@ def _pair_cover(
     less likely than `value` (steps,), that probability (with RECTANGLE_ROUNDING) and the other key (`key[:, 1]`),
     in place: the least likely pair, the earliest candidate among equals."""
     dots = np.abs(normals[events.row[first]] @ normals[events.row[candidates]].T)  # (steps, candidates)
-    at, which = np.nonzero(dots < 1.0 - 1e-9)
+    # a pair's value is at least RECTANGLE_ROUNDING, so only steps where `value` exceeds it can gain
+    at, which = np.nonzero((dots < 1.0 - 1e-9) & (value > RECTANGLE_ROUNDING)[:, None])
     if not len(at):
         return
     both = events.joint(at, first[at], candidates[which], 0) + RECTANGLE_ROUNDING
@@ -409,53 +414,123 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     empty = table[:, 0]
     for k in range(steps - 1, -1, -1):
         accepts_after[k] = ok
-        ok = np.where(empty >= 0, ok[np.maximum(empty, 0)], False)
+        after = np.where(empty >= 0, ok[np.maximum(empty, 0)], False)
+        if np.array_equal(after, ok):
+            accepts_after[:k] = ok  # a fixed point of reading empty symbols holds at every earlier step
+            break
+        ok = after
     masks, mask_cost = _candidates(available, cost)
     dist = np.full((steps + 1, dfa.num_states), np.inf)
     dist[0, dfa.initial] = 0.0
-    shared = masks[0] if all(m is masks[0] for m in masks) else None
+    shared = masks[0] if atoms <= MOST_CHOICES else None  # then every step offers every bitmask (`_candidates`)
     if shared is not None:
-        # one symbol set for every step: group the (state, symbol) pairs by successor once (padded with an
-        # index past the end, which reads inf); each step is then a row-wise minimum, and its argmin the
-        # backtrack's predecessor (the smallest flat index among ties, as the general backtrack picks)
-        succ = table[:, shared].ravel()
-        order = np.argsort(succ, kind="stable")
-        order = order[succ[order] >= 0]
-        targets, starts, counts = np.unique(succ[order], return_index=True, return_counts=True)
-        group = np.full((len(targets), int(counts.max(initial=0))), succ.size)
-        slot = np.arange(len(order)) - np.repeat(starts, counts)
-        group[np.repeat(np.arange(len(targets)), counts), slot] = order
-        rows = np.arange(len(targets))
-        came = np.zeros((steps, dfa.num_states), dtype=np.int64)
-        flat = np.full(succ.size + 1, np.inf)
-    for k in range(steps):
-        if shared is not None:
-            np.add(dist[k][:, None], mask_cost[k][None, :], out=flat[:-1].reshape(len(dist[k]), -1))
-            values = flat[group]
-            best = values.argmin(axis=1)
-            came[k, targets] = group[rows, best]
-            dist[k + 1, targets] = values[rows, best]
-            continue
-        succ = table[:, masks[k]]
-        total = dist[k][:, None] + mask_cost[k][None, :]
-        valid = (succ >= 0) & np.isfinite(total)
-        np.minimum.at(dist[k + 1], succ[valid], total[valid])
+        edges = _Edges.of(table[:, shared], np.asarray(mask_cost))
+        came = edges.forward(dist)
+    else:
+        for k in range(steps):
+            succ = table[:, masks[k]]
+            total = dist[k][:, None] + mask_cost[k][None, :]
+            valid = (succ >= 0) & np.isfinite(total)
+            np.minimum.at(dist[k + 1], succ[valid], total[valid])
     ending = np.where(accepts_after, dist[1:], np.inf) + risk[:, None]
     if not np.isfinite(ending).any():
         return available.copy()
     last, end = np.unravel_index(int(np.argmin(ending)), ending.shape)
     q = int(end)
-    chosen = np.zeros((steps, atoms), dtype=bool)
-    for k in range(int(last), -1, -1):
-        if shared is not None:
-            flat_index = int(came[k, q])
-        else:
+    symbols = np.zeros(steps, dtype=np.int64)
+    if shared is not None:
+        predecessors = came[: int(last) + 1].tolist()
+        path = np.zeros(int(last) + 1, dtype=np.intp)
+        for k in range(int(last), -1, -1):
+            path[k] = predecessors[k][q]
+            q = int(edges.source[path[k]])
+        symbols[: len(path)] = shared[edges.symbol(path)]
+    else:
+        for k in range(int(last), -1, -1):
             total = dist[k][:, None] + mask_cost[k][None, :]
             flat_index = int(np.argmin(np.where(table[:, masks[k]] == q, total, np.inf)))
-        q, s = divmod(flat_index, len(masks[k]))
-        bits = int(masks[k][s])
-        chosen[k] = [(bits >> i) & 1 == 1 for i in range(atoms)]
-    return chosen
+            q, s = divmod(flat_index, len(masks[k]))
+            symbols[k] = masks[k][s]
+    return (symbols[:, None] >> np.arange(atoms)[None, :]) & 1 == 1
+
+
+EDGE_BLOCK = 1 << 20
+"""Elements per block when the edges' cheapest symbols are found for many steps at once (bounds the memory)."""
+
+
+@dataclass(frozen=True)
+class _Edges:
+    """The DFA's edges q -> q' when every step offers the same symbols: `source` (E,) q, `incoming` (targets,
+    most) the edges into each of `targets` (E pads, which reads inf) in order of source, `cost` (steps, E) the
+    cheapest symbol's cost of each edge per step, `symbols` (E, most) each edge's weighed symbols (S pads) and
+    `mask_cost` (steps, S + 1) the symbols' costs with an inf column for the pad."""
+
+    source: np.ndarray
+    targets: np.ndarray
+    incoming: np.ndarray
+    cost: np.ndarray
+    symbols: np.ndarray
+    mask_cost: np.ndarray
+
+    @classmethod
+    def of(cls, succ: np.ndarray, mask_cost: np.ndarray) -> _Edges:
+        """The edges of the successor table `succ` (states, bitmasks; -1 none) under `mask_cost` (steps,
+        bitmasks), the costs of relying on each bitmask's atoms (additive and >= 0). An edge's cost is its
+        cheapest symbol's, found for all steps at once: rounding is monotone, so d + min c is the minimum of d + c
+        over the edge's symbols, and the shortest path needs only the edges. A symbol with a one-atom-smaller
+        symbol on the same edge never costs less than it, so only the others are weighed."""
+        states, count = succ.shape
+        q, s = np.nonzero(succ >= 0)
+        atom = 1 << np.arange(max(count.bit_length() - 1, 0))
+        smaller = s[:, None] & ~atom[None, :]
+        covered = ((s[:, None] & atom[None, :]) > 0) & (succ[q[:, None], smaller] == succ[q, s][:, None])
+        weighed = ~covered.any(axis=1)
+        q, s = q[weighed], s[weighed]
+        key = succ[q, s] * states + q  # by target, then source
+        order = np.lexsort((s, key))
+        q, s, key = q[order], s[order], key[order]
+        edge_keys, first, sizes = np.unique(key, return_index=True, return_counts=True)
+        cost = np.empty((len(mask_cost), len(edge_keys)))
+        block = max(1, EDGE_BLOCK // max(len(s), 1))
+        for a in range(0, len(mask_cost), block):
+            cost[a : a + block] = np.minimum.reduceat(mask_cost[a : a + block][:, s], first, axis=1)
+        targets, starts, counts = np.unique(edge_keys // states, return_index=True, return_counts=True)
+        return cls(
+            source=edge_keys % states,
+            targets=targets,
+            incoming=_grouped(starts, counts, len(edge_keys)),
+            cost=cost,
+            symbols=np.append(s, count)[_grouped(first, sizes, len(s))],
+            mask_cost=np.concatenate([mask_cost, np.full((len(mask_cost), 1), np.inf)], axis=1),
+        )
+
+    def forward(self, dist: np.ndarray) -> np.ndarray:
+        """Fill `dist` (steps + 1, states) from its first row, in place; returns each step's best incoming edge per
+        state (steps, states), the first source among ties."""
+        steps = len(dist) - 1
+        came = np.zeros((steps, dist.shape[1]), dtype=np.intp)
+        flat = np.full(len(self.source) + 1, np.inf)
+        rows = np.arange(len(self.targets))
+        for k in range(steps):
+            np.add(dist[k][self.source], self.cost[k], out=flat[:-1])
+            values = flat[self.incoming]
+            best = values.argmin(axis=1)
+            came[k, self.targets] = self.incoming[rows, best]
+            dist[k + 1, self.targets] = values[rows, best]
+        return came
+
+    def symbol(self, path: np.ndarray) -> np.ndarray:
+        """The cheapest symbol of edge path[k] at each step k (the first among equals)."""
+        options = self.symbols[path]
+        return options[np.arange(len(path)), self.mask_cost[np.arange(len(path))[:, None], options].argmin(axis=1)]
+
+
+def _grouped(starts: np.ndarray, counts: np.ndarray, pad: int) -> np.ndarray:
+    """Consecutive runs (starts, counts) of 0 .. n-1 as rows of indices (runs, longest), padded with `pad`."""
+    out = np.full((len(starts), int(counts.max(initial=0))), pad, dtype=np.intp)
+    run = np.repeat(np.arange(len(starts)), counts)
+    out[run, np.arange(counts.sum()) - np.repeat(starts, counts)] = np.arange(counts.sum())
+    return out
 
 
 def _candidates(available: np.ndarray, cost: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
