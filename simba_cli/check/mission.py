@@ -458,7 +458,7 @@ EDGE_BLOCK = 1 << 20
 """Elements per block when the edges' cheapest symbols are found for many steps at once (bounds the memory)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Edges:
     """The DFA's edges q -> q' when every step offers the same symbols: `source` (E,) q, `incoming` (targets,
     most) the edges into each of `targets` (E pads, which reads inf) in order of source, `cost` (steps, E) the
