@@ -406,7 +406,8 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     """The relied-on atoms (steps, atoms) bool of an accepted symbol trace J_0 .. J_N, J_k within `available`
     (the plan's labels), that minimizes the summed `cost` of its atoms plus the risk before its last step
     (`risk` (steps,)); after that step it relies on nothing (the DFA must accept reading empty symbols).
-    A shortest path over (step, DFA state); its candidate symbols per step come from `_candidates`."""
+    A shortest path over (step, DFA state): over at most MOST_CHOICES atoms every subset of each label is a
+    candidate (`_subset_costs`, searched over the DFA's edges), over more those of `_candidates`."""
     steps, atoms = available.shape
     table = dfa.table
     accepts_after = np.zeros((steps, dfa.num_states), dtype=bool)
@@ -419,14 +420,14 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
             accepts_after[:k] = ok  # a fixed point of reading empty symbols holds at every earlier step
             break
         ok = after
-    masks, mask_cost = _candidates(available, cost)
     dist = np.full((steps + 1, dfa.num_states), np.inf)
     dist[0, dfa.initial] = 0.0
-    shared = masks[0] if atoms <= MOST_CHOICES else None  # then every step offers every bitmask (`_candidates`)
-    if shared is not None:
-        edges = _Edges.of(table[:, shared], np.asarray(mask_cost))
+    every = atoms <= MOST_CHOICES
+    if every:
+        edges = _Edges.of(table, _subset_costs(available, cost))
         came = edges.forward(dist)
     else:
+        masks, mask_cost = _candidates(available, cost)
         for k in range(steps):
             succ = table[:, masks[k]]
             total = dist[k][:, None] + mask_cost[k][None, :]
@@ -438,13 +439,13 @@ def _cheapest_trace(dfa: Dfa, available: np.ndarray, cost: np.ndarray, risk: np.
     last, end = np.unravel_index(int(np.argmin(ending)), ending.shape)
     q = int(end)
     symbols = np.zeros(steps, dtype=np.int64)
-    if shared is not None:
+    if every:
         predecessors = came[: int(last) + 1].tolist()
         path = np.zeros(int(last) + 1, dtype=np.intp)
         for k in range(int(last), -1, -1):
             path[k] = predecessors[k][q]
             q = int(edges.source[path[k]])
-        symbols[: len(path)] = shared[edges.symbol(path)]
+        symbols[: len(path)] = edges.symbol(path)
     else:
         for k in range(int(last), -1, -1):
             total = dist[k][:, None] + mask_cost[k][None, :]
@@ -460,7 +461,7 @@ EDGE_BLOCK = 1 << 20
 
 @dataclass(frozen=True, eq=False)
 class _Edges:
-    """The DFA's edges q -> q' when every step offers the same symbols: `source` (E,) q, `incoming` (targets,
+    """The DFA's edges q -> q' when every step offers every bitmask: `source` (E,) q, `incoming` (targets,
     most) the edges into each of `targets` (E pads, which reads inf) in order of source, `cost` (steps, E) the
     cheapest symbol's cost of each edge per step, `symbols` (E, most) each edge's weighed symbols (S pads) and
     `mask_cost` (steps, S + 1) the symbols' costs with an inf column for the pad."""
@@ -474,11 +475,11 @@ class _Edges:
 
     @classmethod
     def of(cls, succ: np.ndarray, mask_cost: np.ndarray) -> _Edges:
-        """The edges of the successor table `succ` (states, bitmasks; -1 none) under `mask_cost` (steps,
-        bitmasks), the costs of relying on each bitmask's atoms (additive and >= 0). An edge's cost is its
-        cheapest symbol's, found for all steps at once: rounding is monotone, so d + min c is the minimum of d + c
-        over the edge's symbols, and the shortest path needs only the edges. A symbol with a one-atom-smaller
-        symbol on the same edge never costs less than it, so only the others are weighed."""
+        """The edges of the DFA table `succ` (states, bitmasks; -1 none) under `mask_cost` (steps, bitmasks), the
+        costs of relying on each bitmask's atoms (additive and >= 0, inf outside the step's label). An edge's
+        cost is its cheapest symbol's, found for all steps at once: rounding is monotone, so d + min c is the
+        minimum of d + c over the edge's symbols, and the shortest path needs only the edges. A symbol with a
+        one-atom-smaller symbol on the same edge never costs less than it, so only the others are weighed."""
         states, count = succ.shape
         q, s = np.nonzero(succ >= 0)
         atom = 1 << np.arange(max(count.bit_length() - 1, 0))
@@ -533,19 +534,23 @@ def _grouped(starts: np.ndarray, counts: np.ndarray, pad: int) -> np.ndarray:
     return out
 
 
+def _subset_costs(available: np.ndarray, cost: np.ndarray) -> np.ndarray:
+    """The summed cost of relying on each bitmask's atoms at each step (steps, 2**atoms); inf for a bitmask with an
+    atom outside the step's label."""
+    atoms = available.shape[1]
+    every = np.arange(1 << atoms)
+    bits = ((every[:, None] >> np.arange(atoms)[None, :]) & 1).astype(bool)
+    label = (available.astype(np.int64) << np.arange(atoms)).sum(axis=1)
+    inside = (every[None, :] & ~label[:, None]) == 0
+    return np.where(inside, np.where(available, cost, 0.0) @ bits.T, np.inf)
+
+
 def _candidates(available: np.ndarray, cost: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
-    """Per step the bitmasks the trace may rely on and their summed costs. Over at most MOST_CHOICES atoms,
-    every subset of the step's label. Over more, the atoms of negligible cost are always in, and so are the
-    costly ones beyond the MOST_CHOICES costliest, whose subsets are weighed."""
-    steps, atoms = available.shape
+    """Per step the bitmasks the trace may rely on over more than MOST_CHOICES atoms, and their summed costs: the
+    atoms of negligible cost are always in, and so are the costly ones beyond the MOST_CHOICES costliest, whose
+    subsets are weighed."""
+    steps = len(available)
     cost = np.where(available, cost, 0.0)
-    if atoms <= MOST_CHOICES:
-        every = np.arange(1 << atoms)
-        bits = ((every[:, None] >> np.arange(atoms)[None, :]) & 1).astype(bool)
-        label = (available.astype(np.int64) << np.arange(atoms)).sum(axis=1)
-        inside = (every[None, :] & ~label[:, None]) == 0
-        values = np.where(inside, cost @ bits.T, np.inf)
-        return [every] * steps, list(values)
     masks, costs = [], []
     for k in range(steps):
         index = np.flatnonzero(available[k])
